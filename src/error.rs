@@ -1,0 +1,53 @@
+//! The crate's one error type. Every fallible public function returns [`Result`].
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in trajswarm. Variants carry named fields so that a message can
+/// say which field, which file or which value was at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A value given by the user (file, CLI flag, JSON line) is invalid.
+    #[error("invalid {field}: {reason}")]
+    Invalid { field: String, reason: String },
+
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// A file could not be parsed (TOML, JSON).
+    #[error("{path}: {message}")]
+    Parse { path: String, message: String },
+
+    /// A pose has no inverse-kinematics solution.
+    #[error("unreachable pose: {reason}")]
+    Unreachable { reason: String },
+
+    /// The GPU backend failed or is unavailable.
+    #[error("GPU backend: {reason}")]
+    Gpu { reason: String },
+}
+
+impl Error {
+    /// Shorthand for [`Error::Invalid`].
+    pub fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Invalid {
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+
+    /// Shorthand for [`Error::Io`].
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}
+
+/// `Result` with the crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,53 @@
+//! Batch evaluation: the seam between the optimiser and the backends.
+//!
+//! The optimiser hands an [`Evaluator`] the decision vectors of a whole swarm, contiguous
+//! (`n_particles × n_vars`, row-major), and gets back per particle the objective vector and the
+//! constraint values in an [`Evaluations`]. Nothing in the optimiser knows which backend ran.
+
+mod cpu;
+
+pub use cpu::CpuEvaluator;
+
+use crate::error::Result;
+
+/// Sizes of a problem as an evaluator sees it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Dims {
+    /// Decision variables per particle.
+    pub n_vars: usize,
+    /// Objectives per particle (all minimised).
+    pub n_objectives: usize,
+    /// Constraint values per particle (`g <= 0` is satisfied).
+    pub n_constraints: usize,
+}
+
+/// The results of evaluating a swarm: row-major, one row per particle.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Evaluations {
+    /// Number of particles evaluated.
+    pub n: usize,
+    /// `n × n_objectives` objective values.
+    pub objectives: Vec<f64>,
+    /// `n × n_constraints` constraint values (`g <= 0` is satisfied).
+    pub constraints: Vec<f64>,
+}
+
+impl Evaluations {
+    /// Resizes the buffers for `n` particles of the given dims (reusing their allocation).
+    pub fn resize(&mut self, n: usize, dims: Dims) {
+        self.n = n;
+        self.objectives.resize(n * dims.n_objectives, 0.0);
+        self.constraints.resize(n * dims.n_constraints, 0.0);
+    }
+}
+
+/// Evaluates a whole swarm at a time.
+pub trait Evaluator {
+    /// Sizes of the problem being evaluated.
+    fn dims(&self) -> Dims;
+    /// Human-readable backend description, e.g. `"cpu (2 threads, f64)"` or the GPU adapter name.
+    fn backend(&self) -> String;
+    /// Evaluates `x` (`n × n_vars`, row-major; `n = x.len() / n_vars`) into `out`, which is
+    /// resized as needed. Deterministic: the same `x` gives the same `out`.
+    fn evaluate(&mut self, x: &[f64], out: &mut Evaluations) -> Result<()>;
+}

@@ -1,0 +1,9 @@
+#![doc = include_str!("../README.md")]
+
+pub mod cli;
+pub mod error;
+pub mod eval;
+pub mod problem;
+pub mod robot;
+
+pub use error::{Error, Result};

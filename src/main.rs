@@ -1,0 +1,5 @@
+//! The `trajswarm` command line.
+
+fn main() -> std::process::ExitCode {
+    trajswarm::cli::main()
+}
