@@ -1,6 +1,11 @@
 //! The robot: a serial chain of revolute joints in modified DH (Craig), its kinematics,
 //! inverse kinematics and rigid-body dynamics.
 
+mod dynamics;
+mod kinematics;
 mod model;
+mod vec3;
 
+pub use dynamics::{RneWorkspace, gravity_torque, mass_matrix, rne};
+pub use kinematics::{FkWorkspace, fk_end, fk_frames};
 pub use model::{JointLimits, Link, RobotModel};
