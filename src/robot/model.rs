@@ -1,5 +1,7 @@
 //! [`RobotModel`]: links in modified DH with their inertial parameters, and joint limits.
 
+use std::path::Path;
+
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
@@ -63,12 +65,284 @@ impl RobotModel {
         self.links.len()
     }
 
+    /// Reads a robot from TOML text; `origin` names the text in messages (a file name).
+    ///
+    /// # Format
+    ///
+    /// ```toml
+    /// name = "Puma560-AKB"              # required, non-empty
+    /// gravity = [0.0, 0.0, -9.81]       # required, base frame [m/s²]
+    /// include_motor_inertia = false     # optional (default false: rigid body)
+    ///
+    /// [limits]                          # required; each list has one entry per joint, all > 0
+    /// angle = [3.1, 3.1, 3.1, 3.1, 3.1, 3.1]                    # |q| [rad]
+    /// velocity = [0.876, 0.876, 1.598, 0.876, 0.926, 0.926]     # |qd| [rad/s]
+    /// acceleration = [0.725, 0.725, 2.378, 0.725, 1.45, 1.45]   # |qdd| [rad/s²]
+    /// torque = [44.94, 44.94, 8.866, 44.94, 0.05, 0.05]         # |tau| [N·m]
+    ///
+    /// [[links]]                         # one table per joint, base to tip (at least one)
+    /// alpha_prev = 0.0                  # alpha_{i-1} [rad]      (modified DH, Craig)
+    /// a_prev = 0.0                      # a_{i-1} [m]
+    /// d = 0.0                           # d_i [m]
+    /// theta_offset = 0.0                # optional, theta_i = q_i + theta_offset [rad] (default 0)
+    /// mass = 0.0                        # [kg], >= 0
+    /// com = [0.0, 0.0, 0.0]             # centre of mass in frame {i} [m]
+    /// inertia = [0.0, 0.0, 0.35, 0.0, 0.0, 0.0]  # about the COM, axes of {i} [kg·m²]:
+    ///                                   # [Ixx, Iyy, Izz, Ixy, Iyz, Ixz] or a 3×3 matrix (rows)
+    /// motor_inertia = 291e-6            # optional, rotor inertia Jm, motor side [kg·m²] (default 0)
+    /// gear_ratio = -62.6111             # optional, G (motor/link) (default 1)
+    /// ```
+    ///
+    /// Rules (checked by [`RobotModel::validate`]; every error names the field, e.g.
+    /// `links[2].mass`): unknown keys and missing required keys are errors; every number is
+    /// finite; the four limit lists have one entry per link and are all positive; `mass >= 0`,
+    /// `motor_inertia >= 0`, `gear_ratio != 0`; the inertia matrix is symmetric (a 3×3 matrix
+    /// form must be) and positive semidefinite (eigenvalues `>= -1e-12·max|I|`), and the inertia
+    /// of the link about its joint axis, `Izz + m·(cx² + cy²)`, is positive. (Semidefinite, not
+    /// definite, on purpose: the Puma560's link 1 is known only by `Izz = 0.35` about its axis,
+    /// with `Ixx = Iyy = 0` and no mass.) `examples/robots/puma560.toml` is a complete example.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<RobotModel> {
+        let raw: TomlRobot = toml::from_str(text).map_err(|e| Error::Parse {
+            path: origin.into(),
+            message: e.to_string(),
+        })?;
+        let links = raw
+            .links
+            .into_iter()
+            .enumerate()
+            .map(|(i, l)| {
+                Ok(Link {
+                    alpha_prev: l.alpha_prev,
+                    a_prev: l.a_prev,
+                    d: l.d,
+                    theta_offset: l.theta_offset,
+                    mass: l.mass,
+                    com: l.com,
+                    inertia: l.inertia.six(&format!("links[{i}].inertia"))?,
+                    motor_inertia: l.motor_inertia,
+                    gear_ratio: l.gear_ratio,
+                })
+            })
+            .collect::<Result<Vec<_>>>();
+        let model = links.map(|links| RobotModel {
+            name: raw.name,
+            links,
+            gravity: raw.gravity,
+            limits: JointLimits {
+                angle: raw.limits.angle,
+                velocity: raw.limits.velocity,
+                acceleration: raw.limits.acceleration,
+                torque: raw.limits.torque,
+            },
+            include_motor_inertia: raw.include_motor_inertia,
+        });
+        model
+            .and_then(|m| m.validate().map(|()| m))
+            .map_err(|e| match e {
+                Error::Invalid { field, reason } => Error::Parse {
+                    path: origin.into(),
+                    message: format!("invalid {field}: {reason}"),
+                },
+                other => other,
+            })
+    }
+
+    /// Reads a robot from a TOML file (format: [`RobotModel::from_toml_str`]).
+    pub fn from_toml_file(path: impl AsRef<Path>) -> Result<RobotModel> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Checks the model against the rules listed at [`RobotModel::from_toml_str`]; the error
+    /// ([`Error::Invalid`]) names the first offending field.
+    pub fn validate(&self) -> Result<()> {
+        if self.name.trim().is_empty() {
+            return Err(Error::invalid("name", "must not be empty"));
+        }
+        let n = self.dof();
+        if n == 0 {
+            return Err(Error::invalid("links", "at least one link is needed"));
+        }
+        finite("gravity", &self.gravity)?;
+        for (i, l) in self.links.iter().enumerate() {
+            let f = |name: &str| format!("links[{i}].{name}");
+            finite(&f("alpha_prev"), &[l.alpha_prev])?;
+            finite(&f("a_prev"), &[l.a_prev])?;
+            finite(&f("d"), &[l.d])?;
+            finite(&f("theta_offset"), &[l.theta_offset])?;
+            finite(&f("mass"), &[l.mass])?;
+            finite(&f("com"), &l.com)?;
+            finite(&f("inertia"), &l.inertia)?;
+            finite(&f("motor_inertia"), &[l.motor_inertia])?;
+            finite(&f("gear_ratio"), &[l.gear_ratio])?;
+            if l.mass < 0.0 {
+                return Err(Error::invalid(
+                    f("mass"),
+                    format!("must be >= 0, got {}", l.mass),
+                ));
+            }
+            if l.motor_inertia < 0.0 {
+                return Err(Error::invalid(
+                    f("motor_inertia"),
+                    format!("must be >= 0, got {}", l.motor_inertia),
+                ));
+            }
+            if l.gear_ratio == 0.0 {
+                return Err(Error::invalid(f("gear_ratio"), "must not be 0"));
+            }
+            check_inertia(&f("inertia"), l)?;
+        }
+        let lim = &self.limits;
+        for (name, v) in [
+            ("limits.angle", &lim.angle),
+            ("limits.velocity", &lim.velocity),
+            ("limits.acceleration", &lim.acceleration),
+            ("limits.torque", &lim.torque),
+        ] {
+            if v.len() != n {
+                return Err(Error::invalid(
+                    name,
+                    format!("expected {n} entries (one per link), got {}", v.len()),
+                ));
+            }
+            finite(name, v)?;
+            if let Some(i) = v.iter().position(|x| *x <= 0.0) {
+                return Err(Error::invalid(
+                    format!("{name}[{i}]"),
+                    format!("must be > 0, got {}", v[i]),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The Puma560 of the paper: Table 1 kinematics (modified DH), Armstrong–Khatib–Burdick
     /// dynamics (as in Corke's `mdl_puma560akb.m`), Table 2 limits. Rigid body by default.
     pub fn puma560() -> Self {
         // The data ship inside the crate; parsing them cannot fail (tested).
         parse_akb_json(include_str!("../../data/puma560_akb.json"))
             .expect("embedded Puma560 data are valid")
+    }
+}
+
+/// `[Ixx, Iyy, Izz, Ixy, Iyz, Ixz]` as a symmetric matrix.
+fn inertia_matrix(i: &[f64; 6]) -> nalgebra::Matrix3<f64> {
+    let [ixx, iyy, izz, ixy, iyz, ixz] = *i;
+    nalgebra::Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz)
+}
+
+/// Positive semidefinite, and positive about the joint axis (see `from_toml_str`).
+fn check_inertia(field: &str, l: &Link) -> Result<()> {
+    let m = inertia_matrix(&l.inertia);
+    let eig = m.symmetric_eigenvalues();
+    let scale = m.amax();
+    if let Some(e) = eig.iter().find(|e| **e < -1e-12 * scale) {
+        return Err(Error::invalid(
+            field,
+            format!("must be positive semidefinite; it has the eigenvalue {e:e} kg·m²"),
+        ));
+    }
+    let axis = l.inertia[2] + l.mass * (l.com[0] * l.com[0] + l.com[1] * l.com[1]);
+    if axis <= 0.0 {
+        return Err(Error::invalid(
+            field,
+            "the inertia about the joint axis, Izz + m·(cx² + cy²), must be positive",
+        ));
+    }
+    Ok(())
+}
+
+/// Error naming `name[i]` if an entry is not finite.
+fn finite(name: &str, v: &[f64]) -> Result<()> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) if v.len() == 1 => Err(Error::invalid(name, format!("not finite ({})", v[i]))),
+        Some(i) => Err(Error::invalid(
+            format!("{name}[{i}]"),
+            format!("not finite ({})", v[i]),
+        )),
+    }
+}
+
+/// The TOML robot file (see [`RobotModel::from_toml_str`]).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlRobot {
+    name: String,
+    gravity: [f64; 3],
+    #[serde(default)]
+    include_motor_inertia: bool,
+    limits: TomlLimits,
+    links: Vec<TomlLink>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlLimits {
+    angle: Vec<f64>,
+    velocity: Vec<f64>,
+    acceleration: Vec<f64>,
+    torque: Vec<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlLink {
+    alpha_prev: f64,
+    a_prev: f64,
+    d: f64,
+    #[serde(default)]
+    theta_offset: f64,
+    mass: f64,
+    com: [f64; 3],
+    inertia: TomlInertia,
+    #[serde(default)]
+    motor_inertia: f64,
+    #[serde(default = "unit_gear")]
+    gear_ratio: f64,
+}
+
+fn unit_gear() -> f64 {
+    1.0
+}
+
+/// The inertia, as six numbers or as a 3×3 matrix (checked for symmetry).
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum TomlInertia {
+    Six([f64; 6]),
+    Matrix([[f64; 3]; 3]),
+    Other(toml::Value),
+}
+
+impl TomlInertia {
+    fn six(self, field: &str) -> Result<[f64; 6]> {
+        match self {
+            TomlInertia::Six(v) => Ok(v),
+            TomlInertia::Matrix(m) => {
+                finite(field, m.as_flattened())?;
+                let tol = 1e-12 * m.as_flattened().iter().fold(1.0f64, |a, x| a.max(x.abs()));
+                for (r, c) in [(0, 1), (1, 2), (0, 2)] {
+                    if (m[r][c] - m[c][r]).abs() > tol {
+                        return Err(Error::invalid(
+                            field,
+                            format!(
+                                "must be symmetric: [{r}][{c}] = {} but [{c}][{r}] = {}",
+                                m[r][c], m[c][r]
+                            ),
+                        ));
+                    }
+                }
+                Ok([m[0][0], m[1][1], m[2][2], m[0][1], m[1][2], m[0][2]])
+            }
+            TomlInertia::Other(v) => Err(Error::invalid(
+                field,
+                format!(
+                    "expected [Ixx, Iyy, Izz, Ixy, Iyz, Ixz] or a 3×3 matrix of numbers, got {v}"
+                ),
+            )),
+        }
     }
 }
 

@@ -1,0 +1,150 @@
+//! Robot TOML files: the shipped examples load, and bad files give errors that name the field.
+
+use trajswarm::robot::{RneWorkspace, RobotModel, fk_end, ik_all, rne};
+
+const PUMA: &str = include_str!("../examples/robots/puma560.toml");
+
+#[test]
+fn puma_example_equals_the_preset() {
+    let file = RobotModel::from_toml_file("examples/robots/puma560.toml").unwrap();
+    assert_eq!(file, RobotModel::puma560());
+    RobotModel::puma560().validate().unwrap();
+}
+
+#[test]
+fn arm3_example_has_fk_and_rne_but_no_closed_form_ik() {
+    let arm = RobotModel::from_toml_file("examples/robots/arm3.toml").unwrap();
+    assert_eq!(arm.dof(), 3);
+    // Stretched out horizontally: the elbow is 0.4 m in front of the shoulder, 0.3 m up.
+    let t = fk_end(&arm, &[0.0, 0.0, 0.0]);
+    assert!((t[(0, 3)] - 0.4).abs() < 1e-15 && (t[(2, 3)] - 0.3).abs() < 1e-15);
+    // Static holding torque at the shoulder: both links' weight times their lever arms.
+    let mut ws = RneWorkspace::new(&arm);
+    let mut tau = [0.0; 3];
+    rne(&arm, &mut ws, &[0.0; 3], &[0.0; 3], &[0.0; 3], &mut tau);
+    let lever = 9.81 * (3.0 * 0.2 + 1.5 * (0.4 + 0.175));
+    assert!((tau[1].abs() - lever).abs() < 1e-12, "{tau:?} vs {lever}");
+    assert!((tau[2].abs() - 9.81 * 1.5 * 0.175).abs() < 1e-12);
+    assert!(tau[0].abs() < 1e-12);
+    let err = ik_all(&arm, &t).unwrap_err().to_string();
+    assert!(err.contains("Pieper"), "{err}");
+}
+
+/// Parses `text` and returns the error message, which must exist.
+fn error_of(text: &str) -> String {
+    match RobotModel::from_toml_str(text, "bad.toml") {
+        Ok(_) => panic!("accepted a bad robot:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// The Puma file with the first occurrence of `from` replaced by `to`.
+fn puma_with(from: &str, to: &str) -> String {
+    assert!(PUMA.contains(from), "{from}");
+    PUMA.replacen(from, to, 1)
+}
+
+#[test]
+fn bad_robot_files_name_the_field() {
+    let cases = [
+        // (edit, words the message must contain)
+        (
+            puma_with("mass = 17.4", "mass = 17.4\nmas = 1.0"),
+            vec!["unknown field", "mas"],
+        ),
+        (
+            puma_with("name = \"Puma560-AKB\"", ""),
+            vec!["missing field", "name"],
+        ),
+        (
+            puma_with("mass = 17.4\n", ""),
+            vec!["missing field", "mass"],
+        ),
+        (
+            puma_with("mass = 17.4", "mass = -17.4"),
+            vec!["links[1].mass", ">= 0"],
+        ),
+        (
+            puma_with(
+                "torque = [44.94, 44.94, 8.866, 44.94, 0.05, 0.05]",
+                "torque = [1.0]",
+            ),
+            vec!["limits.torque", "expected 6"],
+        ),
+        (
+            puma_with("velocity = [0.876,", "velocity = [0.0,"),
+            vec!["limits.velocity[0]", "> 0"],
+        ),
+        (
+            puma_with("d = 0.2435", "d = nan"),
+            vec!["links[1].d", "finite"],
+        ),
+        (
+            puma_with("com = [0.068,", "com = [inf,"),
+            vec!["links[1].com[0]", "finite"],
+        ),
+        (
+            puma_with(
+                "inertia = [0.13, 0.524, 0.539, 0.0, 0.0, 0.0]",
+                "inertia = [0.13, 0.524, 0.539, 1.0, 0.0, 0.0]",
+            ),
+            vec!["links[1].inertia", "semidefinite"],
+        ),
+        (
+            puma_with(
+                "inertia = [0.13, 0.524, 0.539, 0.0, 0.0, 0.0]",
+                "inertia = [[0.13, 0.01, 0.0], [0.0, 0.524, 0.0], [0.0, 0.0, 0.539]]",
+            ),
+            vec!["links[1].inertia", "symmetric"],
+        ),
+        (
+            puma_with(
+                "inertia = [0.13, 0.524, 0.539, 0.0, 0.0, 0.0]",
+                "inertia = [0.13, 0.524]",
+            ),
+            vec!["links[1].inertia", "Ixx"],
+        ),
+        (
+            puma_with(
+                "inertia = [0.0, 0.0, 0.35, 0.0, 0.0, 0.0]",
+                "inertia = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+            ),
+            vec!["links[0].inertia", "joint axis"],
+        ),
+        (
+            puma_with("gear_ratio = 107.815", "gear_ratio = 0.0"),
+            vec!["gear_ratio"],
+        ),
+        (
+            puma_with("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, -9.81]"),
+            vec!["gravity"],
+        ),
+        ("this is not toml".to_string(), vec!["bad.toml"]),
+    ];
+    for (text, words) in cases {
+        let msg = error_of(&text);
+        for w in words {
+            assert!(msg.contains(w), "message {msg:?} lacks {w:?}");
+        }
+        assert!(msg.contains("bad.toml"), "{msg}");
+    }
+    let err = RobotModel::from_toml_file("no/such/robot.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("no/such/robot.toml"), "{err}");
+}
+
+#[test]
+fn validate_checks_a_model_built_in_code() {
+    let mut m = RobotModel::puma560();
+    m.limits.angle.pop();
+    assert!(
+        m.validate()
+            .unwrap_err()
+            .to_string()
+            .contains("limits.angle")
+    );
+    let mut m = RobotModel::puma560();
+    m.links.clear();
+    assert!(m.validate().is_err());
+}
