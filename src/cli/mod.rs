@@ -1,6 +1,7 @@
 //! The `trajswarm` command line: one module per subcommand (or family of subcommands).
 
 mod jsonl;
+mod robot_tools;
 
 use std::process::ExitCode;
 
@@ -15,13 +16,24 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Forward kinematics, JSON Lines: {"q":[..]} -> {"T":[[..] x4]} (end frame in the base, rows).
+    Fk(robot_tools::RobotArgs),
+    /// Inverse kinematics (Pieper closed form), JSON Lines: {"T":[[..] x4]} -> {"solutions":[[..],..]}.
+    Ik(robot_tools::RobotArgs),
+    /// Inverse dynamics (Newton–Euler), JSON Lines: {"q":[..],"qd":[..],"qdd":[..]} -> {"tau":[..]} [N·m].
+    Rne(robot_tools::RobotArgs),
+}
 
 /// Parses the command line, runs the subcommand, and turns an error into a message on stderr
 /// and a non-zero exit status.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::Fk(args) => robot_tools::fk(&args),
+        Command::Ik(args) => robot_tools::ik(&args),
+        Command::Rne(args) => robot_tools::rne_tool(&args),
+    }
 }
 
 /// Prints `err` (with its causes) on stderr as `trajswarm: ...` and returns exit status 1.

@@ -45,7 +45,7 @@ const BOUNDARY_TOL: f64 = 1e-12;
 
 /// Wraps an angle [rad] to (-pi, pi].
 pub fn wrap_angle(x: f64) -> f64 {
-    let y = x.rem_euclid(2.0 * PI);
+    let y = x.rem_euclid(2.0 * PI) + 0.0; // `+ 0.0` turns -0 into +0
     if y > PI { y - 2.0 * PI } else { y }
 }
 
