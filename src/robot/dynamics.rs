@@ -13,6 +13,7 @@
 use nalgebra::DMatrix;
 
 use super::model::RobotModel;
+use super::trig::sin_cos;
 use super::vec3::{V3, add, cross, mat_vec, rot_to_next, rot_to_prev, scale};
 
 /// Per-link constants of the Newton–Euler recursion, precomputed from the model.
@@ -118,8 +119,11 @@ fn newton_euler(
     with_gravity: bool,
     tau: &mut [f64],
 ) {
+    // Slices of length n let the compiler drop the bounds checks below.
     let n = ws.links.len();
-    let (links, cs, force, moment) = (&ws.links, &mut ws.cs, &mut ws.force, &mut ws.moment);
+    let (links, cs) = (&ws.links[..n], &mut ws.cs[..n]);
+    let (force, moment) = (&mut ws.force[..n], &mut ws.moment[..n]);
+    let (q, qd, qdd, tau) = (&q[..n], &qd[..n], &qdd[..n], &mut tau[..n]);
     // Outward iteration, i: 0 -> n-1 (eq. 24-29), in frame {i}.
     let mut w: V3 = [0.0; 3];
     let mut wd: V3 = [0.0; 3];
@@ -130,7 +134,7 @@ fn newton_euler(
     };
     for i in 0..n {
         let l = &links[i];
-        let (s, c) = (q[i] + l.offset).sin_cos();
+        let (s, c) = sin_cos(q[i] + l.offset);
         cs[i] = (c, s);
         let (qdi, qddi) = (qd[i], qdd[i]);
         // eq. 26: linear acceleration of origin i, computed in {i-1} then rotated.

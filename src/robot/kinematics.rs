@@ -7,6 +7,7 @@
 use nalgebra::Matrix4;
 
 use super::model::RobotModel;
+use super::trig::sin_cos;
 
 /// A rigid transform kept as a rotation (rows) and a translation: cheaper to chain than a
 /// 4×4 matrix.
@@ -31,10 +32,8 @@ impl Pose {
         let ly = [-s, c * ca, c * sa];
         let lz = [0.0, -sa, ca];
         let lp = [a, -sa * d, ca * d];
-        let r = &self.r;
         let mut out = Pose::IDENTITY;
-        for row in 0..3 {
-            let rr = r[row];
+        for (row, rr) in self.r.iter().enumerate() {
             out.r[row] = [
                 rr[0] * lx[0] + rr[1] * lx[1] + rr[2] * lx[2],
                 rr[0] * ly[0] + rr[1] * ly[1] + rr[2] * ly[2],
@@ -68,8 +67,8 @@ fn walk(model: &RobotModel, q: &[f64], mut visit: impl FnMut(usize, &Pose)) -> P
     );
     let mut pose = Pose::IDENTITY;
     for (i, (link, &qi)) in model.links.iter().zip(q).enumerate() {
-        let (sa, ca) = link.alpha_prev.sin_cos();
-        let (s, c) = (qi + link.theta_offset).sin_cos();
+        let (sa, ca) = sin_cos(link.alpha_prev);
+        let (s, c) = sin_cos(qi + link.theta_offset);
         pose = pose.then_link(ca, sa, link.a_prev, link.d, c, s);
         visit(i, &pose);
     }

@@ -5,6 +5,7 @@ mod dynamics;
 mod ik;
 mod kinematics;
 mod model;
+mod trig;
 mod vec3;
 
 pub use dynamics::{RneWorkspace, gravity_torque, mass_matrix, rne};
