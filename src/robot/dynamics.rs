@@ -222,12 +222,11 @@ pub fn mass_matrix(model: &RobotModel, ws: &mut RneWorkspace, q: &[f64]) -> DMat
     let mut m = DMatrix::zeros(n, n);
     let zeros = std::mem::take(&mut ws.zeros);
     let mut unit = std::mem::take(&mut ws.unit);
-    let mut col = vec![0.0; n];
-    for j in 0..n {
+    // Column-major storage: column j is the slice [j·n, (j+1)·n).
+    for (j, col) in m.as_mut_slice().chunks_exact_mut(n).enumerate() {
         unit[j] = 1.0;
-        newton_euler(ws, q, &zeros, &unit, false, &mut col);
+        newton_euler(ws, q, &zeros, &unit, false, col);
         unit[j] = 0.0;
-        m.column_mut(j).copy_from_slice(&col);
     }
     ws.zeros = zeros;
     ws.unit = unit;

@@ -101,6 +101,10 @@ impl RobotModel {
     /// of the link about its joint axis, `Izz + m·(cx² + cy²)`, is positive. (Semidefinite, not
     /// definite, on purpose: the Puma560's link 1 is known only by `Izz = 0.35` about its axis,
     /// with `Ixx = Iyy = 0` and no mass.) `examples/robots/puma560.toml` is a complete example.
+    ///
+    /// # Errors
+    /// [`Error::Parse`] with `origin` as the path: TOML syntax, unknown or missing keys, wrong
+    /// types or lengths of fixed-size arrays, and any rule above (`invalid <field>: <reason>`).
     pub fn from_toml_str(text: &str, origin: &str) -> Result<RobotModel> {
         let raw: TomlRobot = toml::from_str(text).map_err(|e| Error::Parse {
             path: origin.into(),
