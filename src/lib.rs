@@ -5,5 +5,6 @@ pub mod error;
 pub mod eval;
 pub mod problem;
 pub mod robot;
+pub mod trajectory;
 
 pub use error::{Error, Result};

@@ -1,0 +1,501 @@
+//! Constraint maxima (paper eq. 48): per joint, the maximum over `[t_0, t_m]` of `|q|`, `|q̇|`,
+//! `|q̈|` and `|τ|`, and where it occurs. Eq. 48 states each limit as a pair
+//! `x_min <= x(t) <= x_max`; with symmetric limits (Table 2) the pair is `max |x| <= limit`.
+//!
+//! ## Kinematic maxima: exact
+//!
+//! On each span the joint angle is a quintic in the local time, so the maxima are found from the
+//! polynomial's critical points, by isolating roots through the chain of derivatives:
+//! the jerk `q⃛` is a quadratic (closed-form roots); they split the span into intervals where
+//! `q̈` is monotone, each holding at most one root of `q̈`, found by safeguarded Newton
+//! (bisection fallback) to machine precision; those split the span into intervals where `q̇` is
+//! monotone, giving the roots of `q̇` the same way. The candidates (span ends and all the roots of
+//! the derivatives) include every local extremum, so the maxima are the continuous ones up to
+//! rounding; a root found to `δ` changes the value only by `O(δ²)` (the derivative vanishes
+//! there).
+//!
+//! ## Torque maxima: sampled and refined
+//!
+//! Torques come from Newton–Euler at samples laid out per span ([`TorqueSampling`]): `K` samples
+//! per span at `s = h_j · i / K`, `i = 0..K`, plus the end point `t_m`. For each joint, every
+//! local maximum of the sampled `|τ_j|` is scored by the vertex of the parabola through it and
+//! its two neighbours, and the best-scoring one is refined by `refine_steps` steps of
+//! successive parabolic interpolation on the true `|τ_j(t)|` (one Newton–Euler call each; every
+//! such call also updates the other joints' maxima).
+//!
+//! **Error bound.** Every reported value is a true `|τ_j(t)|` at some `t`, so the result never
+//! exceeds the continuous maximum `M`. From the samples alone, `M - M_sampled <= (Δ/2)² ·
+//! max|τ̈_j| / 2`, `Δ` the largest sample spacing (the peak lies within `Δ/2` of a sample).
+//! Each parabolic step shrinks the distance `δ` to the peak superlinearly (`δ' ≈ C δ²`-like with
+//! `C ~ |τ⃛ / τ̈|`), and the value error is `|τ̈| δ² / 2`. On the reference cases with the
+//! default density (≈ 200 samples, 2 steps) the refined maxima agree with the reference
+//! continuous maxima to better than 1e-6 relative (tests/trajectory_reference.rs checks 1e-4);
+//! unrefined samples at this density are off by up to ~1e-3. The only way to miss by more is a
+//! second peak whose parabolic score is lower but whose true value is higher, i.e. two peaks
+//! whose values differ by less than the score error (`O(Δ³ |τ⃛|)`), which bounds the miss too.
+
+use super::bspline::{N_COEF, QuinticBSpline, eval_poly};
+
+/// Per joint: the maximum of `|x_j(t)|` over the trajectory and a time where it occurs.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct JointMaxima {
+    /// `max_t |x_j(t)|` per joint (unit of the quantity).
+    pub max_abs: Vec<f64>,
+    /// Time of the maximum per joint [s].
+    pub t_at: Vec<f64>,
+}
+
+impl JointMaxima {
+    /// Resets to `n` joints with maxima `-inf` (no allocation if the capacity suffices).
+    pub fn reset(&mut self, n: usize) {
+        self.max_abs.clear();
+        self.max_abs.resize(n, f64::NEG_INFINITY);
+        self.t_at.clear();
+        self.t_at.resize(n, 0.0);
+    }
+
+    #[inline]
+    fn update(&mut self, j: usize, value: f64, t: f64) {
+        let v = value.abs();
+        if v > self.max_abs[j] {
+            self.max_abs[j] = v;
+            self.t_at[j] = t;
+        }
+    }
+}
+
+/// Maxima of `|q|` [rad], `|q̇|` [rad/s] and `|q̈|` [rad/s²] per joint.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct KinematicMaxima {
+    /// Joint angle maxima [rad].
+    pub angle: JointMaxima,
+    /// Joint velocity maxima [rad/s].
+    pub velocity: JointMaxima,
+    /// Joint acceleration maxima [rad/s²].
+    pub acceleration: JointMaxima,
+}
+
+/// Roots of `a s² + b s + c` inside `(0, h)`, ascending; returns the count.
+fn quadratic_roots_in(a: f64, b: f64, c: f64, h: f64, out: &mut [f64; 2]) -> usize {
+    let mut n = 0;
+    let mut push = |r: f64| {
+        if r > 0.0 && r < h {
+            out[n] = r;
+            n += 1;
+        }
+    };
+    if a == 0.0 {
+        if b != 0.0 {
+            push(-c / b);
+        }
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc >= 0.0 {
+            // Numerically stable form (no cancellation).
+            let q = -0.5 * (b + b.signum() * disc.sqrt());
+            if q != 0.0 {
+                let (r1, r2) = (q / a, c / q);
+                let (lo, hi) = if r1 <= r2 { (r1, r2) } else { (r2, r1) };
+                push(lo);
+                if hi != lo {
+                    push(hi);
+                }
+            } else {
+                push(0.0); // b = c = 0: double root at 0, never inside (0, h)
+            }
+        }
+    }
+    n
+}
+
+/// A root of `f` in `[a, b]` where `f(a)` and `f(b)` have opposite signs; `f` returns the value
+/// and the derivative. Newton steps, with bisection whenever a step leaves the bracket.
+fn bracketed_root(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64) -> f64 {
+    let tol = 1e-15 * (b - a).max(a.abs().max(b.abs()));
+    let mut x = 0.5 * (a + b);
+    for _ in 0..100 {
+        let (fx, dfx) = f(x);
+        if fx == 0.0 {
+            return x;
+        }
+        if (fx > 0.0) == (fa > 0.0) {
+            a = x;
+        } else {
+            b = x;
+        }
+        let newton = x - fx / dfx;
+        let next = if newton > a && newton < b {
+            newton
+        } else {
+            0.5 * (a + b)
+        };
+        if (next - x).abs() <= tol || b - a <= tol {
+            return next;
+        }
+        x = next;
+    }
+    x
+}
+
+/// Roots of `f` (value, derivative) in `[0, h]`, where `f` is monotone between consecutive
+/// `breaks` (ascending, from `0` to `h`); appended to `out[count..]`, returns the new count.
+fn monotone_roots<const N: usize>(
+    f: impl Fn(f64) -> (f64, f64) + Copy,
+    breaks: &[f64],
+    out: &mut [f64; N],
+) -> usize {
+    let mut n = 0;
+    let mut fa = f(breaks[0]).0;
+    for w in breaks.windows(2) {
+        let fb = f(w[1]).0;
+        if n < N {
+            if fa == 0.0 {
+                out[n] = w[0];
+                n += 1;
+            } else if (fa > 0.0) != (fb > 0.0) && fb != 0.0 {
+                out[n] = bracketed_root(f, w[0], w[1], fa);
+                n += 1;
+            }
+        }
+        fa = fb;
+    }
+    if n < N && fa == 0.0 {
+        out[n] = breaks[breaks.len() - 1];
+        n += 1;
+    }
+    n
+}
+
+/// Exact maxima of `|q|`, `|q̇|`, `|q̈|` of every joint of `spline` into `out`.
+pub fn kinematic_maxima_into(spline: &QuinticBSpline, out: &mut KinematicMaxima) {
+    let n = spline.n_joints();
+    out.angle.reset(n);
+    out.velocity.reset(n);
+    out.acceleration.reset(n);
+    let times = spline.times();
+    for span in 0..spline.n_spans() {
+        let h = spline.span_length(span);
+        let t0 = times[span];
+        for j in 0..n {
+            let c: &[f64; N_COEF] = spline.span_coefficients(span, j);
+            let at = |s: f64| eval_poly(c, s);
+            // Critical points of q̈: roots of q⃛ (quadratic).
+            let mut r3 = [0.0; 2];
+            let n3 = quadratic_roots_in(60.0 * c[5], 24.0 * c[4], 6.0 * c[3], h, &mut r3);
+            // Roots of q̈, isolated by the roots of q⃛.
+            let mut breaks = [0.0; 6];
+            breaks[1..=n3].copy_from_slice(&r3[..n3]);
+            breaks[n3 + 1] = h;
+            let mut r2 = [0.0; 3];
+            let n2 = monotone_roots(
+                |s| {
+                    let d = at(s);
+                    (d[2], d[3])
+                },
+                &breaks[..n3 + 2],
+                &mut r2,
+            );
+            // Roots of q̇, isolated by the roots of q̈.
+            breaks[1..=n2].copy_from_slice(&r2[..n2]);
+            breaks[n2 + 1] = h;
+            let mut r1 = [0.0; 4];
+            let n1 = monotone_roots(
+                |s| {
+                    let d = at(s);
+                    (d[1], d[2])
+                },
+                &breaks[..n2 + 2],
+                &mut r1,
+            );
+            // Candidates: span ends and the roots of all derivatives (a superset of the
+            // critical points of each quantity, so a near-tangent root missed by rounding
+            // still leaves its neighbourhood represented).
+            for &s in [0.0, h].iter().chain(&r3[..n3]).chain(&r2[..n2]).chain(&r1[..n1]) {
+                let d = at(s);
+                out.angle.update(j, d[0], t0 + s);
+                out.velocity.update(j, d[1], t0 + s);
+                out.acceleration.update(j, d[2], t0 + s);
+            }
+        }
+    }
+}
+
+/// Where the torques are sampled: `per_span` samples in each span at `s = h_j · i / per_span`,
+/// `i = 0..per_span`, then the end point `t_m` (span `m-1`, `s = h_{m-1}`): `m · per_span + 1`
+/// samples, span-major. This layout (the same sample index of the same span for every
+/// trajectory) is what a GPU or SIMD backend mirrors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TorqueSampling {
+    /// Samples per span (`K >= 1`).
+    pub per_span: usize,
+    /// Parabolic refinement steps per joint (0 = sampled maximum only).
+    pub refine_steps: usize,
+}
+
+impl TorqueSampling {
+    /// `K = ceil(total / m)` samples per span for about `total` samples over `m` spans, with
+    /// the default 2 refinement steps.
+    pub fn from_total(total: usize, m: usize) -> Self {
+        Self {
+            per_span: total.div_ceil(m.max(1)).max(1),
+            refine_steps: 2,
+        }
+    }
+
+    /// Number of samples for `m` spans: `m · per_span + 1`.
+    pub fn n_samples(&self, m: usize) -> usize {
+        m * self.per_span + 1
+    }
+
+    /// Span index and local time [s] of sample `k` on `spline`.
+    #[inline]
+    pub fn sample_point(&self, spline: &QuinticBSpline, k: usize) -> (usize, f64) {
+        let m = spline.n_spans();
+        if k >= m * self.per_span {
+            (m - 1, spline.span_length(m - 1))
+        } else {
+            let (span, i) = (k / self.per_span, k % self.per_span);
+            (span, spline.span_length(span) * i as f64 / self.per_span as f64)
+        }
+    }
+}
+
+/// Scratch memory for [`torque_maxima_into`], sized for `n` joints and `n_samples` samples.
+#[derive(Clone, Debug, Default)]
+pub struct TorqueScratch {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    tau: Vec<f64>,
+    /// `|τ|` per sample, `n_samples × n`.
+    abs_tau: Vec<f64>,
+    /// Sample times [s].
+    t: Vec<f64>,
+}
+
+impl TorqueScratch {
+    /// Scratch for `n` joints and up to `n_samples` samples.
+    pub fn new(n: usize, n_samples: usize) -> Self {
+        Self {
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            qdd: vec![0.0; n],
+            tau: vec![0.0; n],
+            abs_tau: Vec::with_capacity(n_samples * n),
+            t: Vec::with_capacity(n_samples),
+        }
+    }
+}
+
+/// Evaluates the torque at `t` through `dynamics`, updating every joint's maximum; returns
+/// `|τ_joint(t)|`.
+fn torque_at<F>(
+    spline: &QuinticBSpline,
+    t: f64,
+    ws: &mut TorqueScratch,
+    dynamics: &mut F,
+    out: &mut JointMaxima,
+    joint: usize,
+) -> f64
+where
+    F: FnMut(&[f64], &[f64], &[f64], &mut [f64]),
+{
+    let span = spline.span_of(t);
+    let s = t - spline.times()[span];
+    spline.kinematics_in_span(span, s, &mut ws.q, &mut ws.qd, &mut ws.qdd);
+    dynamics(&ws.q, &ws.qd, &ws.qdd, &mut ws.tau);
+    for (j, &v) in ws.tau.iter().enumerate() {
+        out.update(j, v, t);
+    }
+    ws.tau[joint].abs()
+}
+
+/// Abscissa of the vertex of the parabola through three points (`x0 < x1 < x2`), clamped into
+/// `[x0, x2]`; `None` when the points are collinear.
+fn parabola_vertex(x0: f64, f0: f64, x1: f64, f1: f64, x2: f64, f2: f64) -> Option<f64> {
+    let (d0, d2) = (x1 - x0, x1 - x2);
+    let num = d0 * d0 * (f1 - f2) - d2 * d2 * (f1 - f0);
+    let den = d0 * (f1 - f2) - d2 * (f1 - f0);
+    if den == 0.0 || !den.is_finite() {
+        return None;
+    }
+    Some((x1 - 0.5 * num / den).clamp(x0, x2))
+}
+
+/// Value at the vertex of the parabola through three points (the score of a sampled peak).
+fn parabola_peak(x0: f64, f0: f64, x1: f64, f1: f64, x2: f64, f2: f64) -> f64 {
+    match parabola_vertex(x0, f0, x1, f1, x2, f2) {
+        None => f1,
+        Some(xv) => {
+            // Lagrange form at xv.
+            let l0 = (xv - x1) * (xv - x2) / ((x0 - x1) * (x0 - x2));
+            let l1 = (xv - x0) * (xv - x2) / ((x1 - x0) * (x1 - x2));
+            let l2 = (xv - x0) * (xv - x1) / ((x2 - x0) * (x2 - x1));
+            (f0 * l0 + f1 * l1 + f2 * l2).max(f1)
+        }
+    }
+}
+
+/// Maxima of `|τ_j(t)|` over the trajectory (see the module docs for the sampling, the
+/// refinement and the error bound). `dynamics(q, q̇, q̈, τ)` is the inverse dynamics [N·m],
+/// normally [`crate::robot::rne`] with its workspace.
+pub fn torque_maxima_into<F>(
+    spline: &QuinticBSpline,
+    sampling: TorqueSampling,
+    ws: &mut TorqueScratch,
+    mut dynamics: F,
+    out: &mut JointMaxima,
+) where
+    F: FnMut(&[f64], &[f64], &[f64], &mut [f64]),
+{
+    let n = spline.n_joints();
+    let n_samples = sampling.n_samples(spline.n_spans());
+    out.reset(n);
+    ws.abs_tau.clear();
+    ws.t.clear();
+    let times = spline.times();
+    for k in 0..n_samples {
+        let (span, s) = sampling.sample_point(spline, k);
+        spline.kinematics_in_span(span, s, &mut ws.q, &mut ws.qd, &mut ws.qdd);
+        dynamics(&ws.q, &ws.qd, &ws.qdd, &mut ws.tau);
+        let t = times[span] + s;
+        ws.t.push(t);
+        for (j, &v) in ws.tau.iter().enumerate() {
+            ws.abs_tau.push(v.abs());
+            out.update(j, v, t);
+        }
+    }
+    if sampling.refine_steps == 0 || n_samples < 3 {
+        return;
+    }
+    for joint in 0..n {
+        // The sampled local maximum with the best parabolic score (interior samples only: a
+        // peak on an end sample is the end point itself, already exact).
+        let mut best: Option<(usize, f64)> = None;
+        for k in 1..n_samples - 1 {
+            let (fa, fb, fc) = (
+                ws.abs_tau[(k - 1) * n + joint],
+                ws.abs_tau[k * n + joint],
+                ws.abs_tau[(k + 1) * n + joint],
+            );
+            if fb >= fa && fb >= fc && (fb > fa || fb > fc) {
+                let score = parabola_peak(ws.t[k - 1], fa, ws.t[k], fb, ws.t[k + 1], fc);
+                if best.is_none_or(|(_, s)| score > s) {
+                    best = Some((k, score));
+                }
+            }
+        }
+        let Some((k, _)) = best else { continue };
+        let (mut x0, mut x1, mut x2) = (ws.t[k - 1], ws.t[k], ws.t[k + 1]);
+        let (mut f0, mut f1, mut f2) = (
+            ws.abs_tau[(k - 1) * n + joint],
+            ws.abs_tau[k * n + joint],
+            ws.abs_tau[(k + 1) * n + joint],
+        );
+        for _ in 0..sampling.refine_steps {
+            let Some(xv) = parabola_vertex(x0, f0, x1, f1, x2, f2) else {
+                break;
+            };
+            if xv <= x0 || xv >= x2 || xv == x1 {
+                break;
+            }
+            let fv = torque_at(spline, xv, ws, &mut dynamics, out, joint);
+            // Keep a bracket (x0 < x1 < x2, f1 the largest) around the peak.
+            if xv < x1 {
+                if fv >= f1 {
+                    (x2, f2, x1, f1) = (x1, f1, xv, fv);
+                } else {
+                    (x0, f0) = (xv, fv);
+                }
+            } else if fv >= f1 {
+                (x0, f0, x1, f1) = (x1, f1, xv, fv);
+            } else {
+                (x2, f2) = (xv, fv);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::trajectory::BoundaryConditions;
+
+    #[test]
+    fn quadratic_roots_are_stable() {
+        let mut r = [0.0; 2];
+        // (s - 0.25)(s - 0.75) = s² - s + 0.1875
+        assert_eq!(quadratic_roots_in(1.0, -1.0, 0.1875, 1.0, &mut r), 2);
+        assert!((r[0] - 0.25).abs() < 1e-15 && (r[1] - 0.75).abs() < 1e-15);
+        // Tiny leading coefficient: the root near -c/b survives.
+        assert_eq!(quadratic_roots_in(1e-20, 2.0, -1.0, 1.0, &mut r), 1);
+        assert!((r[0] - 0.5).abs() < 1e-15);
+        assert_eq!(quadratic_roots_in(0.0, 0.0, 1.0, 1.0, &mut r), 0);
+        assert_eq!(quadratic_roots_in(1.0, 0.0, 1.0, 1.0, &mut r), 0);
+    }
+
+    /// Kinematic maxima against a dense scan (which can only be lower, and close).
+    #[test]
+    fn kinematic_maxima_bound_a_dense_scan() {
+        let times = [0.0, 0.9, 2.2, 2.9, 4.5];
+        let via = [0.0, 1.0, -0.5, 0.7, 0.2, -0.3, 1.2, 0.4, -1.0, 0.0];
+        let s = QuinticBSpline::new(&times, &via, 2, &BoundaryConditions::zero(2)).unwrap();
+        let mut km = KinematicMaxima::default();
+        kinematic_maxima_into(&s, &mut km);
+        let (mut q, mut qd, mut qdd, mut qddd) = ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
+        let mut scan = [[0.0f64; 2]; 3];
+        let count = 200_001;
+        for i in 0..count {
+            let t = 4.5 * i as f64 / (count - 1) as f64;
+            s.state(t, &mut q, &mut qd, &mut qdd, &mut qddd);
+            for j in 0..2 {
+                scan[0][j] = scan[0][j].max(q[j].abs());
+                scan[1][j] = scan[1][j].max(qd[j].abs());
+                scan[2][j] = scan[2][j].max(qdd[j].abs());
+            }
+        }
+        for (cat, m) in [&km.angle, &km.velocity, &km.acceleration].iter().enumerate() {
+            for j in 0..2 {
+                let (exact, sampled) = (m.max_abs[j], scan[cat][j]);
+                assert!(exact >= sampled - 1e-13, "cat {cat} joint {j}: {exact} < {sampled}");
+                assert!(exact - sampled < 1e-8 * exact, "cat {cat} joint {j}: {exact} vs {sampled}");
+            }
+        }
+    }
+
+    /// Refinement with a synthetic "torque" `τ = (q̇, q̈)`, whose continuous maxima the exact
+    /// kinematic maxima give independently.
+    #[test]
+    fn refinement_reaches_the_continuous_maximum() {
+        let times = [0.0, 1.3, 2.0, 3.1];
+        let s = QuinticBSpline::new(&times, &[0.0, 1.0, 0.6, -0.4], 1, &BoundaryConditions::zero(1))
+            .unwrap();
+        let dynamics = |_: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]| {
+            tau[0] = qd[0];
+            tau[1] = qdd[0];
+        };
+        let two = QuinticBSpline::new(
+            &times,
+            &[0.0, 0.0, 1.0, 1.0, 0.6, 0.6, -0.4, -0.4],
+            2,
+            &BoundaryConditions::zero(2),
+        )
+        .unwrap();
+        let mut km = KinematicMaxima::default();
+        kinematic_maxima_into(&s, &mut km);
+        let exact = [km.velocity.max_abs[0], km.acceleration.max_abs[0]];
+        let mut ws = TorqueScratch::new(2, 32);
+        let mut out = JointMaxima::default();
+        let coarse = TorqueSampling { per_span: 5, refine_steps: 0 };
+        torque_maxima_into(&two, coarse, &mut ws, dynamics, &mut out);
+        let sampled = out.max_abs.clone();
+        let fine = TorqueSampling { per_span: 5, refine_steps: 3 };
+        torque_maxima_into(&two, fine, &mut ws, dynamics, &mut out);
+        for j in 0..2 {
+            let (e, r, smp) = (exact[j], out.max_abs[j], sampled[j]);
+            assert!(e - smp > 1e-4 * e, "the test needs a peak the samples miss ({smp} vs {e})");
+            assert!(r <= e * (1.0 + 1e-12), "refined {r} above the continuous {e}");
+            assert!(e - r < 1e-6 * e, "joint {j}: refined {r} vs continuous {e} (sampled {smp})");
+        }
+    }
+}
