@@ -5,6 +5,8 @@
 //! reusable per-thread [`Problem::Workspace`], so that [`crate::eval::CpuEvaluator`] can run it
 //! over a whole swarm in parallel without allocating.
 
+pub mod trajectory;
+
 /// A multi-objective minimisation problem with box bounds and inequality constraints.
 pub trait Problem: Sync {
     /// Scratch memory reused between evaluations on one thread.

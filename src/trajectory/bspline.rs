@@ -125,7 +125,10 @@ impl BandedLu {
 
     /// Sets entry `(i, j)`, which must lie inside the band.
     pub fn set(&mut self, i: usize, j: usize, v: f64) {
-        debug_assert!(j + self.kl >= i && j <= i + self.ku, "entry outside the band");
+        debug_assert!(
+            j + self.kl >= i && j <= i + self.ku,
+            "entry outside the band"
+        );
         self.a[i * self.n + j] = v;
     }
 
@@ -470,14 +473,7 @@ impl QuinticBSpline {
     /// Joint angles, velocities, accelerations and jerks at time `t` [s] (clamped to `[t_0, t_m]`
     /// by extrapolating the end spans): outputs of length `n` in [rad], [rad/s], [rad/s²],
     /// [rad/s³].
-    pub fn state(
-        &self,
-        t: f64,
-        q: &mut [f64],
-        qd: &mut [f64],
-        qdd: &mut [f64],
-        qddd: &mut [f64],
-    ) {
+    pub fn state(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], qddd: &mut [f64]) {
         let span = self.span_of(t);
         let s = t - self.times[span];
         for j in 0..self.n_joints {
@@ -617,7 +613,9 @@ mod tests {
 
     #[test]
     fn basis_is_partition_of_unity_with_zero_derivative_sums() {
-        let knots = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 0.5, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+        let knots = [
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 0.5, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+        ];
         let mut ders = [[0.0; N_COEF]; N_COEF];
         for (span, u) in [(5, 0.1), (6, 0.35), (7, 0.9), (7, 1.0)] {
             basis_derivatives(&knots, span, u, &mut ders);
@@ -671,17 +669,27 @@ mod tests {
         assert!(QuinticBSpline::new(&[0.0, f64::NAN], &[1.0, 2.0], 1, &bc).is_err());
         assert!(QuinticBSpline::new(&[0.0, 1.0], &[1.0], 1, &bc).is_err());
         assert!(QuinticBSpline::new(&[0.0, 1.0], &[1.0, f64::INFINITY], 1, &bc).is_err());
-        assert!(QuinticBSpline::new(&[0.0, 1.0], &[1.0, 2.0], 1, &BoundaryConditions::zero(2)).is_err());
+        assert!(
+            QuinticBSpline::new(&[0.0, 1.0], &[1.0, 2.0], 1, &BoundaryConditions::zero(2)).is_err()
+        );
     }
 
     /// m = 1: the spline is the quintic rest-to-rest polynomial 10τ³ - 15τ⁴ + 6τ⁵.
     #[test]
     fn single_span_is_the_minimum_jerk_quintic() {
         let (t1, q0, q1) = (2.0, 0.3, -1.1);
-        let s = QuinticBSpline::new(&[0.0, t1], &[q0, q1], 1, &BoundaryConditions::zero(1)).unwrap();
+        let s =
+            QuinticBSpline::new(&[0.0, t1], &[q0, q1], 1, &BoundaryConditions::zero(1)).unwrap();
         let c = s.span_coefficients(0, 0);
         let d = q1 - q0;
-        let expect = [q0, 0.0, 0.0, 10.0 * d / t1.powi(3), -15.0 * d / t1.powi(4), 6.0 * d / t1.powi(5)];
+        let expect = [
+            q0,
+            0.0,
+            0.0,
+            10.0 * d / t1.powi(3),
+            -15.0 * d / t1.powi(4),
+            6.0 * d / t1.powi(5),
+        ];
         for (a, b) in c.iter().zip(expect) {
             assert!((a - b).abs() < 1e-12, "{a} vs {b}");
         }

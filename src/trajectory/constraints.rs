@@ -210,7 +210,12 @@ pub fn kinematic_maxima_into(spline: &QuinticBSpline, out: &mut KinematicMaxima)
             // Candidates: span ends and the roots of all derivatives (a superset of the
             // critical points of each quantity, so a near-tangent root missed by rounding
             // still leaves its neighbourhood represented).
-            for &s in [0.0, h].iter().chain(&r3[..n3]).chain(&r2[..n2]).chain(&r1[..n1]) {
+            for &s in [0.0, h]
+                .iter()
+                .chain(&r3[..n3])
+                .chain(&r2[..n2])
+                .chain(&r1[..n1])
+            {
                 let d = at(s);
                 out.angle.update(j, d[0], t0 + s);
                 out.velocity.update(j, d[1], t0 + s);
@@ -255,7 +260,10 @@ impl TorqueSampling {
             (m - 1, spline.span_length(m - 1))
         } else {
             let (span, i) = (k / self.per_span, k % self.per_span);
-            (span, spline.span_length(span) * i as f64 / self.per_span as f64)
+            (
+                span,
+                spline.span_length(span) * i as f64 / self.per_span as f64,
+            )
         }
     }
 }
@@ -454,11 +462,20 @@ mod tests {
                 scan[2][j] = scan[2][j].max(qdd[j].abs());
             }
         }
-        for (cat, m) in [&km.angle, &km.velocity, &km.acceleration].iter().enumerate() {
+        for (cat, m) in [&km.angle, &km.velocity, &km.acceleration]
+            .iter()
+            .enumerate()
+        {
             for j in 0..2 {
                 let (exact, sampled) = (m.max_abs[j], scan[cat][j]);
-                assert!(exact >= sampled - 1e-13, "cat {cat} joint {j}: {exact} < {sampled}");
-                assert!(exact - sampled < 1e-8 * exact, "cat {cat} joint {j}: {exact} vs {sampled}");
+                assert!(
+                    exact >= sampled - 1e-13,
+                    "cat {cat} joint {j}: {exact} < {sampled}"
+                );
+                assert!(
+                    exact - sampled < 1e-8 * exact,
+                    "cat {cat} joint {j}: {exact} vs {sampled}"
+                );
             }
         }
     }
@@ -468,8 +485,13 @@ mod tests {
     #[test]
     fn refinement_reaches_the_continuous_maximum() {
         let times = [0.0, 1.3, 2.0, 3.1];
-        let s = QuinticBSpline::new(&times, &[0.0, 1.0, 0.6, -0.4], 1, &BoundaryConditions::zero(1))
-            .unwrap();
+        let s = QuinticBSpline::new(
+            &times,
+            &[0.0, 1.0, 0.6, -0.4],
+            1,
+            &BoundaryConditions::zero(1),
+        )
+        .unwrap();
         let dynamics = |_: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]| {
             tau[0] = qd[0];
             tau[1] = qdd[0];
@@ -486,16 +508,31 @@ mod tests {
         let exact = [km.velocity.max_abs[0], km.acceleration.max_abs[0]];
         let mut ws = TorqueScratch::new(2, 32);
         let mut out = JointMaxima::default();
-        let coarse = TorqueSampling { per_span: 5, refine_steps: 0 };
+        let coarse = TorqueSampling {
+            per_span: 5,
+            refine_steps: 0,
+        };
         torque_maxima_into(&two, coarse, &mut ws, dynamics, &mut out);
         let sampled = out.max_abs.clone();
-        let fine = TorqueSampling { per_span: 5, refine_steps: 3 };
+        let fine = TorqueSampling {
+            per_span: 5,
+            refine_steps: 3,
+        };
         torque_maxima_into(&two, fine, &mut ws, dynamics, &mut out);
         for j in 0..2 {
             let (e, r, smp) = (exact[j], out.max_abs[j], sampled[j]);
-            assert!(e - smp > 1e-4 * e, "the test needs a peak the samples miss ({smp} vs {e})");
-            assert!(r <= e * (1.0 + 1e-12), "refined {r} above the continuous {e}");
-            assert!(e - r < 1e-6 * e, "joint {j}: refined {r} vs continuous {e} (sampled {smp})");
+            assert!(
+                e - smp > 1e-4 * e,
+                "the test needs a peak the samples miss ({smp} vs {e})"
+            );
+            assert!(
+                r <= e * (1.0 + 1e-12),
+                "refined {r} above the continuous {e}"
+            );
+            assert!(
+                e - r < 1e-6 * e,
+                "joint {j}: refined {r} vs continuous {e} (sampled {smp})"
+            );
         }
     }
 }

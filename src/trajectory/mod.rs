@@ -13,8 +13,10 @@ mod bspline;
 pub mod constraints;
 pub mod objectives;
 
-pub use bspline::{BandedLu, BoundaryConditions, DEGREE, N_COEF, QuinticBSpline, Samples, eval_poly};
 pub(crate) use bspline::check_finite;
+pub use bspline::{
+    BandedLu, BoundaryConditions, DEGREE, N_COEF, QuinticBSpline, Samples, eval_poly,
+};
 pub use constraints::{
     JointMaxima, KinematicMaxima, TorqueSampling, TorqueScratch, kinematic_maxima_into,
     torque_maxima_into,

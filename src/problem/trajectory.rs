@@ -1,0 +1,495 @@
+//! [`TrajectoryProblem`]: the paper's multi-objective trajectory problem (Section 3.2).
+//!
+//! Decision vector: the `m` time intervals `Δt_j = t_j - t_{j-1}` [s] between the `m + 1` via
+//! points (`t_0 = 0`), bounded (paper Section 4: `[0.75, 7]` s). Objectives `[S1, S2, S3]`
+//! (eq. 45-47, [`crate::trajectory::objectives`]). Constraints (eq. 48), `4 n` values
+//! `g = ratio - 1 <= 0`, ordered `[angle j1..jn, velocity j1..jn, acceleration j1..jn,
+//! torque j1..jn]`, where `ratio_j = max_{t ∈ [0, T]} |x_j(t)| / limit_j`
+//! ([`crate::trajectory::constraints`]: exact kinematic maxima, sampled and refined torque
+//! maxima from [`crate::robot::rne`]).
+//!
+//! ## What a GPU backend mirrors
+//! The per-particle computation is: times from the intervals; the spline fit of
+//! [`QuinticBSpline`] through [`TrajectoryProblem::via`] with
+//! [`TrajectoryProblem::boundary_conditions`]; objectives by 4-point Gauss–Legendre per span;
+//! kinematic maxima from the span polynomials; torques at the samples of
+//! [`TrajectoryProblem::torque_sampling`] (span-major, `per_span` per span plus the end point);
+//! ratios against [`TrajectoryProblem::limits`].
+
+use crate::error::{Error, Result};
+use crate::problem::Problem;
+use crate::robot::{JointLimits, RneWorkspace, RobotModel, rne};
+use crate::trajectory::{
+    BoundaryConditions, JointMaxima, KinematicMaxima, Objectives, QuinticBSpline, TorqueSampling,
+    TorqueScratch, check_finite, kinematic_maxima_into, objectives_into, torque_maxima_into,
+};
+
+/// The paper's bounds on each time interval [s] (Section 4).
+pub const PAPER_DT_BOUNDS: (f64, f64) = (0.75, 7.0);
+/// Default number of torque samples per trajectory (spread over the spans).
+pub const DEFAULT_TORQUE_SAMPLES: usize = 200;
+
+/// The four constraint categories of eq. 48, in constraint order.
+pub const CATEGORIES: [&str; 4] = ["angle", "velocity", "acceleration", "torque"];
+
+/// The trajectory planning problem: robot, via points, limits, bounds, boundary conditions.
+#[derive(Clone, Debug)]
+pub struct TrajectoryProblem {
+    robot: RobotModel,
+    n: usize,
+    m: usize,
+    via: Vec<f64>,
+    limits: JointLimits,
+    /// `1 / limit`, `4 × n` in constraint order.
+    inv_limits: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    boundary: BoundaryConditions,
+    torque_samples: usize,
+    sampling: TorqueSampling,
+}
+
+/// Builder for [`TrajectoryProblem`] (validated by [`TrajectoryBuilder::build`]).
+#[derive(Clone, Debug)]
+pub struct TrajectoryBuilder {
+    robot: RobotModel,
+    via: Vec<Vec<f64>>,
+    limits: Option<JointLimits>,
+    dt_bounds: (f64, f64),
+    boundary: Option<BoundaryConditions>,
+    torque_samples: usize,
+}
+
+impl TrajectoryBuilder {
+    /// Joint limits (default: the robot's, e.g. paper Table 2 for the Puma560).
+    pub fn limits(mut self, limits: JointLimits) -> Self {
+        self.limits = Some(limits);
+        self
+    }
+
+    /// Bounds `[min, max]` on every time interval [s] (default [`PAPER_DT_BOUNDS`]).
+    pub fn dt_bounds(mut self, min: f64, max: f64) -> Self {
+        self.dt_bounds = (min, max);
+        self
+    }
+
+    /// Start/end velocities and accelerations (default: zero, the paper's).
+    pub fn boundary_conditions(mut self, bc: BoundaryConditions) -> Self {
+        self.boundary = Some(bc);
+        self
+    }
+
+    /// About how many torque samples per trajectory (default [`DEFAULT_TORQUE_SAMPLES`]);
+    /// `ceil(total / m)` per span are used.
+    pub fn torque_samples(mut self, total: usize) -> Self {
+        self.torque_samples = total;
+        self
+    }
+
+    /// Validates and builds. Errors name the field: `via`, `via[i]`, `via[i][j]`,
+    /// `dt_min`/`dt_max`, `limits.<category>[j]`, `boundary.<name>`, `torque_samples`.
+    pub fn build(self) -> Result<TrajectoryProblem> {
+        self.robot.validate()?;
+        let n = self.robot.dof();
+        if self.via.len() < 2 {
+            return Err(Error::invalid(
+                "via",
+                format!("at least 2 via points are needed, got {}", self.via.len()),
+            ));
+        }
+        let m = self.via.len() - 1;
+        let mut via = Vec::with_capacity((m + 1) * n);
+        for (i, row) in self.via.iter().enumerate() {
+            check_finite(&format!("via[{i}]"), row, n)?;
+            via.extend_from_slice(row);
+        }
+        let (lo, hi) = self.dt_bounds;
+        if !(lo.is_finite() && lo > 0.0) {
+            return Err(Error::invalid(
+                "dt_min",
+                format!("must be a positive finite time [s], got {lo}"),
+            ));
+        }
+        if !(hi.is_finite() && hi >= lo) {
+            return Err(Error::invalid(
+                "dt_max",
+                format!("must be finite and >= dt_min = {lo} [s], got {hi}"),
+            ));
+        }
+        let limits = self.limits.unwrap_or_else(|| self.robot.limits.clone());
+        let mut inv_limits = Vec::with_capacity(4 * n);
+        for (name, v) in CATEGORIES.iter().zip([
+            &limits.angle,
+            &limits.velocity,
+            &limits.acceleration,
+            &limits.torque,
+        ]) {
+            let field = format!("limits.{name}");
+            check_finite(&field, v, n)?;
+            if let Some(j) = v.iter().position(|&x| x <= 0.0) {
+                return Err(Error::invalid(
+                    format!("{field}[{j}]"),
+                    format!("limits must be positive, got {}", v[j]),
+                ));
+            }
+            inv_limits.extend(v.iter().map(|x| 1.0 / x));
+        }
+        let boundary = self.boundary.unwrap_or_else(|| BoundaryConditions::zero(n));
+        boundary.validate(n).map_err(|e| match e {
+            Error::Invalid { field, reason } => Error::invalid(format!("boundary.{field}"), reason),
+            e => e,
+        })?;
+        if self.torque_samples == 0 {
+            return Err(Error::invalid("torque_samples", "must be at least 1"));
+        }
+        Ok(TrajectoryProblem {
+            robot: self.robot,
+            n,
+            m,
+            via,
+            limits,
+            inv_limits,
+            lower: vec![lo; m],
+            upper: vec![hi; m],
+            boundary,
+            torque_samples: self.torque_samples,
+            sampling: TorqueSampling::from_total(self.torque_samples, m),
+        })
+    }
+}
+
+/// Per-thread scratch for [`TrajectoryProblem`]: everything an evaluation writes, so that
+/// [`Problem::evaluate`] does not allocate.
+#[derive(Clone, Debug)]
+pub struct TrajectoryWorkspace {
+    times: Vec<f64>,
+    spline: QuinticBSpline,
+    objectives: Objectives,
+    kinematic: KinematicMaxima,
+    torque: JointMaxima,
+    scratch: TorqueScratch,
+    rne: RneWorkspace,
+}
+
+/// Everything about one evaluated trajectory (see [`TrajectoryProblem::evaluate_details`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrajectoryDetails {
+    /// Via times `t_0 = 0, …, t_m` [s].
+    pub times: Vec<f64>,
+    /// Objectives with per-joint terms.
+    pub objectives: Objectives,
+    /// Maxima of `|q|` [rad], `|q̇|` [rad/s], `|q̈|` [rad/s²] and where they occur.
+    pub kinematic: KinematicMaxima,
+    /// Maxima of `|τ|` [N·m] and where they occur.
+    pub torque: JointMaxima,
+    /// `max |x_j| / limit_j` per category ([`CATEGORIES`] order), each of length `n`.
+    pub ratios: [Vec<f64>; 4],
+    /// Constraint values `g = ratio - 1`, `4 n`, in the [`Problem`] order.
+    pub constraints: Vec<f64>,
+    /// Per-constraint violations `max(g, 0)`, `4 n`.
+    pub violations: Vec<f64>,
+    /// Whether every constraint holds (`g <= 0`).
+    pub feasible: bool,
+}
+
+impl TrajectoryProblem {
+    /// A builder for the problem of moving `robot` through `via` (rows of joint angles [rad],
+    /// one row per via point, at least 2), with the paper's defaults for everything else.
+    pub fn builder(robot: RobotModel, via: Vec<Vec<f64>>) -> TrajectoryBuilder {
+        TrajectoryBuilder {
+            robot,
+            via,
+            limits: None,
+            dt_bounds: PAPER_DT_BOUNDS,
+            boundary: None,
+            torque_samples: DEFAULT_TORQUE_SAMPLES,
+        }
+    }
+
+    /// The same problem with other via points (same count rules; limits, bounds and boundary
+    /// conditions kept, the interval count follows the via count).
+    pub fn with_via(&self, via: Vec<Vec<f64>>) -> Result<Self> {
+        Self::builder(self.robot.clone(), via)
+            .limits(self.limits.clone())
+            .dt_bounds(self.lower[0], self.upper[0])
+            .boundary_conditions(self.boundary.clone())
+            .torque_samples(self.torque_samples)
+            .build()
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &RobotModel {
+        &self.robot
+    }
+    /// Number of joints `n`.
+    pub fn n_joints(&self) -> usize {
+        self.n
+    }
+    /// Number of intervals `m` (decision variables).
+    pub fn n_intervals(&self) -> usize {
+        self.m
+    }
+    /// Via points, `(m + 1) × n` row-major [rad].
+    pub fn via(&self) -> &[f64] {
+        &self.via
+    }
+    /// The joint limits the ratios use.
+    pub fn limits(&self) -> &JointLimits {
+        &self.limits
+    }
+    /// Start/end velocities and accelerations.
+    pub fn boundary_conditions(&self) -> &BoundaryConditions {
+        &self.boundary
+    }
+    /// Requested torque samples per trajectory.
+    pub fn torque_samples(&self) -> usize {
+        self.torque_samples
+    }
+    /// The torque sample layout and refinement actually used.
+    pub fn torque_sampling(&self) -> TorqueSampling {
+        self.sampling
+    }
+
+    /// Via times `[0, Δt_1, Δt_1 + Δt_2, …]` [s] from the intervals `dt` (length `m`, each
+    /// positive and finite; the decision bounds are not enforced here).
+    pub fn times_from_dt(&self, dt: &[f64]) -> Result<Vec<f64>> {
+        check_finite("dt", dt, self.m)?;
+        if let Some(j) = dt.iter().position(|&d| d <= 0.0) {
+            return Err(Error::invalid(
+                format!("dt[{j}]"),
+                format!("time intervals must be positive, got {}", dt[j]),
+            ));
+        }
+        let mut times = Vec::with_capacity(self.m + 1);
+        fill_times(dt, &mut times);
+        Ok(times)
+    }
+
+    /// Evaluates the trajectory with intervals `dt` [s] in full: objectives, maxima and where
+    /// they occur, ratios, constraint values, violations and feasibility.
+    pub fn evaluate_details(&self, dt: &[f64]) -> Result<TrajectoryDetails> {
+        let times = self.times_from_dt(dt)?;
+        self.evaluate_times(&times)
+    }
+
+    /// As [`TrajectoryProblem::evaluate_details`] for via times `times` (`m + 1`, strictly
+    /// increasing; `t_0` need not be 0).
+    pub fn evaluate_times(&self, times: &[f64]) -> Result<TrajectoryDetails> {
+        if times.len() != self.m + 1 {
+            return Err(Error::invalid(
+                "times",
+                format!(
+                    "expected {} times (one per via point), got {}",
+                    self.m + 1,
+                    times.len()
+                ),
+            ));
+        }
+        let mut ws = self.workspace();
+        ws.spline.refit(times, &self.via, &self.boundary)?;
+        self.evaluate_fitted(&mut ws);
+        let mut ratios: [Vec<f64>; 4] = Default::default();
+        let maxima = [
+            &ws.kinematic.angle,
+            &ws.kinematic.velocity,
+            &ws.kinematic.acceleration,
+            &ws.torque,
+        ];
+        let mut constraints = Vec::with_capacity(4 * self.n);
+        for (c, mx) in maxima.iter().enumerate() {
+            ratios[c] = (0..self.n)
+                .map(|j| mx.max_abs[j] * self.inv_limits[c * self.n + j])
+                .collect();
+            constraints.extend(ratios[c].iter().map(|r| r - 1.0));
+        }
+        let violations: Vec<f64> = constraints.iter().map(|g| g.max(0.0)).collect();
+        Ok(TrajectoryDetails {
+            times: times.to_vec(),
+            feasible: constraints.iter().all(|&g| g <= 0.0),
+            objectives: ws.objectives,
+            kinematic: ws.kinematic,
+            torque: ws.torque,
+            ratios,
+            constraints,
+            violations,
+        })
+    }
+
+    /// The fitted spline for intervals `dt` (for sampling and export).
+    pub fn spline(&self, dt: &[f64]) -> Result<QuinticBSpline> {
+        let times = self.times_from_dt(dt)?;
+        QuinticBSpline::new(&times, &self.via, self.n, &self.boundary)
+    }
+
+    /// Objectives and maxima of the spline already fitted in `ws`.
+    fn evaluate_fitted(&self, ws: &mut TrajectoryWorkspace) {
+        objectives_into(&ws.spline, &mut ws.objectives);
+        kinematic_maxima_into(&ws.spline, &mut ws.kinematic);
+        let (robot, rne_ws) = (&self.robot, &mut ws.rne);
+        torque_maxima_into(
+            &ws.spline,
+            self.sampling,
+            &mut ws.scratch,
+            |q, qd, qdd, tau| rne(robot, rne_ws, q, qd, qdd, tau),
+            &mut ws.torque,
+        );
+    }
+}
+
+/// `times = [0, cumulative sums of dt]`, reusing the allocation.
+fn fill_times(dt: &[f64], times: &mut Vec<f64>) {
+    times.clear();
+    times.push(0.0);
+    let mut t = 0.0;
+    for d in dt {
+        t += d;
+        times.push(t);
+    }
+}
+
+impl Problem for TrajectoryProblem {
+    type Workspace = TrajectoryWorkspace;
+
+    fn name(&self) -> &str {
+        "trajectory"
+    }
+    fn n_vars(&self) -> usize {
+        self.m
+    }
+    fn n_objectives(&self) -> usize {
+        3
+    }
+    fn n_constraints(&self) -> usize {
+        4 * self.n
+    }
+    fn lower_bounds(&self) -> &[f64] {
+        &self.lower
+    }
+    fn upper_bounds(&self) -> &[f64] {
+        &self.upper
+    }
+
+    fn workspace(&self) -> TrajectoryWorkspace {
+        let n_samples = self.sampling.n_samples(self.m);
+        let mut times = Vec::with_capacity(self.m + 1);
+        fill_times(&self.lower, &mut times);
+        let mut spline = QuinticBSpline::with_joints(self.n);
+        // Fitting once sizes every buffer; the lower bounds are valid intervals.
+        spline
+            .refit(&times, &self.via, &self.boundary)
+            .expect("the problem was validated when built");
+        TrajectoryWorkspace {
+            times,
+            spline,
+            objectives: Objectives::default(),
+            kinematic: KinematicMaxima::default(),
+            torque: JointMaxima::default(),
+            scratch: TorqueScratch::new(self.n, n_samples),
+            rne: RneWorkspace::new(&self.robot),
+        }
+    }
+
+    /// Evaluates the intervals `x` (length `m`, [s]). Intervals that are not positive and
+    /// finite cannot be a trajectory: all objectives and constraints are then `+inf`
+    /// (infeasible, dominated by everything).
+    fn evaluate(
+        &self,
+        x: &[f64],
+        ws: &mut TrajectoryWorkspace,
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) {
+        fill_times(x, &mut ws.times);
+        let ok = x.len() == self.m
+            && x.iter().all(|d| d.is_finite() && *d > 0.0)
+            && ws
+                .spline
+                .refit(&ws.times, &self.via, &self.boundary)
+                .is_ok();
+        if !ok {
+            objectives.fill(f64::INFINITY);
+            constraints.fill(f64::INFINITY);
+            return;
+        }
+        self.evaluate_fitted(ws);
+        objectives.copy_from_slice(&ws.objectives.as_array());
+        let n = self.n;
+        let maxima = [
+            &ws.kinematic.angle.max_abs,
+            &ws.kinematic.velocity.max_abs,
+            &ws.kinematic.acceleration.max_abs,
+            &ws.torque.max_abs,
+        ];
+        for (c, mx) in maxima.iter().enumerate() {
+            for j in 0..n {
+                constraints[c * n + j] = mx[j] * self.inv_limits[c * n + j] - 1.0;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper_via() -> Vec<Vec<f64>> {
+        vec![
+            vec![0.5821, -0.3805, -0.8168, 0.6283, -0.9390, 0.2531],
+            vec![0.4829, -0.3735, -0.7981, 0.6299, -0.9245, 0.2621],
+            vec![0.0383, -0.1212, 0.0608, 0.4289, -0.4005, 0.6502],
+        ]
+    }
+
+    #[test]
+    fn validation_names_the_field() {
+        let r = RobotModel::puma560();
+        let err = |b: TrajectoryBuilder| match b.build() {
+            Err(Error::Invalid { field, .. }) => field,
+            other => panic!("expected an error, got {other:?}"),
+        };
+        assert_eq!(
+            err(TrajectoryProblem::builder(
+                r.clone(),
+                paper_via()[..1].to_vec()
+            )),
+            "via"
+        );
+        let mut v = paper_via();
+        v[1].pop();
+        assert_eq!(err(TrajectoryProblem::builder(r.clone(), v)), "via[1]");
+        let mut v = paper_via();
+        v[2][3] = f64::NAN;
+        assert_eq!(err(TrajectoryProblem::builder(r.clone(), v)), "via[2][3]");
+        let b = || TrajectoryProblem::builder(r.clone(), paper_via());
+        assert_eq!(err(b().dt_bounds(2.0, 1.0)), "dt_max");
+        assert_eq!(err(b().dt_bounds(f64::NAN, 1.0)), "dt_min");
+        assert_eq!(err(b().dt_bounds(0.0, 1.0)), "dt_min");
+        assert_eq!(err(b().torque_samples(0)), "torque_samples");
+        let mut l = r.limits.clone();
+        l.torque[4] = -1.0;
+        assert_eq!(err(b().limits(l)), "limits.torque[4]");
+        let mut bc = BoundaryConditions::zero(6);
+        bc.end_velocity.pop();
+        assert_eq!(err(b().boundary_conditions(bc)), "boundary.end_velocity");
+    }
+
+    #[test]
+    fn bad_intervals_give_infinite_values_not_a_panic() {
+        let p = TrajectoryProblem::builder(RobotModel::puma560(), paper_via())
+            .build()
+            .unwrap();
+        let mut ws = p.workspace();
+        let (mut o, mut c) = ([0.0; 3], [0.0; 24]);
+        for x in [[1.0, f64::NAN], [1.0, -1.0], [0.0, 1.0]] {
+            p.evaluate(&x, &mut ws, &mut o, &mut c);
+            assert!(o.iter().chain(&c).all(|v| *v == f64::INFINITY));
+        }
+        assert!(p.evaluate_details(&[1.0, 0.0]).is_err());
+        assert!(p.evaluate_details(&[1.0]).is_err());
+        // A valid evaluation afterwards is unaffected.
+        p.evaluate(&[1.0, 2.0], &mut ws, &mut o, &mut c);
+        let d = p.evaluate_details(&[1.0, 2.0]).unwrap();
+        assert_eq!(o, d.objectives.as_array());
+        assert_eq!(c.to_vec(), d.constraints);
+    }
+}
