@@ -5,6 +5,7 @@ pub mod error;
 pub mod eval;
 pub mod problem;
 pub mod robot;
+pub mod scenario;
 pub mod trajectory;
 
 pub use error::{Error, Result};

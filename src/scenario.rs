@@ -1,0 +1,542 @@
+//! Scenario files (TOML): a robot, via points, bounds, boundary conditions, limits, evaluation,
+//! optimiser and output settings, everything a planning run needs. The paper's scenario
+//! (`scenarios/paper.toml`) is embedded ([`PAPER_TOML`], [`Scenario::paper`]) and is the default
+//! everywhere; it documents every key.
+//!
+//! ## Format
+//!
+//! ```toml
+//! name = "paper"                       # optional
+//! description = "…"                    # optional
+//!
+//! [robot]                              # exactly one of:
+//! preset = "puma560"                   #   a built-in robot
+//! # file = "robot.toml"                #   a robot file (RobotModel::from_toml_str), relative
+//!                                      #   to the scenario file
+//! [via]                                # exactly one of:
+//! joints = [[…], …]                    #   joint angles [rad], one row per via point (>= 2)
+//! # [[via.points]]                     #   or a list of points, each with exactly one of
+//! # joints = […]                       #     joint angles [rad]
+//! # pose = [[…4], […4], […4], [0,0,0,1]]  # a 4×4 end transform 0_6T (rows; metres), solved
+//! # reference = […]                    #     by IK: the solution closest to `reference` if
+//!                                      #     given, else to the previous via point (the zero
+//!                                      #     configuration for the first), preferring
+//!                                      #     solutions within the angle limits
+//! [bounds]
+//! dt = [0.75, 7.0]                     # [min, max] of every interval [s] (default: paper)
+//! [boundary]                           # optional, each key optional, default 0
+//! start_velocity = […]                 # [rad/s]; also start_acceleration, end_velocity,
+//!                                      # end_acceleration [rad/s²]
+//! [limits]                             # optional overrides of the robot's limits
+//! angle = […]                          # [rad]; also velocity, acceleration, torque
+//! [evaluation]
+//! torque_samples = 200                 # torque samples per trajectory (default 200)
+//! [optimizer]                          # kept as a raw table, read by crate::mopso
+//! [output]
+//! dir = "trajswarm-out"                # relative to the working directory
+//! plots = true
+//! rate = 1000.0                        # export sample rate [Hz]
+//! ```
+//!
+//! Unknown keys are errors, and so are impossible values (wrong lengths, NaN, inverted bounds,
+//! unreachable poses); the message names the key, e.g. `bounds.dt`, `via.joints[2]`,
+//! `limits.torque[4]`.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Matrix4;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::problem::trajectory::{DEFAULT_TORQUE_SAMPLES, PAPER_DT_BOUNDS, TrajectoryProblem};
+use crate::robot::{JointLimits, RobotModel, ik_closest};
+use crate::trajectory::{BoundaryConditions, check_finite};
+
+/// The paper's scenario, as shipped in `scenarios/paper.toml`.
+pub const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
+
+/// The names accepted by `[robot] preset`.
+pub const ROBOT_PRESETS: [&str; 1] = ["puma560"];
+
+/// Output settings of a planning run (`[output]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSettings {
+    /// Output folder, relative to the working directory.
+    #[serde(default = "default_dir")]
+    pub dir: PathBuf,
+    /// Whether plots are written.
+    #[serde(default = "default_true")]
+    pub plots: bool,
+    /// Sample rate of exported trajectories [Hz].
+    #[serde(default = "default_rate")]
+    pub rate: f64,
+}
+
+fn default_dir() -> PathBuf {
+    PathBuf::from("trajswarm-out")
+}
+fn default_true() -> bool {
+    true
+}
+fn default_rate() -> f64 {
+    1000.0
+}
+
+impl Default for OutputSettings {
+    fn default() -> Self {
+        Self {
+            dir: default_dir(),
+            plots: true,
+            rate: default_rate(),
+        }
+    }
+}
+
+/// A resolved scenario: via points in joint space, the robot loaded, defaults filled in.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    /// Scenario name.
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    /// The robot.
+    pub robot: RobotModel,
+    /// Where the robot came from: the preset name or the robot file's path.
+    pub robot_source: String,
+    /// Via points, one row of joint angles [rad] per point (IK already applied to poses).
+    pub via: Vec<Vec<f64>>,
+    /// Bounds on every time interval `[min, max]` [s].
+    pub dt_bounds: (f64, f64),
+    /// Start/end velocities [rad/s] and accelerations [rad/s²].
+    pub boundary: BoundaryConditions,
+    /// Joint limits (the robot's, with the scenario's overrides).
+    pub limits: JointLimits,
+    /// Torque samples per trajectory.
+    pub torque_samples: usize,
+    /// Output settings.
+    pub output: OutputSettings,
+    optimizer: toml::Table,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    name: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    description: Option<String>,
+    robot: RawRobot,
+    via: RawVia,
+    #[serde(default)]
+    bounds: RawBounds,
+    #[serde(default)]
+    boundary: RawBoundary,
+    #[serde(default)]
+    limits: RawLimits,
+    #[serde(default)]
+    evaluation: RawEvaluation,
+    #[serde(default)]
+    optimizer: toml::Table,
+    #[serde(default)]
+    output: OutputSettings,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    preset: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    file: Option<String>,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawVia {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    joints: Option<Vec<Vec<f64>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    points: Option<Vec<RawViaPoint>>,
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawViaPoint {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    joints: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pose: Option<Vec<Vec<f64>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    reference: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBounds {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    dt: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBoundary {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    start_velocity: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    start_acceleration: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    end_velocity: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    end_acceleration: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLimits {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    angle: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    velocity: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    acceleration: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    torque: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEvaluation {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    torque_samples: Option<usize>,
+}
+
+impl Scenario {
+    /// The paper's scenario (embedded `scenarios/paper.toml`).
+    pub fn paper() -> Self {
+        // The embedded file is valid (tested).
+        Self::from_toml_str(PAPER_TOML, "scenarios/paper.toml", Path::new("."))
+            .expect("the embedded paper scenario is valid")
+    }
+
+    /// Reads a scenario file; a robot `file` is resolved relative to the file's folder.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        Self::from_toml_str(&text, &path.display().to_string(), base)
+    }
+
+    /// `Some(path)` loads that file, `None` the paper scenario.
+    pub fn load(path: Option<&Path>) -> Result<Self> {
+        path.map_or_else(|| Ok(Self::paper()), Self::from_file)
+    }
+
+    /// Parses a scenario from TOML text; `origin` names it in errors, `base_dir` resolves a
+    /// relative robot `file`.
+    pub fn from_toml_str(text: &str, origin: &str, base_dir: &Path) -> Result<Self> {
+        let raw: RawScenario = toml::from_str(text).map_err(|e| Error::Parse {
+            path: origin.into(),
+            message: e.to_string(),
+        })?;
+        resolve(raw, base_dir).map_err(|e| match e {
+            Error::Invalid { field, reason } => Error::Parse {
+                path: origin.into(),
+                message: format!("invalid {field}: {reason}"),
+            },
+            other => other,
+        })
+    }
+
+    /// The trajectory problem of this scenario.
+    pub fn problem(&self) -> Result<TrajectoryProblem> {
+        TrajectoryProblem::builder(self.robot.clone(), self.via.clone())
+            .limits(self.limits.clone())
+            .dt_bounds(self.dt_bounds.0, self.dt_bounds.1)
+            .boundary_conditions(self.boundary.clone())
+            .torque_samples(self.torque_samples)
+            .build()
+    }
+
+    /// The raw `[optimizer]` table (parsed by `crate::mopso::MopsoConfig::from_table`).
+    pub fn optimizer_table(&self) -> &toml::Table {
+        &self.optimizer
+    }
+
+    /// The resolved scenario as TOML (via points in joint space, limits and boundary
+    /// conditions written out): a file that loads back to the same scenario.
+    pub fn to_toml(&self) -> String {
+        let (preset, file) = if ROBOT_PRESETS.contains(&self.robot_source.as_str()) {
+            (Some(self.robot_source.clone()), None)
+        } else {
+            (None, Some(self.robot_source.clone()))
+        };
+        let raw = RawScenario {
+            name: Some(self.name.clone()),
+            description: Some(self.description.clone()),
+            robot: RawRobot { preset, file },
+            via: RawVia {
+                joints: Some(self.via.clone()),
+                points: None,
+            },
+            bounds: RawBounds {
+                dt: Some(vec![self.dt_bounds.0, self.dt_bounds.1]),
+            },
+            boundary: RawBoundary {
+                start_velocity: Some(self.boundary.start_velocity.clone()),
+                start_acceleration: Some(self.boundary.start_acceleration.clone()),
+                end_velocity: Some(self.boundary.end_velocity.clone()),
+                end_acceleration: Some(self.boundary.end_acceleration.clone()),
+            },
+            limits: RawLimits {
+                angle: Some(self.limits.angle.clone()),
+                velocity: Some(self.limits.velocity.clone()),
+                acceleration: Some(self.limits.acceleration.clone()),
+                torque: Some(self.limits.torque.clone()),
+            },
+            evaluation: RawEvaluation {
+                torque_samples: Some(self.torque_samples),
+            },
+            optimizer: self.optimizer.clone(),
+            output: self.output.clone(),
+        };
+        toml::to_string(&raw).expect("a scenario serialises to TOML")
+    }
+}
+
+fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
+    let (robot, robot_source) = match (raw.robot.preset, raw.robot.file) {
+        (Some(p), None) => match p.as_str() {
+            "puma560" => (RobotModel::puma560(), p),
+            _ => {
+                return Err(Error::invalid(
+                    "robot.preset",
+                    format!("unknown preset {p:?} (known: {})", ROBOT_PRESETS.join(", ")),
+                ));
+            }
+        },
+        (None, Some(f)) => {
+            let path = base_dir.join(&f);
+            (RobotModel::from_toml_file(&path)?, f)
+        }
+        _ => {
+            return Err(Error::invalid(
+                "robot",
+                "give exactly one of `preset` and `file`",
+            ));
+        }
+    };
+    let n = robot.dof();
+
+    let mut limits = robot.limits.clone();
+    for (key, over, slot) in [
+        ("limits.angle", raw.limits.angle, &mut limits.angle),
+        ("limits.velocity", raw.limits.velocity, &mut limits.velocity),
+        ("limits.acceleration", raw.limits.acceleration, &mut limits.acceleration),
+        ("limits.torque", raw.limits.torque, &mut limits.torque),
+    ] {
+        if let Some(v) = over {
+            check_finite(key, &v, n)?;
+            if let Some(j) = v.iter().position(|&x| x <= 0.0) {
+                return Err(Error::invalid(
+                    format!("{key}[{j}]"),
+                    format!("limits must be positive, got {}", v[j]),
+                ));
+            }
+            *slot = v;
+        }
+    }
+
+    let via = resolve_via(raw.via, &robot, &limits)?;
+
+    let dt_bounds = match raw.bounds.dt {
+        None => PAPER_DT_BOUNDS,
+        Some(v) => {
+            check_finite("bounds.dt", &v, 2)?;
+            if !(v[0] > 0.0 && v[1] >= v[0]) {
+                return Err(Error::invalid(
+                    "bounds.dt",
+                    format!("need 0 < min <= max [s], got [{}, {}]", v[0], v[1]),
+                ));
+            }
+            (v[0], v[1])
+        }
+    };
+
+    let mut boundary = BoundaryConditions::zero(n);
+    for (key, given, slot) in [
+        ("boundary.start_velocity", raw.boundary.start_velocity, &mut boundary.start_velocity),
+        (
+            "boundary.start_acceleration",
+            raw.boundary.start_acceleration,
+            &mut boundary.start_acceleration,
+        ),
+        ("boundary.end_velocity", raw.boundary.end_velocity, &mut boundary.end_velocity),
+        (
+            "boundary.end_acceleration",
+            raw.boundary.end_acceleration,
+            &mut boundary.end_acceleration,
+        ),
+    ] {
+        if let Some(v) = given {
+            check_finite(key, &v, n)?;
+            *slot = v;
+        }
+    }
+
+    let torque_samples = raw.evaluation.torque_samples.unwrap_or(DEFAULT_TORQUE_SAMPLES);
+    if torque_samples == 0 {
+        return Err(Error::invalid("evaluation.torque_samples", "must be at least 1"));
+    }
+    let out = &raw.output;
+    if !(out.rate.is_finite() && out.rate > 0.0) {
+        return Err(Error::invalid(
+            "output.rate",
+            format!("must be a positive finite rate [Hz], got {}", out.rate),
+        ));
+    }
+    if out.dir.as_os_str().is_empty() {
+        return Err(Error::invalid("output.dir", "must not be empty"));
+    }
+
+    let scenario = Scenario {
+        name: raw.name.unwrap_or_else(|| "unnamed".into()),
+        description: raw.description.unwrap_or_default(),
+        robot,
+        robot_source,
+        via,
+        dt_bounds,
+        boundary,
+        limits,
+        torque_samples,
+        output: raw.output,
+        optimizer: raw.optimizer,
+    };
+    // Anything the problem builder still rejects is reported under its own field name.
+    scenario.problem()?;
+    Ok(scenario)
+}
+
+fn resolve_via(raw: RawVia, robot: &RobotModel, limits: &JointLimits) -> Result<Vec<Vec<f64>>> {
+    let n = robot.dof();
+    let via = match (raw.joints, raw.points) {
+        (Some(rows), None) => {
+            for (i, row) in rows.iter().enumerate() {
+                check_finite(&format!("via.joints[{i}]"), row, n)?;
+            }
+            rows
+        }
+        (None, Some(points)) => {
+            // IK uses the scenario's angle limits to prefer solutions.
+            let mut model = robot.clone();
+            model.limits = limits.clone();
+            let mut rows: Vec<Vec<f64>> = Vec::with_capacity(points.len());
+            for (i, p) in points.into_iter().enumerate() {
+                let key = format!("via.points[{i}]");
+                let row = match (p.joints, p.pose) {
+                    (Some(q), None) => {
+                        if p.reference.is_some() {
+                            return Err(Error::invalid(
+                                format!("{key}.reference"),
+                                "only a pose takes a reference",
+                            ));
+                        }
+                        check_finite(&format!("{key}.joints"), &q, n)?;
+                        q
+                    }
+                    (None, Some(pose)) => {
+                        let t = pose_matrix(&format!("{key}.pose"), &pose)?;
+                        let reference = match p.reference {
+                            Some(r) => {
+                                check_finite(&format!("{key}.reference"), &r, n)?;
+                                r
+                            }
+                            None => rows.last().cloned().unwrap_or_else(|| vec![0.0; n]),
+                        };
+                        let sol = ik_closest(&model, &t, &reference).map_err(|e| {
+                            Error::invalid(format!("{key}.pose"), e.to_string())
+                        })?;
+                        match sol {
+                            Some(s) => s.q,
+                            None => {
+                                return Err(Error::invalid(
+                                    format!("{key}.pose"),
+                                    "unreachable: no inverse-kinematics solution",
+                                ));
+                            }
+                        }
+                    }
+                    _ => {
+                        return Err(Error::invalid(
+                            key,
+                            "give exactly one of `joints` and `pose`",
+                        ));
+                    }
+                };
+                rows.push(row);
+            }
+            rows
+        }
+        _ => {
+            return Err(Error::invalid(
+                "via",
+                "give exactly one of `joints` and `points`",
+            ));
+        }
+    };
+    if via.len() < 2 {
+        return Err(Error::invalid(
+            "via",
+            format!("at least 2 via points are needed, got {}", via.len()),
+        ));
+    }
+    Ok(via)
+}
+
+fn pose_matrix(key: &str, rows: &[Vec<f64>]) -> Result<Matrix4<f64>> {
+    if rows.len() != 4 {
+        return Err(Error::invalid(
+            key,
+            format!("a 4×4 transform has 4 rows, got {}", rows.len()),
+        ));
+    }
+    let mut t = Matrix4::zeros();
+    for (i, row) in rows.iter().enumerate() {
+        check_finite(&format!("{key}[{i}]"), row, 4)?;
+        for (j, &v) in row.iter().enumerate() {
+            t[(i, j)] = v;
+        }
+    }
+    Ok(t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_scenario_has_the_paper_values() {
+        let s = Scenario::paper();
+        assert_eq!(s.via.len(), 6);
+        assert_eq!(s.via[2], vec![0.0383, -0.1212, 0.0608, 0.4289, -0.4005, 0.6502]);
+        assert_eq!(s.dt_bounds, (0.75, 7.0));
+        assert_eq!(s.limits, RobotModel::puma560().limits);
+        assert_eq!(s.torque_samples, 200);
+        let o = s.optimizer_table();
+        assert_eq!(o["algorithm"].as_str(), Some("improved"));
+        for (k, v) in [("population", 200), ("iterations", 200), ("archive", 100), ("grid_divisions", 5)] {
+            assert_eq!(o[k].as_integer(), Some(v), "{k}");
+        }
+        assert_eq!(o["beta"].as_float(), Some(2.0));
+        assert_eq!(o["sigma"].as_float(), Some(2.0));
+        let p = s.problem().unwrap();
+        assert_eq!(p.n_intervals(), 5);
+    }
+
+    #[test]
+    fn resolved_toml_round_trips() {
+        let s = Scenario::paper();
+        let back = Scenario::from_toml_str(&s.to_toml(), "round-trip", Path::new(".")).unwrap();
+        assert_eq!(back, s);
+    }
+}
