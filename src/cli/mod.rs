@@ -1,7 +1,9 @@
 //! The `trajswarm` command line: one module per subcommand (or family of subcommands).
 
+mod eval;
 mod jsonl;
 mod robot_tools;
+mod scenario;
 
 use std::process::ExitCode;
 
@@ -23,6 +25,12 @@ enum Command {
     Ik(robot_tools::RobotArgs),
     /// Inverse dynamics (Newton–Euler), JSON Lines: {"q":[..],"qd":[..],"qdd":[..]} -> {"tau":[..]} [N·m].
     Rne(robot_tools::RobotArgs),
+    /// Evaluate trajectories of a scenario, JSON Lines: {"times":[..]} or {"dt":[..]} (optional
+    /// "via") -> {"objectives":[S1,S2,S3],"feasible":..,"ratios":{..}}; or one with --times/--dt.
+    Eval(eval::EvalArgs),
+    /// Scenario files: `scenario show` prints the paper scenario as a starting point.
+    #[command(subcommand)]
+    Scenario(scenario::ScenarioCommand),
 }
 
 /// Parses the command line, runs the subcommand, and turns an error into a message on stderr
@@ -33,6 +41,8 @@ pub fn main() -> ExitCode {
         Command::Fk(args) => robot_tools::fk(&args),
         Command::Ik(args) => robot_tools::ik(&args),
         Command::Rne(args) => robot_tools::rne_tool(&args),
+        Command::Eval(args) => eval::run(&args),
+        Command::Scenario(cmd) => scenario::run(&cmd),
     }
 }
 

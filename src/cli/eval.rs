@@ -1,0 +1,229 @@
+//! `trajswarm eval [SCENARIO] [--backend cpu|gpu|auto] [--table] [--times …|--dt …]`: evaluates
+//! trajectories of a scenario (default: the paper's).
+//!
+//! JSON Lines on stdin (see [`super::jsonl`] for the error handling), one answer per line:
+//! in `{"times":[t_0,…,t_m]}` or `{"dt":[Δt_1,…,Δt_m]}` [s], optionally with
+//! `"via":[[q per joint],…]` (`m + 1` rows [rad]) replacing the scenario's via points; out
+//! `{"objectives":[S1,S2,S3],"feasible":bool,"ratios":{"angle":[…],"velocity":[…],
+//! "acceleration":[…],"torque":[…]}}` (ratio = max |x| / limit per joint).
+//!
+//! With `--times` or `--dt` one trajectory is taken from the command line instead; `--table`
+//! prints it as a readable table.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, ValueEnum};
+use serde::Deserialize;
+use serde_json::{Value, json};
+
+use super::{fail, jsonl};
+use crate::error::{Error, Result};
+use crate::problem::trajectory::{CATEGORIES, TrajectoryDetails, TrajectoryProblem};
+use crate::scenario::Scenario;
+
+/// Which evaluator runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Backend {
+    /// float64 on the CPU.
+    Cpu,
+    /// The wgpu backend.
+    Gpu,
+    /// The GPU if one is usable, else the CPU.
+    Auto,
+}
+
+/// Arguments of `trajswarm eval`.
+#[derive(Args)]
+pub struct EvalArgs {
+    /// Scenario TOML file; default: the built-in paper scenario.
+    scenario: Option<PathBuf>,
+    /// Evaluator backend.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Via times t_0,…,t_m [s] of one trajectory (instead of reading stdin).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, conflicts_with = "dt")]
+    times: Option<Vec<f64>>,
+    /// Time intervals Δt_1,…,Δt_m [s] of one trajectory (instead of reading stdin).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    dt: Option<Vec<f64>>,
+    /// Print the trajectory given by --times/--dt as a readable table.
+    #[arg(long)]
+    table: bool,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EvalRequest {
+    times: Option<Vec<f64>>,
+    dt: Option<Vec<f64>>,
+    via: Option<Vec<Vec<f64>>>,
+}
+
+/// Runs `trajswarm eval`.
+pub fn run(args: &EvalArgs) -> ExitCode {
+    match prepare(args) {
+        Err(e) => fail(&e),
+        Ok((scenario, problem)) => match (&args.times, &args.dt) {
+            (None, None) => jsonl::run(
+                std::io::stdin().lock(),
+                std::io::stdout().lock(),
+                |req: EvalRequest| answer(&problem, req),
+            ),
+            (times, dt) => {
+                let req = EvalRequest {
+                    times: times.clone(),
+                    dt: dt.clone(),
+                    via: None,
+                };
+                let result = evaluate(&problem, &req).map(|d| {
+                    if args.table {
+                        table(&scenario, &problem, &d)
+                    } else {
+                        to_json(&d).to_string()
+                    }
+                });
+                match result {
+                    Ok(text) => {
+                        println!("{text}");
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => fail(&e),
+                }
+            }
+        },
+    }
+}
+
+fn prepare(args: &EvalArgs) -> Result<(Scenario, TrajectoryProblem)> {
+    if args.table && args.times.is_none() && args.dt.is_none() {
+        return Err(Error::invalid(
+            "--table",
+            "needs one trajectory on the command line (--times or --dt)",
+        ));
+    }
+    if args.backend == Backend::Gpu {
+        return Err(Error::Gpu {
+            reason: "the GPU backend is not built yet; use --backend cpu".into(),
+        });
+    }
+    let scenario = Scenario::load(args.scenario.as_deref())?;
+    let problem = scenario.problem()?;
+    Ok((scenario, problem))
+}
+
+fn evaluate(problem: &TrajectoryProblem, req: &EvalRequest) -> Result<TrajectoryDetails> {
+    let replaced;
+    let problem = match &req.via {
+        Some(via) => {
+            replaced = problem.with_via(via.clone())?;
+            &replaced
+        }
+        None => problem,
+    };
+    let m = problem.n_intervals();
+    match (&req.times, &req.dt) {
+        (Some(times), None) => {
+            jsonl::finite_vec("times", times, m + 1)?;
+            problem.evaluate_times(times)
+        }
+        (None, Some(dt)) => {
+            jsonl::finite_vec("dt", dt, m)?;
+            problem.evaluate_details(dt)
+        }
+        _ => Err(Error::invalid(
+            "request",
+            "give exactly one of \"times\" and \"dt\"",
+        )),
+    }
+}
+
+fn answer(problem: &TrajectoryProblem, req: EvalRequest) -> Result<Value> {
+    evaluate(problem, &req).map(|d| to_json(&d))
+}
+
+fn to_json(d: &TrajectoryDetails) -> Value {
+    let [angle, velocity, acceleration, torque] = &d.ratios;
+    json!({
+        "objectives": d.objectives.as_array(),
+        "feasible": d.feasible,
+        "ratios": {
+            "angle": angle,
+            "velocity": velocity,
+            "acceleration": acceleration,
+            "torque": torque,
+        },
+    })
+}
+
+fn table(scenario: &Scenario, problem: &TrajectoryProblem, d: &TrajectoryDetails) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let o = &d.objectives;
+    let n = problem.n_joints();
+    let times: Vec<String> = d.times.iter().map(|t| format!("{t:.4}")).collect();
+    let _ = writeln!(
+        s,
+        "scenario {} ({}, {n} joints, {} intervals)",
+        scenario.name,
+        problem.robot().name,
+        problem.n_intervals()
+    );
+    let _ = writeln!(s, "times [s]: {}", times.join(", "));
+    let _ = writeln!(
+        s,
+        "S1 = {:.6} s   S2 = {:.6} rad/s²   S3 = {:.6} rad/s³",
+        o.s1, o.s2, o.s3
+    );
+    let _ = writeln!(
+        s,
+        "feasible: {}",
+        if d.feasible { "yes" } else { "NO" }
+    );
+    let _ = writeln!(s, "\nratio = max |x| / limit (> 1 violates the limit)");
+    let _ = writeln!(
+        s,
+        "{:>5} {:>10} {:>10} {:>13} {:>10}",
+        "joint", CATEGORIES[0], CATEGORIES[1], CATEGORIES[2], CATEGORIES[3]
+    );
+    for j in 0..n {
+        let mark = |c: usize| if d.ratios[c][j] > 1.0 { "*" } else { " " };
+        let _ = writeln!(
+            s,
+            "{:>5} {:>9.4}{} {:>9.4}{} {:>12.4}{} {:>9.4}{}",
+            j + 1,
+            d.ratios[0][j],
+            mark(0),
+            d.ratios[1][j],
+            mark(1),
+            d.ratios[2][j],
+            mark(2),
+            d.ratios[3][j],
+            mark(3)
+        );
+    }
+    let maxima = [
+        &d.kinematic.angle,
+        &d.kinematic.velocity,
+        &d.kinematic.acceleration,
+        &d.torque,
+    ];
+    let (mut best_c, mut best_j) = (0, 0);
+    for c in 0..4 {
+        for j in 0..n {
+            if d.ratios[c][j] > d.ratios[best_c][best_j] {
+                (best_c, best_j) = (c, j);
+            }
+        }
+    }
+    let _ = write!(
+        s,
+        "\ntightest: {} of joint {} (ratio {:.4}, |x| = {:.6} at t = {:.4} s)",
+        CATEGORIES[best_c],
+        best_j + 1,
+        d.ratios[best_c][best_j],
+        maxima[best_c].max_abs[best_j],
+        maxima[best_c].t_at[best_j]
+    );
+    s
+}
