@@ -42,7 +42,12 @@ pub struct EvalArgs {
     #[arg(long, value_enum, default_value_t = Backend::Auto)]
     backend: Backend,
     /// Via times t_0,…,t_m [s] of one trajectory (instead of reading stdin).
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, conflicts_with = "dt")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        conflicts_with = "dt"
+    )]
     times: Option<Vec<f64>>,
     /// Time intervals Δt_1,…,Δt_m [s] of one trajectory (instead of reading stdin).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
@@ -175,11 +180,7 @@ fn table(scenario: &Scenario, problem: &TrajectoryProblem, d: &TrajectoryDetails
         "S1 = {:.6} s   S2 = {:.6} rad/s²   S3 = {:.6} rad/s³",
         o.s1, o.s2, o.s3
     );
-    let _ = writeln!(
-        s,
-        "feasible: {}",
-        if d.feasible { "yes" } else { "NO" }
-    );
+    let _ = writeln!(s, "feasible: {}", if d.feasible { "yes" } else { "NO" });
     let _ = writeln!(s, "\nratio = max |x| / limit (> 1 violates the limit)");
     let _ = writeln!(
         s,
