@@ -3,6 +3,8 @@
 pub mod cli;
 pub mod error;
 pub mod eval;
+pub mod indicators;
+pub mod mopso;
 pub mod problem;
 pub mod robot;
 

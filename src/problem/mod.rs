@@ -4,6 +4,11 @@
 //! A problem evaluates one decision vector at a time into caller-provided slices, with a
 //! reusable per-thread [`Problem::Workspace`], so that [`crate::eval::CpuEvaluator`] can run it
 //! over a whole swarm in parallel without allocating.
+//!
+//! Benchmark problems with known fronts: [`zdt`] (ZDT1-4, ZDT6) and [`dtlz`] (DTLZ2).
+
+pub mod dtlz;
+pub mod zdt;
 
 /// A multi-objective minimisation problem with box bounds and inequality constraints.
 pub trait Problem: Sync {

@@ -1,0 +1,464 @@
+//! The external archive: the non-dominated solutions found so far (paper Section 3.3), capped.
+//!
+//! Every iteration *every* particle's new position is offered ([`Archive::update`]), not only
+//! the particles that were non-dominated at some earlier point. The update:
+//! 1. filters the swarm's own constraint-non-dominated set ([`NonDominated`], `O(N log N)` for
+//!    2 or 3 objectives with `N` particles);
+//! 2. merges it with the current members and filters the union again (`O((A + F) log(A + F))`
+//!    for `A` members and a swarm front of `F`); a candidate equal in every objective to a
+//!    member, or to another candidate, is a duplicate and dropped (the member is kept);
+//! 3. if more than `cap` remain, deletes the excess one at a time: the improved variant by
+//!    eq. 53-54 roulette over the adaptive grid of the merged set (a crowded cell first, then a
+//!    uniform member of it; `O(excess · cells)`), the traditional variant uniformly at random.
+//!
+//! The members are therefore always mutually constraint-non-dominated, distinct in objective
+//! space and at most `cap`. Once a feasible solution has been offered the archive holds only
+//! feasible ones (a feasible solution constraint-dominates every infeasible one). All buffers
+//! are reused between updates.
+
+use super::grid::Grid;
+use super::nondominated::NonDominated;
+use super::rng::SwarmRng;
+use super::roulette::Roulette;
+
+/// How the archive deletes members above its cap.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Truncation {
+    /// Eq. 53-54 roulette over the adaptive grid (eq. 51).
+    Grid {
+        /// Divisions per objective `n_d`.
+        divisions: usize,
+        /// Grid expansion ratio `α`.
+        alpha: f64,
+        /// Deletion pressure `σ`.
+        sigma: f64,
+    },
+    /// Uniformly random members (traditional MOPSO).
+    Random,
+}
+
+/// Members stored row-major: decision vectors, objectives, constraint values, violations.
+#[derive(Clone, Debug, Default)]
+struct Rows {
+    x: Vec<f64>,
+    f: Vec<f64>,
+    g: Vec<f64>,
+    v: Vec<f64>,
+}
+
+impl Rows {
+    fn clear(&mut self) {
+        self.x.clear();
+        self.f.clear();
+        self.g.clear();
+        self.v.clear();
+    }
+
+    fn push_from(
+        &mut self,
+        (nv, k, c): (usize, usize, usize),
+        x: &[f64],
+        f: &[f64],
+        g: &[f64],
+        v: &[f64],
+        i: usize,
+    ) {
+        self.x.extend_from_slice(&x[i * nv..(i + 1) * nv]);
+        self.f.extend_from_slice(&f[i * k..(i + 1) * k]);
+        self.g.extend_from_slice(&g[i * c..(i + 1) * c]);
+        self.v.push(v[i]);
+    }
+}
+
+/// The capped archive of non-dominated solutions.
+#[derive(Clone, Debug)]
+pub struct Archive {
+    n_vars: usize,
+    k: usize,
+    n_cons: usize,
+    cap: usize,
+    members: Rows,
+    pool: Rows,
+    nd: NonDominated,
+    front: Vec<usize>,
+    survivors: Vec<usize>,
+    alive: Vec<bool>,
+    open: Vec<usize>,
+    selected_f: Vec<f64>,
+    grid: Grid,
+    wheel: Roulette,
+}
+
+impl Archive {
+    /// An empty archive for `n_vars` decision variables, `k` objectives and `n_cons`
+    /// constraints, holding at most `cap >= 1` members.
+    pub fn new(n_vars: usize, k: usize, n_cons: usize, cap: usize) -> Self {
+        Self {
+            n_vars,
+            k,
+            n_cons,
+            cap: cap.max(1),
+            members: Rows::default(),
+            pool: Rows::default(),
+            nd: NonDominated::default(),
+            front: Vec::new(),
+            survivors: Vec::new(),
+            alive: Vec::new(),
+            open: Vec::new(),
+            selected_f: Vec::new(),
+            grid: Grid::default(),
+            wheel: Roulette::default(),
+        }
+    }
+
+    /// Number of members.
+    pub fn len(&self) -> usize {
+        self.members.v.len()
+    }
+
+    /// Whether the archive is empty.
+    pub fn is_empty(&self) -> bool {
+        self.members.v.is_empty()
+    }
+
+    /// The cap.
+    pub fn cap(&self) -> usize {
+        self.cap
+    }
+
+    /// Decision vector of member `i`.
+    pub fn position(&self, i: usize) -> &[f64] {
+        &self.members.x[i * self.n_vars..(i + 1) * self.n_vars]
+    }
+
+    /// Objective vector of member `i`.
+    pub fn objectives(&self, i: usize) -> &[f64] {
+        &self.members.f[i * self.k..(i + 1) * self.k]
+    }
+
+    /// Constraint values of member `i`.
+    pub fn constraints(&self, i: usize) -> &[f64] {
+        &self.members.g[i * self.n_cons..(i + 1) * self.n_cons]
+    }
+
+    /// Total violation of member `i` (0 = feasible).
+    pub fn violation(&self, i: usize) -> f64 {
+        self.members.v[i]
+    }
+
+    /// All members' objectives, `len × k`, row-major.
+    pub fn all_objectives(&self) -> &[f64] {
+        &self.members.f
+    }
+
+    /// Offers `n` solutions (`x`: `n × n_vars`, `f`: `n × k`, `g`: `n × n_cons`, total
+    /// violations `v`: `n`) and keeps the non-dominated ones, at most `cap` (see the module
+    /// docs for the steps and their cost). Truncation draws from `rng`.
+    pub fn update(
+        &mut self,
+        x: &[f64],
+        f: &[f64],
+        g: &[f64],
+        v: &[f64],
+        truncation: Truncation,
+        rng: &mut SwarmRng,
+    ) {
+        let dims = (self.n_vars, self.k, self.n_cons);
+        self.nd.filter(f, v, self.k, &mut self.front);
+        self.pool.clear();
+        for i in 0..self.len() {
+            let m = &self.members;
+            self.pool.push_from(dims, &m.x, &m.f, &m.g, &m.v, i);
+        }
+        for &i in &self.front {
+            self.pool.push_from(dims, x, f, g, v, i);
+        }
+        self.nd
+            .filter(&self.pool.f, &self.pool.v, self.k, &mut self.survivors);
+        if self.survivors.len() > self.cap {
+            self.truncate(truncation, rng);
+        }
+        self.members.clear();
+        for &i in &self.survivors {
+            let p = &self.pool;
+            self.members.push_from(dims, &p.x, &p.f, &p.g, &p.v, i);
+        }
+    }
+
+    /// Deletes `survivors.len() - cap` of the survivors.
+    fn truncate(&mut self, truncation: Truncation, rng: &mut SwarmRng) {
+        let n = self.survivors.len();
+        let excess = n - self.cap;
+        self.alive.clear();
+        self.alive.resize(n, true);
+        match truncation {
+            Truncation::Grid {
+                divisions,
+                alpha,
+                sigma,
+            } => {
+                self.selected_f.clear();
+                for &i in &self.survivors {
+                    self.selected_f
+                        .extend_from_slice(&self.pool.f[i * self.k..(i + 1) * self.k]);
+                }
+                self.grid.build(&self.selected_f, self.k, divisions, alpha);
+                for _ in 0..excess {
+                    // eq. 53-54: a cell by roulette, then a uniform member of it
+                    self.wheel.set_deletion_weights(self.grid.counts(), sigma);
+                    let cell = self
+                        .wheel
+                        .pick(rng.unit())
+                        .expect("more members than the cap remain");
+                    let j = rng.index(self.grid.counts()[cell]);
+                    let s = self.grid.take_member(cell, j);
+                    self.alive[s] = false;
+                }
+            }
+            Truncation::Random => {
+                self.open.clear();
+                self.open.extend(0..n);
+                for _ in 0..excess {
+                    let j = rng.index(self.open.len());
+                    let s = self.open.swap_remove(j);
+                    self.alive[s] = false;
+                }
+            }
+        }
+        let alive = &self.alive;
+        let mut s = 0;
+        self.survivors.retain(|_| {
+            s += 1;
+            alive[s - 1]
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mopso::dominance::{constrained_dominates, violation};
+
+    fn sweep_count(default: usize) -> usize {
+        std::env::var("TRAJSWARM_SWEEP")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(default)
+    }
+
+    fn check_invariants(a: &Archive) {
+        assert!(a.len() <= a.cap());
+        for i in 0..a.len() {
+            assert_eq!(a.violation(i), violation(a.constraints(i)));
+            for j in 0..a.len() {
+                if i != j {
+                    assert_ne!(a.objectives(i), a.objectives(j), "duplicate members");
+                    assert!(
+                        !constrained_dominates(
+                            a.objectives(j),
+                            a.violation(j),
+                            a.objectives(i),
+                            a.violation(i)
+                        ),
+                        "member {j} dominates member {i}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn invariants_under_random_insertions() {
+        let rounds = sweep_count(2000) / 10;
+        let mut rng = SwarmRng::new(5);
+        for (k, truncation) in [
+            (
+                2,
+                Truncation::Grid {
+                    divisions: 5,
+                    alpha: 0.1,
+                    sigma: 2.0,
+                },
+            ),
+            (
+                3,
+                Truncation::Grid {
+                    divisions: 4,
+                    alpha: 0.0,
+                    sigma: 0.5,
+                },
+            ),
+            (3, Truncation::Random),
+            (
+                4,
+                Truncation::Grid {
+                    divisions: 3,
+                    alpha: 0.2,
+                    sigma: 2.0,
+                },
+            ),
+        ] {
+            let (nv, nc, cap) = (2, 1, 20);
+            let mut a = Archive::new(nv, k, nc, cap);
+            let mut seen_feasible = false;
+            for round in 0..rounds {
+                let n = 1 + rng.index(40);
+                let x: Vec<f64> = (0..n * nv).map(|_| rng.unit()).collect();
+                // points near the simplex sum(f) = 1 plus noise, coarse so duplicates occur
+                let f: Vec<f64> = (0..n * k)
+                    .map(|_| {
+                        (rng.unit() * 8.0).round() / 8.0 + if round % 7 == 0 { 0.5 } else { 0.0 }
+                    })
+                    .collect();
+                // feasibility only after a while: exercises the infeasible phase too
+                let g: Vec<f64> = (0..n * nc)
+                    .map(|_| {
+                        if round > rounds / 4 {
+                            rng.unit() - 0.7
+                        } else {
+                            rng.unit() + 0.1
+                        }
+                    })
+                    .collect();
+                let v: Vec<f64> = g.chunks(nc).map(violation).collect();
+                seen_feasible |= v.iter().any(|&vi| vi == 0.0);
+                type Row = (Vec<f64>, Vec<f64>, Vec<f64>, f64);
+                let before: Vec<Row> = (0..a.len())
+                    .map(|i| {
+                        (
+                            a.position(i).to_vec(),
+                            a.objectives(i).to_vec(),
+                            a.constraints(i).to_vec(),
+                            a.violation(i),
+                        )
+                    })
+                    .collect();
+                let offered: Vec<Row> = (0..n)
+                    .map(|j| {
+                        (
+                            x[j * nv..(j + 1) * nv].to_vec(),
+                            f[j * k..(j + 1) * k].to_vec(),
+                            g[j * nc..(j + 1) * nc].to_vec(),
+                            v[j],
+                        )
+                    })
+                    .collect();
+                a.update(&x, &f, &g, &v, truncation, &mut rng);
+                check_invariants(&a);
+                assert!(!a.is_empty());
+                if seen_feasible {
+                    assert!((0..a.len()).all(|i| a.violation(i) == 0.0));
+                }
+                // every member is a row that was offered or already stored
+                for i in 0..a.len() {
+                    let row = (
+                        a.position(i).to_vec(),
+                        a.objectives(i).to_vec(),
+                        a.constraints(i).to_vec(),
+                        a.violation(i),
+                    );
+                    assert!(
+                        before.contains(&row) || offered.contains(&row),
+                        "a member was corrupted"
+                    );
+                }
+                // without a deletion forced by the cap, nothing is lost: every old member and
+                // every offered point is covered by a member
+                if a.len() < cap {
+                    for (_, pf, _, pv) in before.iter().chain(&offered) {
+                        let covered = (0..a.len()).any(|i| {
+                            constrained_dominates(a.objectives(i), a.violation(i), pf, *pv)
+                                || (a.objectives(i) == pf.as_slice() && a.violation(i) <= *pv)
+                        });
+                        assert!(covered, "round {round}: a solution was lost without need");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_offered_particle_counts() {
+        // the first batch has one point; later batches improve on it: all must enter
+        let mut a = Archive::new(1, 2, 0, 10);
+        let mut rng = SwarmRng::new(1);
+        a.update(
+            &[0.0],
+            &[1.0, 1.0],
+            &[],
+            &[0.0],
+            Truncation::Random,
+            &mut rng,
+        );
+        assert_eq!(a.len(), 1);
+        a.update(
+            &[1.0, 2.0],
+            &[0.5, 2.0, 2.0, 0.5],
+            &[],
+            &[0.0, 0.0],
+            Truncation::Random,
+            &mut rng,
+        );
+        assert_eq!(a.len(), 3);
+        a.update(
+            &[3.0],
+            &[0.4, 0.4],
+            &[],
+            &[0.0],
+            Truncation::Random,
+            &mut rng,
+        );
+        assert_eq!(a.len(), 1);
+        assert_eq!(a.position(0), &[3.0]);
+        // a duplicate of a member is not added twice
+        a.update(
+            &[4.0],
+            &[0.4, 0.4],
+            &[],
+            &[0.0],
+            Truncation::Random,
+            &mut rng,
+        );
+        assert_eq!(a.len(), 1);
+        assert_eq!(a.position(0), &[3.0]);
+    }
+
+    #[test]
+    fn grid_truncation_thins_crowded_cells() {
+        // 2-objective front: 90 points crowded near f1 = 0, 10 spread out; cap 20
+        let n = 100;
+        let mut f = Vec::new();
+        for i in 0..n {
+            let t = if i < 90 {
+                0.1 * i as f64 / 90.0
+            } else {
+                0.1 + 0.9 * (i - 89) as f64 / 11.0
+            };
+            f.extend_from_slice(&[t, 1.0 - t]);
+        }
+        let x: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let v = vec![0.0; n];
+        let mut spread_kept = [0usize; 2];
+        for (slot, truncation) in [
+            Truncation::Grid {
+                divisions: 5,
+                alpha: 0.1,
+                sigma: 2.0,
+            },
+            Truncation::Random,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let mut rng = SwarmRng::new(2);
+            let mut a = Archive::new(1, 2, 0, 20);
+            a.update(&x, &f, &[], &v, truncation, &mut rng);
+            assert_eq!(a.len(), 20);
+            spread_kept[slot] = (0..20).filter(|&i| a.position(i)[0] >= 90.0).count();
+        }
+        // eq. 53 deletes from the crowded cell: all 10 spread points survive; random deletion
+        // keeps about 2 of them
+        assert_eq!(spread_kept[0], 10, "{spread_kept:?}");
+        assert!(spread_kept[1] < 6, "{spread_kept:?}");
+    }
+}
