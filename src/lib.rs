@@ -4,6 +4,7 @@ pub mod cli;
 pub mod error;
 pub mod eval;
 pub mod problem;
+pub mod report;
 pub mod robot;
 
 pub use error::{Error, Result};

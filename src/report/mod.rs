@@ -1,0 +1,6 @@
+//! Results a person can look at: pictures ([`plot`]), choosing one solution from a front
+//! ([`select`]), and a chosen trajectory sampled at a control rate ([`samples`]).
+
+pub mod plot;
+pub mod samples;
+pub mod select;

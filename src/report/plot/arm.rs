@@ -1,0 +1,205 @@
+//! The arm as a 3-D stick figure (paper Fig. 8): poses at chosen instants, the wrist path, and
+//! an animated GIF of the whole motion.
+
+use std::path::Path;
+
+use nalgebra::Matrix4;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::{
+    CAPTION_PX, DrawResult, Figure, TICK_PX, colour, finite_min_max, register_font, tick,
+    title_3d_axes,
+};
+use crate::error::{Error, Result};
+use crate::robot::RobotModel;
+
+/// The stick-figure polyline of one pose [m, base frame]: the base origin, then per link `i`
+/// the point `O_{i-1} + a_{i-1} x_{i-1}` (the end of the common normal, MDH) and the frame
+/// origin `O_i`, then a stub of `flange` metres along `z_n` that shows the flange orientation.
+/// Consecutive duplicate points (zero `a` or `d`) are dropped. `frames` are the frames {1}..{n}
+/// in the base frame, as returned by `crate::robot::fk_frames`; the model supplies the `a_{i-1}`.
+pub fn arm_polyline(model: &RobotModel, frames: &[Matrix4<f64>], flange: f64) -> Vec<[f64; 3]> {
+    let mut out: Vec<[f64; 3]> = vec![[0.0; 3]];
+    let mut push = |p: [f64; 3]| {
+        if out
+            .last()
+            .is_none_or(|l| l.iter().zip(&p).any(|(a, b)| (a - b).abs() > 1e-12))
+        {
+            out.push(p);
+        }
+    };
+    let mut prev = Matrix4::identity();
+    for (link, frame) in model.links.iter().zip(frames) {
+        let x = prev.fixed_view::<3, 1>(0, 0);
+        let o = prev.fixed_view::<3, 1>(0, 3);
+        let p = o + x * link.a_prev;
+        push([p[0], p[1], p[2]]);
+        push([frame[(0, 3)], frame[(1, 3)], frame[(2, 3)]]);
+        prev = *frame;
+    }
+    if !frames.is_empty() && flange > 0.0 {
+        let tip = prev.fixed_view::<3, 1>(0, 3) + prev.fixed_view::<3, 1>(0, 2) * flange;
+        push([tip[0], tip[1], tip[2]]);
+    }
+    out
+}
+
+/// Poses of the arm in one 3-D view, e.g. start, middle and end of the motion (paper Fig. 8).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmPoses {
+    /// Figure title.
+    pub title: String,
+    /// `(legend text, polyline [m])` per pose (see [`arm_polyline`]).
+    pub poses: Vec<(String, Vec<[f64; 3]>)>,
+    /// The path of the wrist (or tool) point over the motion [m], drawn as a thin grey line.
+    pub path: Vec<[f64; 3]>,
+}
+
+impl Figure for ArmPoses {
+    fn size(&self) -> (u32, u32) {
+        (900, 800)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        let cube = Cube::around(self.poses.iter().flat_map(|p| p.1.iter()).chain(&self.path));
+        draw_scene(root, &self.title, &cube, &self.poses, &self.path)
+    }
+}
+
+/// Writes an animated GIF of the arm: one frame per polyline in `frames` (at the times `t` [s],
+/// shown in the caption), `delay_ms` between frames, the wrist path drawn so far in grey.
+pub fn write_arm_gif(
+    path: &Path,
+    title: &str,
+    frames: &[Vec<[f64; 3]>],
+    t: &[f64],
+    delay_ms: u32,
+) -> Result<()> {
+    if frames.len() != t.len() || frames.is_empty() {
+        return Err(Error::invalid(
+            "animation",
+            format!(
+                "{} frames and {} times (need as many, at least one)",
+                frames.len(),
+                t.len()
+            ),
+        ));
+    }
+    register_font();
+    let cube = Cube::around(frames.iter().flatten());
+    let failed = |e: String| Error::io(path, std::io::Error::other(e));
+    let root = BitMapBackend::gif(path, (640, 580), delay_ms)
+        .map_err(|e| failed(e.to_string()))?
+        .into_drawing_area();
+    let mut trace = Vec::with_capacity(frames.len());
+    for (frame, &ti) in frames.iter().zip(t) {
+        if let Some(&tip) = frame.last() {
+            trace.push(tip);
+        }
+        let caption = format!("{title}   t = {ti:.2} s");
+        let pose = [(String::new(), frame.clone())];
+        root.fill(&WHITE)
+            .and_then(|_| draw_scene(&root, &caption, &cube, &pose, &trace))
+            .and_then(|_| root.present())
+            .map_err(|e| failed(e.to_string()))?;
+    }
+    Ok(())
+}
+
+/// An axis-aligned cube [m] that holds all points (equal scales on the three axes).
+struct Cube {
+    centre: [f64; 3],
+    half: f64,
+}
+
+impl Cube {
+    fn around<'a>(points: impl Iterator<Item = &'a [f64; 3]> + Clone) -> Cube {
+        let mut centre = [0.0; 3];
+        let mut half: f64 = 0.05;
+        for (k, c) in centre.iter_mut().enumerate() {
+            let (lo, hi) = finite_min_max(points.clone().map(|p| p[k])).unwrap_or((-0.5, 0.5));
+            *c = 0.5 * (lo + hi);
+            half = half.max(0.55 * (hi - lo));
+        }
+        Cube { centre, half }
+    }
+
+    fn range(&self, k: usize) -> std::ops::Range<f64> {
+        (self.centre[k] - self.half)..(self.centre[k] + self.half)
+    }
+}
+
+/// Robot base coordinates `(x, y, z)` (z up) to plotters' 3-D coordinates (y up): the rotation
+/// `(x, z, -y)`, so the figure keeps its handedness.
+fn to_plot(p: &[f64; 3]) -> (f64, f64, f64) {
+    (p[0], p[2], -p[1])
+}
+
+fn draw_scene<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    cube: &Cube,
+    poses: &[(String, Vec<[f64; 3]>)],
+    path: &[[f64; 3]],
+) -> DrawResult<DB> {
+    let yr = cube.range(1);
+    let mut chart = ChartBuilder::on(area)
+        .margin(20)
+        .caption(title, ("sans-serif", CAPTION_PX))
+        .build_cartesian_3d(cube.range(0), cube.range(2), (-yr.end)..(-yr.start))?;
+    chart.with_projection(|mut p| {
+        p.yaw = 0.8;
+        p.pitch = 0.3;
+        p.scale = 0.85;
+        p.into_matrix()
+    });
+    let neg = |v: &f64| tick(&-*v);
+    chart
+        .configure_axes()
+        .label_style(("sans-serif", TICK_PX))
+        .x_formatter(&tick)
+        .y_formatter(&tick)
+        .z_formatter(&neg)
+        .x_labels(5)
+        .y_labels(5)
+        .z_labels(5)
+        .max_light_lines(1)
+        .draw()?;
+    if path.len() > 1 {
+        chart.draw_series(LineSeries::new(
+            path.iter().map(to_plot),
+            RGBColor(120, 120, 120),
+        ))?;
+    }
+    for (k, (label, points)) in poses.iter().enumerate() {
+        let c = colour(k);
+        let drawn = chart.draw_series(LineSeries::new(
+            points.iter().map(to_plot),
+            c.stroke_width(5),
+        ))?;
+        if !label.is_empty() {
+            drawn
+                .label(label.as_str())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(5)));
+        }
+        chart.draw_series(
+            points
+                .iter()
+                .map(|p| Circle::new(to_plot(p), 4, BLACK.filled())),
+        )?;
+    }
+    chart.draw_series([TriangleMarker::new(to_plot(&[0.0; 3]), 8, BLACK.filled())])?;
+    let ranges = [cube.range(0), cube.range(2), (-yr.end)..(-yr.start)];
+    title_3d_axes(&mut chart, ranges, ["x [m]", "z [m]", "y [m]"])?;
+    if poses.iter().any(|p| !p.0.is_empty()) {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .label_font(("sans-serif", TICK_PX + 1))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    Ok(())
+}

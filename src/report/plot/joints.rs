@@ -1,0 +1,335 @@
+//! Joint curves of a sampled trajectory: all joints per quantity (paper Fig. 6), the torques
+//! with their limits, and one joint under two solutions (paper Fig. 7).
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::{
+    CAPTION_PX, DESC_PX, DrawResult, Figure, TICK_PX, VIA_GREY, colour, finite_min_max,
+    padded_range, tick,
+};
+use crate::report::samples::{Quantity, SampledTrajectory};
+use crate::robot::JointLimits;
+
+/// Angle, velocity, acceleration and jerk of every joint against time, 2 × 2 panels (paper
+/// Fig. 6): via times as grey vertical lines, via points as dots on the angle panel, the limits
+/// `±limit_j` of Table 2 as dashed lines (one per distinct value, labelled with its joints).
+#[derive(Clone, Debug)]
+pub struct JointCurves<'a> {
+    /// Figure title, e.g. `"solution C, T = 9.088 s"`.
+    pub title: String,
+    /// The sampled trajectory.
+    pub trajectory: &'a SampledTrajectory,
+    /// Via times `t_0 = 0 < ... < t_m = T` [s].
+    pub via_times: &'a [f64],
+    /// Via points, one row of `dof` joint angles [rad] per via time.
+    pub via_points: &'a [Vec<f64>],
+    /// Joint limits (paper Table 2).
+    pub limits: &'a JointLimits,
+}
+
+/// The joint torques against time, one panel per joint, with `±limit_j` dashed (red).
+#[derive(Clone, Debug)]
+pub struct TorquePlot<'a> {
+    /// Figure title.
+    pub title: String,
+    /// The sampled trajectory (its `tau`).
+    pub trajectory: &'a SampledTrajectory,
+    /// Via times [s], drawn as grey vertical lines.
+    pub via_times: &'a [f64],
+    /// Joint limits (the torque limits are drawn).
+    pub limits: &'a JointLimits,
+}
+
+/// One joint under several solutions, angle/velocity/acceleration/jerk in 2 × 2 panels (paper
+/// Fig. 7: joint 2 before optimisation (E) and after (C)).
+#[derive(Clone, Debug)]
+pub struct JointComparison<'a> {
+    /// Figure title.
+    pub title: String,
+    /// The joint, 0-based.
+    pub joint: usize,
+    /// `(legend text, trajectory, via times [s])` per solution.
+    pub solutions: Vec<(String, &'a SampledTrajectory, &'a [f64])>,
+    /// Via points, one row of `dof` joint angles [rad] per via time (shared by the solutions).
+    pub via_points: &'a [Vec<f64>],
+    /// Joint limits (paper Table 2).
+    pub limits: &'a JointLimits,
+}
+
+/// One curve of a panel.
+struct Curve {
+    label: Option<String>,
+    colour: RGBColor,
+    points: Vec<(f64, f64)>,
+}
+
+/// What one time panel shows.
+struct Panel<'a> {
+    caption: String,
+    y_desc: String,
+    curves: Vec<Curve>,
+    /// `(|limit|, label)`: dashed lines at `±limit`.
+    limits: Vec<(f64, String)>,
+    limit_colour: RGBColor,
+    via_times: &'a [f64],
+    /// Dots `(t, value, colour)`.
+    dots: Vec<(f64, f64, RGBColor)>,
+    legend: bool,
+}
+
+/// Groups equal limits: `[(0.876, "j1,2,4"), (1.598, "j3"), ...]` for joints 1-based.
+fn distinct_limits(limits: &[f64]) -> Vec<(f64, String)> {
+    let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
+    for (j, &l) in limits.iter().enumerate().filter(|(_, l)| l.is_finite()) {
+        match out.iter_mut().find(|(v, _)| *v == l) {
+            Some((_, joints)) => joints.push(j + 1),
+            None => out.push((l, vec![j + 1])),
+        }
+    }
+    out.into_iter()
+        .map(|(l, joints)| {
+            let names: Vec<String> = joints.iter().map(usize::to_string).collect();
+            (
+                l.abs(),
+                format!("±{} (j{})", tick(&l.abs()), names.join(",")),
+            )
+        })
+        .collect()
+}
+
+impl Panel<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        let xs = self
+            .curves
+            .iter()
+            .flat_map(|c| c.points.iter().map(|p| p.0));
+        let (x0, x1) = finite_min_max(xs.chain(self.via_times.iter().copied()))
+            .filter(|(a, b)| b > a)
+            .unwrap_or((0.0, 1.0));
+        let ys = self
+            .curves
+            .iter()
+            .flat_map(|c| c.points.iter().map(|p| p.1));
+        let lims = self.limits.iter().flat_map(|(l, _)| [*l, -*l]);
+        let yr = padded_range(ys.chain(lims).chain(self.dots.iter().map(|d| d.1)));
+        let (y0, y1) = (yr.start, yr.end);
+        let mut chart = ChartBuilder::on(area)
+            .margin(12)
+            .caption(&self.caption, ("sans-serif", CAPTION_PX - 2))
+            .x_label_area_size(46)
+            .y_label_area_size(72)
+            .build_cartesian_2d(x0..x1, yr)?;
+        chart
+            .configure_mesh()
+            .x_desc("time t [s]")
+            .y_desc(self.y_desc.as_str())
+            .axis_desc_style(("sans-serif", DESC_PX))
+            .label_style(("sans-serif", TICK_PX))
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .light_line_style(RGBColor(238, 238, 238))
+            .draw()?;
+        for &t in self.via_times {
+            chart.draw_series(LineSeries::new([(t, y0), (t, y1)], VIA_GREY.mix(0.7)))?;
+        }
+        let lim_style = self.limit_colour.stroke_width(1);
+        let text = TextStyle::from(("sans-serif", TICK_PX).into_font())
+            .color(&self.limit_colour)
+            .pos(Pos::new(HPos::Right, VPos::Bottom));
+        // Labels of neighbouring limits are staggered leftwards so that they do not overlap.
+        for (k, (l, label)) in self.limits.iter().enumerate() {
+            for v in [*l, -*l] {
+                chart.draw_series(DashedLineSeries::new([(x0, v), (x1, v)], 8, 5, lim_style))?;
+            }
+            let x = x1 - (x1 - x0) * 0.3 * k as f64;
+            chart.draw_series([Text::new(label.clone(), (x, *l), text.clone())])?;
+        }
+        for c in &self.curves {
+            let style = c.colour.stroke_width(2);
+            let drawn = chart.draw_series(LineSeries::new(c.points.iter().copied(), style))?;
+            if let Some(label) = &c.label {
+                drawn
+                    .label(label.as_str())
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
+            }
+        }
+        chart.draw_series(
+            self.dots
+                .iter()
+                .map(|&(t, v, c)| Circle::new((t, v), 4, c.filled())),
+        )?;
+        if self.legend {
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .label_font(("sans-serif", TICK_PX))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .draw()?;
+        }
+        Ok(())
+    }
+}
+
+/// Via points of joint `j` as dots `(t_i, q_ij, colour)`.
+fn via_dots(
+    via_times: &[f64],
+    via_points: &[Vec<f64>],
+    j: usize,
+    c: RGBColor,
+) -> Vec<(f64, f64, RGBColor)> {
+    via_times
+        .iter()
+        .zip(via_points)
+        .filter_map(|(&t, row)| row.get(j).map(|&q| (t, q, c)))
+        .collect()
+}
+
+impl Figure for JointCurves<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1400, 1000)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        let body = root.titled(&self.title, ("sans-serif", CAPTION_PX + 4))?;
+        let tr = self.trajectory;
+        for (k, (area, quantity)) in body
+            .split_evenly((2, 2))
+            .iter()
+            .zip(Quantity::KINEMATIC)
+            .enumerate()
+        {
+            let curves = (0..tr.dof)
+                .map(|j| Curve {
+                    label: Some(format!("joint {}", j + 1)),
+                    colour: colour(j),
+                    points: tr.joint(quantity, j).collect(),
+                })
+                .collect();
+            let dots = if quantity == Quantity::Angle {
+                (0..tr.dof)
+                    .flat_map(|j| via_dots(self.via_times, self.via_points, j, colour(j)))
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            Panel {
+                caption: format!(
+                    "({}) joint {}",
+                    ['a', 'b', 'c', 'd'][k],
+                    quantity.axis_label()
+                ),
+                y_desc: quantity.axis_label(),
+                curves,
+                limits: quantity
+                    .limits(self.limits)
+                    .map(distinct_limits)
+                    .unwrap_or_default(),
+                limit_colour: RGBColor(90, 90, 90),
+                via_times: self.via_times,
+                dots,
+                legend: k == 0,
+            }
+            .draw(area)?;
+        }
+        Ok(())
+    }
+}
+
+impl Figure for TorquePlot<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1500, 900)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        let body = root.titled(&self.title, ("sans-serif", CAPTION_PX + 4))?;
+        let tr = self.trajectory;
+        let cols = tr.dof.div_ceil(2).max(1);
+        for (j, area) in body.split_evenly((2, cols)).iter().enumerate().take(tr.dof) {
+            let limit = self.limits.torque.get(j).copied().filter(|l| l.is_finite());
+            let peak = tr
+                .joint(Quantity::Torque, j)
+                .map(|p| p.1.abs())
+                .fold(0.0, f64::max);
+            let ratio = limit.map(|l| format!(", peak {:.1} % of limit", 100.0 * peak / l));
+            Panel {
+                caption: format!("joint {}{}", j + 1, ratio.unwrap_or_default()),
+                y_desc: Quantity::Torque.axis_label(),
+                curves: vec![Curve {
+                    label: None,
+                    colour: colour(j),
+                    points: tr.joint(Quantity::Torque, j).collect(),
+                }],
+                limits: limit
+                    .map(|l| vec![(l.abs(), format!("±{} N·m", tick(&l.abs())))])
+                    .unwrap_or_default(),
+                limit_colour: RGBColor(200, 30, 30),
+                via_times: self.via_times,
+                dots: Vec::new(),
+                legend: false,
+            }
+            .draw(area)?;
+        }
+        Ok(())
+    }
+}
+
+impl Figure for JointComparison<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1400, 1000)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        let body = root.titled(&self.title, ("sans-serif", CAPTION_PX + 4))?;
+        let j = self.joint;
+        for (k, (area, quantity)) in body
+            .split_evenly((2, 2))
+            .iter()
+            .zip(Quantity::KINEMATIC)
+            .enumerate()
+        {
+            let curves = self
+                .solutions
+                .iter()
+                .enumerate()
+                .map(|(s, (label, tr, _))| Curve {
+                    label: Some(label.clone()),
+                    colour: colour(s),
+                    points: tr.joint(quantity, j).collect(),
+                })
+                .collect();
+            let dots = if quantity == Quantity::Angle {
+                self.solutions
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(s, (_, _, times))| via_dots(times, self.via_points, j, colour(s)))
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let limit = quantity.limits(self.limits).and_then(|l| l.get(j)).copied();
+            Panel {
+                caption: format!(
+                    "({}) joint {} {}",
+                    ['a', 'b', 'c', 'd'][k],
+                    j + 1,
+                    quantity.axis_label()
+                ),
+                y_desc: quantity.axis_label(),
+                curves,
+                limits: limit
+                    .filter(|l| l.is_finite())
+                    .map(|l| vec![(l.abs(), format!("±{} limit", tick(&l.abs())))])
+                    .unwrap_or_default(),
+                limit_colour: RGBColor(90, 90, 90),
+                via_times: &[],
+                dots,
+                legend: k == 0,
+            }
+            .draw(area)?;
+        }
+        Ok(())
+    }
+}

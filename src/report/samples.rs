@@ -1,0 +1,133 @@
+//! [`SampledTrajectory`]: a joint trajectory on a time grid, the plain data that the plots and
+//! the export share.
+
+use crate::robot::JointLimits;
+
+/// A quantity of a sampled joint trajectory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// Joint angle `q` [rad].
+    Angle,
+    /// Joint velocity `qd` [rad/s].
+    Velocity,
+    /// Joint acceleration `qdd` [rad/s²].
+    Acceleration,
+    /// Joint jerk `qddd` [rad/s³].
+    Jerk,
+    /// Joint torque `tau` [N·m] (inverse dynamics, paper eq. 24-35).
+    Torque,
+}
+
+impl Quantity {
+    /// The four kinematic quantities, in derivative order.
+    pub const KINEMATIC: [Quantity; 4] = [
+        Quantity::Angle,
+        Quantity::Velocity,
+        Quantity::Acceleration,
+        Quantity::Jerk,
+    ];
+
+    /// Column prefix in exported files: `q`, `qd`, `qdd`, `qddd`, `tau`.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Quantity::Angle => "q",
+            Quantity::Velocity => "qd",
+            Quantity::Acceleration => "qdd",
+            Quantity::Jerk => "qddd",
+            Quantity::Torque => "tau",
+        }
+    }
+
+    /// Unit: `rad`, `rad/s`, `rad/s²`, `rad/s³`, `N·m`.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Quantity::Angle => "rad",
+            Quantity::Velocity => "rad/s",
+            Quantity::Acceleration => "rad/s²",
+            Quantity::Jerk => "rad/s³",
+            Quantity::Torque => "N·m",
+        }
+    }
+
+    /// Axis description with unit, e.g. `"velocity [rad/s]"`.
+    pub fn axis_label(self) -> String {
+        let name = match self {
+            Quantity::Angle => "angle",
+            Quantity::Velocity => "velocity",
+            Quantity::Acceleration => "acceleration",
+            Quantity::Jerk => "jerk",
+            Quantity::Torque => "torque",
+        };
+        format!("{name} [{}]", self.unit())
+    }
+
+    /// The symmetric limits `|x_j| <= limit_j` of this quantity (paper Table 2); the jerk has none.
+    pub fn limits(self, limits: &JointLimits) -> Option<&[f64]> {
+        match self {
+            Quantity::Angle => Some(&limits.angle),
+            Quantity::Velocity => Some(&limits.velocity),
+            Quantity::Acceleration => Some(&limits.acceleration),
+            Quantity::Jerk => None,
+            Quantity::Torque => Some(&limits.torque),
+        }
+    }
+}
+
+/// A joint trajectory sampled at times `t`: per sample and joint the angle, its first three time
+/// derivatives and the joint torque. Arrays are row-major, `len() × dof`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SampledTrajectory {
+    /// Number of joints `n`.
+    pub dof: usize,
+    /// Sample times [s], increasing.
+    pub t: Vec<f64>,
+    /// Joint angles [rad].
+    pub q: Vec<f64>,
+    /// Joint velocities [rad/s].
+    pub qd: Vec<f64>,
+    /// Joint accelerations [rad/s²].
+    pub qdd: Vec<f64>,
+    /// Joint jerks [rad/s³].
+    pub qddd: Vec<f64>,
+    /// Joint torques [N·m].
+    pub tau: Vec<f64>,
+}
+
+impl SampledTrajectory {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Duration: the last sample time [s] (0 when empty).
+    pub fn duration(&self) -> f64 {
+        self.t.last().copied().unwrap_or(0.0)
+    }
+
+    /// All values of a quantity, `len() × dof`, row-major.
+    pub fn values(&self, quantity: Quantity) -> &[f64] {
+        match quantity {
+            Quantity::Angle => &self.q,
+            Quantity::Velocity => &self.qd,
+            Quantity::Acceleration => &self.qdd,
+            Quantity::Jerk => &self.qddd,
+            Quantity::Torque => &self.tau,
+        }
+    }
+
+    /// `(t, x_j(t))` for joint `j` (0-based) over all samples; empty if `j >= dof`.
+    pub fn joint(&self, quantity: Quantity, j: usize) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let values = self.values(quantity);
+        let dof = self.dof;
+        self.t
+            .iter()
+            .enumerate()
+            .filter(move |_| j < dof)
+            .filter_map(move |(i, &t)| values.get(i * dof + j).map(|&v| (t, v)))
+    }
+}
