@@ -6,5 +6,7 @@ pub mod eval;
 pub mod problem;
 pub mod report;
 pub mod robot;
+pub mod scenario;
+pub mod trajectory;
 
 pub use error::{Error, Result};
