@@ -40,8 +40,11 @@ fn nums(v: &Value) -> Vec<f64> {
         .collect()
 }
 
-/// The oracle's splines[] cases over the paper's via points: (name, times, S1..S3, torque ratios).
-fn oracle_cases() -> Vec<(String, Vec<f64>, Vec<f64>, Vec<f64>)> {
+/// One oracle case over the paper's via points: (name, times, S1..S3, torque ratios).
+type Case = (String, Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// The oracle's splines[] cases over the paper's via points.
+fn oracle_cases() -> Vec<Case> {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/tests/data/oracle_public.json"

@@ -116,7 +116,8 @@ fn every_case_has_the_reference_knots_control_points_and_samples() {
         let ts: Vec<f64> = c.samples.iter().map(|x| x.t).collect();
         let mut got = Samples::default();
         s.sample(&ts, &mut got);
-        let quantities: [(&str, &Vec<f64>, fn(&Sample) -> &Vec<f64>); 4] = [
+        type Pick = fn(&Sample) -> &Vec<f64>;
+        let quantities: [(&str, &Vec<f64>, Pick); 4] = [
             ("q", &got.q, |x| &x.q),
             ("qd", &got.qd, |x| &x.qd),
             ("qdd", &got.qdd, |x| &x.qdd),

@@ -211,7 +211,17 @@ impl BandedLu {
 /// polynomial pieces of knot span `span` (`knots[span] <= u <= knots[span+1]`, evaluated also at
 /// the span's ends). `ders[k][r]` is `d^k N_{span-5+r} / du^k`. The NURBS Book, algorithm A2.3
 /// (the de Boor–Cox recurrence eq. 34 and its derivatives eq. 41 with the factor `(k-l+1)`).
-fn basis_derivatives(knots: &[f64], span: usize, u: f64, ders: &mut [[f64; N_COEF]; N_COEF]) {
+///
+/// Every division of A2.3 is by a knot difference; `inv` holds their reciprocals
+/// (`inv[a·N_COEF + d] = 1 / (knots[a+d] - knots[a])`, see [`reciprocal_differences`]), so the
+/// evaluation itself is division-free.
+fn basis_derivatives(
+    knots: &[f64],
+    inv: &[f64],
+    span: usize,
+    u: f64,
+    ders: &mut [[f64; N_COEF]; N_COEF],
+) {
     const P: usize = DEGREE;
     let mut ndu = [[0.0f64; N_COEF]; N_COEF];
     let mut left = [0.0f64; N_COEF];
@@ -222,8 +232,9 @@ fn basis_derivatives(knots: &[f64], span: usize, u: f64, ders: &mut [[f64; N_COE
         right[j] = knots[span + j] - u;
         let mut saved = 0.0;
         for r in 0..j {
-            ndu[j][r] = right[r + 1] + left[j - r];
-            let temp = ndu[r][j - 1] / ndu[j][r];
+            // Lower triangle: reciprocal of knots[span+r+1] - knots[span+1-j+r] (= right+left).
+            ndu[j][r] = inv[(span + 1 + r - j) * N_COEF + j];
+            let temp = ndu[r][j - 1] * ndu[j][r];
             ndu[r][j] = saved + right[r + 1] * temp;
             saved = left[j - r] * temp;
         }
@@ -242,18 +253,18 @@ fn basis_derivatives(knots: &[f64], span: usize, u: f64, ders: &mut [[f64; N_COE
             let pk = P - k;
             if r >= k {
                 let rk = rk as usize;
-                a[s2][0] = a[s1][0] / ndu[pk + 1][rk];
+                a[s2][0] = a[s1][0] * ndu[pk + 1][rk];
                 d = a[s2][0] * ndu[rk][pk];
             }
             let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
             let j2 = if r <= pk + 1 { k - 1 } else { P - r };
             for j in j1..=j2 {
                 let idx = (rk + j as isize) as usize;
-                a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][idx];
+                a[s2][j] = (a[s1][j] - a[s1][j - 1]) * ndu[pk + 1][idx];
                 d += a[s2][j] * ndu[idx][pk];
             }
             if r <= pk {
-                a[s2][k] = -a[s1][k - 1] / ndu[pk + 1][r];
+                a[s2][k] = -a[s1][k - 1] * ndu[pk + 1][r];
                 d += a[s2][k] * ndu[r][pk];
             }
             ders[k][r] = d;
@@ -269,6 +280,23 @@ fn basis_derivatives(knots: &[f64], span: usize, u: f64, ders: &mut [[f64; N_COE
     }
 }
 
+/// Fills `inv[a·N_COEF + d] = 1 / (knots[a+d] - knots[a])` for `d = 1..=DEGREE` (0 where the
+/// difference is zero or beyond the end: never used as a divisor by a non-empty span).
+fn reciprocal_differences(knots: &[f64], inv: &mut Vec<f64>) {
+    inv.clear();
+    inv.resize(knots.len() * N_COEF, 0.0);
+    for a in 0..knots.len() {
+        for d in 1..=DEGREE {
+            if let Some(&k) = knots.get(a + d) {
+                let diff = k - knots[a];
+                if diff > 0.0 {
+                    inv[a * N_COEF + d] = 1.0 / diff;
+                }
+            }
+        }
+    }
+}
+
 /// The quintic interpolating B-spline of all joints over one set of via times (paper eq. 33-44),
 /// stored as per-span polynomials. Reusable: [`QuinticBSpline::refit`] refits in place without
 /// allocating once the buffers have grown to the problem size.
@@ -280,6 +308,10 @@ pub struct QuinticBSpline {
     ctrl: Vec<f64>,
     coef: Vec<f64>,
     lu: BandedLu,
+    /// Reciprocal knot differences (see [`reciprocal_differences`]).
+    inv: Vec<f64>,
+    /// Basis derivatives at each span start (`m` entries).
+    span_ders: Vec<[[f64; N_COEF]; N_COEF]>,
 }
 
 impl QuinticBSpline {
@@ -307,6 +339,8 @@ impl QuinticBSpline {
             ctrl: Vec::new(),
             coef: Vec::new(),
             lu: BandedLu::default(),
+            inv: Vec::new(),
+            span_ders: Vec::new(),
         }
     }
 
@@ -348,7 +382,14 @@ impl QuinticBSpline {
         // Collocation matrix (eq. 39, 40, 42), banded with 3 sub- and 3 super-diagonals.
         let size = m + DEGREE;
         self.lu.reset(size, 3, 3);
-        let mut ders = [[0.0; N_COEF]; N_COEF];
+        reciprocal_differences(&self.knots, &mut self.inv);
+        // Basis derivatives at each span start t_j (span j+5); they give the start rows, the
+        // interpolation rows and, after the solve, the span polynomials.
+        self.span_ders.clear();
+        self.span_ders.resize(m, [[0.0; N_COEF]; N_COEF]);
+        for (span, ders) in self.span_ders.iter_mut().enumerate() {
+            basis_derivatives(&self.knots, &self.inv, span + DEGREE, times[span], ders);
+        }
         let put_row = |lu: &mut BandedLu, row: usize, first_col: usize, vals: &[f64]| {
             for (r, &v) in vals.iter().enumerate() {
                 let col = first_col + r;
@@ -359,16 +400,15 @@ impl QuinticBSpline {
                 }
             }
         };
-        basis_derivatives(&self.knots, DEGREE, times[0], &mut ders);
-        for (row, d) in ders.iter().take(3).enumerate() {
+        for (row, d) in self.span_ders[0].iter().take(3).enumerate() {
             put_row(&mut self.lu, row, 0, d);
         }
-        for j in 1..m {
-            basis_derivatives(&self.knots, j + DEGREE, times[j], &mut ders);
+        for (j, ders) in self.span_ders.iter().enumerate().skip(1) {
             put_row(&mut self.lu, j + 2, j, &ders[0]);
         }
+        let mut ders = [[0.0; N_COEF]; N_COEF];
         let last_span = m + DEGREE - 1;
-        basis_derivatives(&self.knots, last_span, times[m], &mut ders);
+        basis_derivatives(&self.knots, &self.inv, last_span, times[m], &mut ders);
         for (row, order) in [(m + 2, 2), (m + 3, 1), (m + 4, 0)] {
             put_row(&mut self.lu, row, m - 1, &ders[order]);
         }
@@ -381,9 +421,7 @@ impl QuinticBSpline {
         ctrl[..n].copy_from_slice(&via[..n]);
         ctrl[n..2 * n].copy_from_slice(&bc.start_velocity);
         ctrl[2 * n..3 * n].copy_from_slice(&bc.start_acceleration);
-        for j in 1..m {
-            ctrl[(j + 2) * n..(j + 3) * n].copy_from_slice(&via[j * n..(j + 1) * n]);
-        }
+        ctrl[3 * n..(m + 2) * n].copy_from_slice(&via[n..m * n]);
         ctrl[(m + 2) * n..(m + 3) * n].copy_from_slice(&bc.end_acceleration);
         ctrl[(m + 3) * n..(m + 4) * n].copy_from_slice(&bc.end_velocity);
         ctrl[(m + 4) * n..].copy_from_slice(&via[m * n..]);
@@ -393,8 +431,7 @@ impl QuinticBSpline {
         const INV_FACT: [f64; N_COEF] = [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0];
         self.coef.clear();
         self.coef.resize(m * n * N_COEF, 0.0);
-        for span in 0..m {
-            basis_derivatives(&self.knots, span + DEGREE, times[span], &mut ders);
+        for (span, ders) in self.span_ders.iter().enumerate() {
             for joint in 0..n {
                 let c = &mut self.coef[(span * n + joint) * N_COEF..][..N_COEF];
                 for (k, ck) in c.iter_mut().enumerate() {
@@ -590,8 +627,10 @@ mod tests {
         };
         let m = 5;
         let mut ders = [[0.0; N_COEF]; N_COEF];
+        let mut inv = Vec::new();
+        reciprocal_differences(&u, &mut inv);
         // Start rows with knots in u (derivatives d/du).
-        basis_derivatives(&u, 5, 0.0, &mut ders);
+        basis_derivatives(&u, &inv, 5, 0.0, &mut ders);
         let cs = 5.0 / (u[6] - u[1]);
         assert!((ders[1][0] + cs).abs() < 1e-12 && (ders[1][1] - cs).abs() < 1e-12);
         let as1 = 20.0 / ((u[6] - u[2]) * (u[6] - u[1]));
@@ -600,7 +639,7 @@ mod tests {
         assert!((ders[2][1] + as1 + as3).abs() < 1e-9 * as1);
         assert!((ders[2][2] - as3).abs() < 1e-9 * as3);
         // End rows.
-        basis_derivatives(&u, m + 4, 1.0, &mut ders);
+        basis_derivatives(&u, &inv, m + 4, 1.0, &mut ders);
         let ce = 5.0 / (u[m + 9] - u[m + 4]);
         assert!((ders[1][5] - ce).abs() < 1e-9 * ce && (ders[1][4] + ce).abs() < 1e-9 * ce);
         let ae1 = 20.0 / ((u[m + 8] - u[m + 4]) * (u[m + 8] - u[m + 3]));
@@ -617,8 +656,10 @@ mod tests {
             0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 0.5, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
         ];
         let mut ders = [[0.0; N_COEF]; N_COEF];
+        let mut inv = Vec::new();
+        reciprocal_differences(&knots, &mut inv);
         for (span, u) in [(5, 0.1), (6, 0.35), (7, 0.9), (7, 1.0)] {
-            basis_derivatives(&knots, span, u, &mut ders);
+            basis_derivatives(&knots, &inv, span, u, &mut ders);
             let sum: f64 = ders[0].iter().sum();
             assert!((sum - 1.0).abs() < 1e-14);
             for d in &ders[1..] {

@@ -110,9 +110,15 @@ fn quadratic_roots_in(a: f64, b: f64, c: f64, h: f64, out: &mut [f64; 2]) -> usi
 
 /// A root of `f` in `[a, b]` where `f(a)` and `f(b)` have opposite signs; `f` returns the value
 /// and the derivative. Newton steps, with bisection whenever a step leaves the bracket.
-fn bracketed_root(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64) -> f64 {
-    let tol = 1e-15 * (b - a).max(a.abs().max(b.abs()));
-    let mut x = 0.5 * (a + b);
+/// Stops when a step is below `1e-10` of the bracket: at a root of the derivative the value
+/// of the quantity itself is then exact to `~1e-20` relative.
+fn bracketed_root(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64, fb: f64) -> f64 {
+    let tol = 1e-10 * (b - a);
+    // Start from the secant (regula falsi) point.
+    let mut x = a - fa * (b - a) / (fb - fa);
+    if !(x > a && x < b) {
+        x = 0.5 * (a + b);
+    }
     for _ in 0..100 {
         let (fx, dfx) = f(x);
         if fx == 0.0 {
@@ -153,7 +159,7 @@ fn monotone_roots<const N: usize>(
                 out[n] = w[0];
                 n += 1;
             } else if (fa > 0.0) != (fb > 0.0) && fb != 0.0 {
-                out[n] = bracketed_root(f, w[0], w[1], fa);
+                out[n] = bracketed_root(f, w[0], w[1], fa, fb);
                 n += 1;
             }
         }
@@ -172,10 +178,9 @@ pub fn kinematic_maxima_into(spline: &QuinticBSpline, out: &mut KinematicMaxima)
     out.angle.reset(n);
     out.velocity.reset(n);
     out.acceleration.reset(n);
-    let times = spline.times();
-    for span in 0..spline.n_spans() {
+    let m = spline.n_spans();
+    for (span, &t0) in spline.times()[..m].iter().enumerate() {
         let h = spline.span_length(span);
-        let t0 = times[span];
         for j in 0..n {
             let c: &[f64; N_COEF] = spline.span_coefficients(span, j);
             let at = |s: f64| eval_poly(c, s);
@@ -466,8 +471,7 @@ mod tests {
             .iter()
             .enumerate()
         {
-            for j in 0..2 {
-                let (exact, sampled) = (m.max_abs[j], scan[cat][j]);
+            for (j, (&exact, &sampled)) in m.max_abs.iter().zip(&scan[cat]).enumerate() {
                 assert!(
                     exact >= sampled - 1e-13,
                     "cat {cat} joint {j}: {exact} < {sampled}"
