@@ -53,14 +53,7 @@ impl<P: Problem> Evaluator for CpuEvaluator<'_, P> {
         let problem = self.problem;
         let run = |xs: &[f64], objs: &mut [f64], cons: &mut [f64]| {
             let mut ws = problem.workspace();
-            for (i, xi) in xs.chunks_exact(nv).enumerate() {
-                problem.evaluate(
-                    xi,
-                    &mut ws,
-                    &mut objs[i * k..(i + 1) * k],
-                    &mut cons[i * c..(i + 1) * c],
-                );
-            }
+            problem.evaluate_batch(xs, &mut ws, objs, cons);
         };
         let chunks = x
             .par_chunks(nv * CHUNK)

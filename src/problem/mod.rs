@@ -37,4 +37,26 @@ pub trait Problem: Sync {
         objectives: &mut [f64],
         constraints: &mut [f64],
     );
+
+    /// Evaluates `count = xs.len() / n_vars` decision vectors (`count × n`, row-major) into
+    /// `objectives` (`count × k`) and `constraints` (`count × c`). The default calls
+    /// [`Problem::evaluate`] row by row; a problem may batch the work (e.g. SIMD across rows)
+    /// as long as each row's result does not depend on the other rows of the batch.
+    fn evaluate_batch(
+        &self,
+        xs: &[f64],
+        ws: &mut Self::Workspace,
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) {
+        let (nv, k, c) = (self.n_vars(), self.n_objectives(), self.n_constraints());
+        for (i, x) in xs.chunks_exact(nv).enumerate() {
+            self.evaluate(
+                x,
+                ws,
+                &mut objectives[i * k..(i + 1) * k],
+                &mut constraints[i * c..(i + 1) * c],
+            );
+        }
+    }
 }

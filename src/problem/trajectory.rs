@@ -19,6 +19,8 @@
 use crate::error::{Error, Result};
 use crate::problem::Problem;
 use crate::robot::{JointLimits, RneWorkspace, RobotModel, rne};
+use crate::trajectory::constraints::refine_torque_maxima;
+use crate::trajectory::lanes::{LANES, LaneDynamics, LaneScratch, sample_torques_lanes};
 use crate::trajectory::{
     BoundaryConditions, JointMaxima, KinematicMaxima, Objectives, QuinticBSpline, TorqueSampling,
     TorqueScratch, check_finite, kinematic_maxima_into, objectives_into, torque_maxima_into,
@@ -169,6 +171,20 @@ pub struct TrajectoryWorkspace {
     torque: JointMaxima,
     scratch: TorqueScratch,
     rne: RneWorkspace,
+    batch: BatchWorkspace,
+}
+
+/// The part of [`TrajectoryWorkspace`] for [`Problem::evaluate_batch`]: one spline, torque
+/// scratch and maxima per lane, and the lane dynamics.
+#[derive(Clone, Debug)]
+struct BatchWorkspace {
+    times: Vec<f64>,
+    splines: Vec<QuinticBSpline>,
+    valid: [bool; LANES],
+    dynamics: LaneDynamics,
+    lanes: LaneScratch,
+    scratch: Vec<TorqueScratch>,
+    torque: Vec<JointMaxima>,
 }
 
 /// Everything about one evaluated trajectory (see [`TrajectoryProblem::evaluate_details`]).
@@ -380,12 +396,21 @@ impl Problem for TrajectoryProblem {
             .expect("the problem was validated when built");
         TrajectoryWorkspace {
             times,
-            spline,
             objectives: Objectives::default(),
             kinematic: KinematicMaxima::default(),
             torque: JointMaxima::default(),
             scratch: TorqueScratch::new(self.n, n_samples),
             rne: RneWorkspace::new(&self.robot),
+            batch: BatchWorkspace {
+                times: Vec::with_capacity(self.m + 1),
+                splines: vec![spline.clone(); LANES],
+                valid: [false; LANES],
+                dynamics: LaneDynamics::new(&self.robot),
+                lanes: LaneScratch::default(),
+                scratch: vec![TorqueScratch::new(self.n, n_samples); LANES],
+                torque: vec![JointMaxima::default(); LANES],
+            },
+            spline,
         }
     }
 
@@ -413,16 +438,92 @@ impl Problem for TrajectoryProblem {
         }
         self.evaluate_fitted(ws);
         objectives.copy_from_slice(&ws.objectives.as_array());
+        self.write_constraints(&ws.kinematic, &ws.torque, constraints);
+    }
+
+    /// The batched path: groups of [`LANES`] trajectories share the structure-of-arrays torque
+    /// sampling ([`crate::trajectory::lanes`]); fits, objectives, kinematic maxima and the
+    /// torque refinement run per trajectory. Each row's result is independent of the batch
+    /// (the lanes never mix), and agrees with [`Problem::evaluate`] to rounding (the lane
+    /// `sin/cos` and Newton–Euler are tested against the scalar ones at 1e-12).
+    fn evaluate_batch(
+        &self,
+        xs: &[f64],
+        ws: &mut TrajectoryWorkspace,
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) {
+        let (m, c) = (self.m, 4 * self.n);
+        for (g, group) in xs.chunks(LANES * m).enumerate() {
+            let rows = group.len() / m;
+            let b = &mut ws.batch;
+            for lane in 0..LANES {
+                // Lanes past the last row repeat it (results discarded).
+                let x = &group[lane.min(rows - 1) * m..][..m];
+                fill_times(x, &mut b.times);
+                b.valid[lane] = x.iter().all(|d| d.is_finite() && *d > 0.0)
+                    && b.splines[lane]
+                        .refit(&b.times, &self.via, &self.boundary)
+                        .is_ok();
+                if !b.valid[lane] {
+                    // Any valid trajectory keeps the lane busy; its result is discarded.
+                    fill_times(&self.lower, &mut b.times);
+                    b.splines[lane]
+                        .refit(&b.times, &self.via, &self.boundary)
+                        .expect("the lower bounds are valid intervals");
+                }
+            }
+            let splines: [&QuinticBSpline; LANES] = std::array::from_fn(|l| &b.splines[l]);
+            sample_torques_lanes(
+                splines,
+                self.sampling,
+                &mut b.dynamics,
+                &mut b.lanes,
+                &mut b.scratch,
+                &mut b.torque,
+            );
+            for lane in 0..rows {
+                let row = g * LANES + lane;
+                let (obj, con) = (
+                    &mut objectives[row * 3..(row + 1) * 3],
+                    &mut constraints[row * c..(row + 1) * c],
+                );
+                if !b.valid[lane] {
+                    obj.fill(f64::INFINITY);
+                    con.fill(f64::INFINITY);
+                    continue;
+                }
+                let spline = &b.splines[lane];
+                let (robot, rne_ws) = (&self.robot, &mut ws.rne);
+                refine_torque_maxima(
+                    spline,
+                    self.sampling,
+                    &mut b.scratch[lane],
+                    |q, qd, qdd, tau| rne(robot, rne_ws, q, qd, qdd, tau),
+                    &mut b.torque[lane],
+                );
+                objectives_into(spline, &mut ws.objectives);
+                kinematic_maxima_into(spline, &mut ws.kinematic);
+                obj.copy_from_slice(&ws.objectives.as_array());
+                self.write_constraints(&ws.kinematic, &b.torque[lane], con);
+            }
+        }
+    }
+}
+
+impl TrajectoryProblem {
+    /// `g = max |x| / limit - 1` in the constraint order.
+    fn write_constraints(&self, kin: &KinematicMaxima, torque: &JointMaxima, out: &mut [f64]) {
         let n = self.n;
         let maxima = [
-            &ws.kinematic.angle.max_abs,
-            &ws.kinematic.velocity.max_abs,
-            &ws.kinematic.acceleration.max_abs,
-            &ws.torque.max_abs,
+            &kin.angle.max_abs,
+            &kin.velocity.max_abs,
+            &kin.acceleration.max_abs,
+            &torque.max_abs,
         ];
         for (c, mx) in maxima.iter().enumerate() {
             for j in 0..n {
-                constraints[c * n + j] = mx[j] * self.inv_limits[c * n + j] - 1.0;
+                out[c * n + j] = mx[j] * self.inv_limits[c * n + j] - 1.0;
             }
         }
     }
@@ -491,5 +592,45 @@ mod tests {
         let d = p.evaluate_details(&[1.0, 2.0]).unwrap();
         assert_eq!(o, d.objectives.as_array());
         assert_eq!(c.to_vec(), d.constraints);
+    }
+
+    /// The batched (lane) path agrees with the scalar one row by row, gives +inf for invalid
+    /// rows, and a row's result does not depend on its batch or position.
+    #[test]
+    fn batch_path_matches_scalar_and_is_batch_independent() {
+        use rand::{RngExt, SeedableRng};
+        let via = vec![
+            vec![0.5821, -0.3805, -0.8168, 0.6283, -0.9390, 0.2531],
+            vec![0.4829, -0.3735, -0.7981, 0.6299, -0.9245, 0.2621],
+            vec![0.0383, -0.1212, 0.0608, 0.4289, -0.4005, 0.6502],
+            vec![-0.5872, 0.1770, 1.0702, 0.1995, 0.2189, 1.1091],
+        ];
+        let p = TrajectoryProblem::builder(RobotModel::puma560(), via)
+            .build()
+            .unwrap();
+        let (m, c) = (p.n_vars(), p.n_constraints());
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        let rows = 37;
+        let mut xs: Vec<f64> = (0..rows * m).map(|_| rng.random_range(0.75..7.0)).collect();
+        xs[5 * m + 1] = f64::NAN;
+        xs[20 * m] = -1.0;
+        let mut ws = p.workspace();
+        let (mut ob, mut cb) = (vec![0.0; rows * 3], vec![0.0; rows * c]);
+        p.evaluate_batch(&xs, &mut ws, &mut ob, &mut cb);
+        let (mut o, mut g) = (vec![0.0; 3], vec![0.0; c]);
+        for r in 0..rows {
+            p.evaluate(&xs[r * m..(r + 1) * m], &mut ws, &mut o, &mut g);
+            assert_eq!(&ob[r * 3..(r + 1) * 3], &o[..], "row {r} objectives");
+            for (a, b) in cb[r * c..(r + 1) * c].iter().zip(&g) {
+                assert!(a == b || (a - b).abs() < 1e-10, "row {r}: {a} vs {b}");
+            }
+        }
+        assert!(ob[5 * 3..6 * 3].iter().all(|v| *v == f64::INFINITY));
+        assert!(cb[20 * c..21 * c].iter().all(|v| *v == f64::INFINITY));
+        // Rows 3.. evaluated as a batch of their own: bit-identical.
+        let (mut ob2, mut cb2) = (vec![0.0; (rows - 3) * 3], vec![0.0; (rows - 3) * c]);
+        p.evaluate_batch(&xs[3 * m..], &mut ws, &mut ob2, &mut cb2);
+        assert_eq!(&ob[3 * 3..], &ob2[..]);
+        assert_eq!(&cb[3 * c..], &cb2[..]);
     }
 }

@@ -281,12 +281,34 @@ pub struct TorqueScratch {
     qdd: Vec<f64>,
     tau: Vec<f64>,
     /// `|τ|` per sample, `n_samples × n`.
-    abs_tau: Vec<f64>,
+    pub(crate) abs_tau: Vec<f64>,
     /// Sample times [s].
-    t: Vec<f64>,
+    pub(crate) t: Vec<f64>,
 }
 
 impl TorqueScratch {
+    /// Starts a new trajectory: no samples, maxima reset to `n` joints.
+    pub(crate) fn begin(&mut self, n: usize, out: &mut JointMaxima) {
+        out.reset(n);
+        self.abs_tau.clear();
+        self.t.clear();
+    }
+
+    /// Records the torques `tau` [N·m] of the sample at time `t` [s] (and updates `out`).
+    #[inline]
+    pub(crate) fn push_sample(
+        &mut self,
+        t: f64,
+        tau: impl Iterator<Item = f64>,
+        out: &mut JointMaxima,
+    ) {
+        self.t.push(t);
+        for (j, v) in tau.enumerate() {
+            self.abs_tau.push(v.abs());
+            out.update(j, v, t);
+        }
+    }
+
     /// Scratch for `n` joints and up to `n_samples` samples.
     pub fn new(n: usize, n_samples: usize) -> Self {
         Self {
@@ -363,21 +385,32 @@ pub fn torque_maxima_into<F>(
 {
     let n = spline.n_joints();
     let n_samples = sampling.n_samples(spline.n_spans());
-    out.reset(n);
-    ws.abs_tau.clear();
-    ws.t.clear();
+    ws.begin(n, out);
     let times = spline.times();
     for k in 0..n_samples {
         let (span, s) = sampling.sample_point(spline, k);
         spline.kinematics_in_span(span, s, &mut ws.q, &mut ws.qd, &mut ws.qdd);
         dynamics(&ws.q, &ws.qd, &ws.qdd, &mut ws.tau);
-        let t = times[span] + s;
-        ws.t.push(t);
-        for (j, &v) in ws.tau.iter().enumerate() {
-            ws.abs_tau.push(v.abs());
-            out.update(j, v, t);
-        }
+        let tau = std::mem::take(&mut ws.tau);
+        ws.push_sample(times[span] + s, tau.iter().copied(), out);
+        ws.tau = tau;
     }
+    refine_torque_maxima(spline, sampling, ws, dynamics, out);
+}
+
+/// The refinement phase of [`torque_maxima_into`], on the samples already in `ws` (and their
+/// maxima in `out`): for each joint, parabolic steps around the best-scoring sampled peak.
+pub(crate) fn refine_torque_maxima<F>(
+    spline: &QuinticBSpline,
+    sampling: TorqueSampling,
+    ws: &mut TorqueScratch,
+    mut dynamics: F,
+    out: &mut JointMaxima,
+) where
+    F: FnMut(&[f64], &[f64], &[f64], &mut [f64]),
+{
+    let n = spline.n_joints();
+    let n_samples = ws.t.len();
     if sampling.refine_steps == 0 || n_samples < 3 {
         return;
     }

@@ -11,6 +11,7 @@
 
 mod bspline;
 pub mod constraints;
+pub mod lanes;
 pub mod objectives;
 
 pub(crate) use bspline::check_finite;

@@ -1,0 +1,534 @@
+//! Structure-of-arrays torque sampling: [`LANES`] trajectories at a time, one per SIMD lane.
+//!
+//! Every lane evaluates the same sample index of the same span (the layout of
+//! [`TorqueSampling`]) on its own trajectory: its own span lengths and polynomial coefficients.
+//! The spline evaluation and the Newton–Euler recursion are written as plain loops over
+//! `[f64; LANES]` arrays, which the compiler turns into SIMD instructions (compiled with AVX2 and
+//! FMA when the CPU has them, selected at run time; the arithmetic is the same IEEE operations
+//! in the same order either way, so the results do not depend on the CPU).
+//!
+//! [`LaneDynamics`] is the Newton–Euler recursion of [`crate::robot::rne`] (paper eq. 24-32, the
+//! same steps in the same order) on lanes, with a polynomial `sin/cos`
+//! ([`sin_cos_lanes`]); tests hold it to [`crate::robot::rne`] at 1e-12 relative. The
+//! refinement of the maxima stays scalar ([`crate::trajectory::constraints`]).
+
+use super::bspline::{N_COEF, QuinticBSpline};
+use super::constraints::{JointMaxima, TorqueSampling, TorqueScratch};
+use crate::robot::RobotModel;
+
+/// Trajectories evaluated together.
+pub const LANES: usize = 8;
+
+/// One `f64` per lane.
+pub type Lanes = [f64; LANES];
+type L3 = [Lanes; 3];
+
+#[inline(always)]
+fn splat(x: f64) -> Lanes {
+    [x; LANES]
+}
+#[inline(always)]
+fn zip(a: Lanes, b: Lanes, f: impl Fn(f64, f64) -> f64) -> Lanes {
+    std::array::from_fn(|l| f(a[l], b[l]))
+}
+#[inline(always)]
+fn add(a: Lanes, b: Lanes) -> Lanes {
+    zip(a, b, |x, y| x + y)
+}
+#[inline(always)]
+fn sub(a: Lanes, b: Lanes) -> Lanes {
+    zip(a, b, |x, y| x - y)
+}
+#[inline(always)]
+fn mul(a: Lanes, b: Lanes) -> Lanes {
+    zip(a, b, |x, y| x * y)
+}
+#[inline(always)]
+fn mulc(k: f64, a: Lanes) -> Lanes {
+    a.map(|x| k * x)
+}
+#[inline(always)]
+fn add3(a: L3, b: L3) -> L3 {
+    [add(a[0], b[0]), add(a[1], b[1]), add(a[2], b[2])]
+}
+#[inline(always)]
+fn scale3(k: Lanes, a: L3) -> L3 {
+    [mul(k, a[0]), mul(k, a[1]), mul(k, a[2])]
+}
+#[inline(always)]
+fn cross3(a: L3, b: L3) -> L3 {
+    [
+        sub(mul(a[1], b[2]), mul(a[2], b[1])),
+        sub(mul(a[2], b[0]), mul(a[0], b[2])),
+        sub(mul(a[0], b[1]), mul(a[1], b[0])),
+    ]
+}
+/// `a × c` for a constant vector `c`.
+#[inline(always)]
+fn cross3c(a: L3, c: [f64; 3]) -> L3 {
+    [
+        sub(mulc(c[2], a[1]), mulc(c[1], a[2])),
+        sub(mulc(c[0], a[2]), mulc(c[2], a[0])),
+        sub(mulc(c[1], a[0]), mulc(c[0], a[1])),
+    ]
+}
+/// `c × a` for a constant vector `c`.
+#[inline(always)]
+fn ccross3(c: [f64; 3], a: L3) -> L3 {
+    [
+        sub(mulc(c[1], a[2]), mulc(c[2], a[1])),
+        sub(mulc(c[2], a[0]), mulc(c[0], a[2])),
+        sub(mulc(c[0], a[1]), mulc(c[1], a[0])),
+    ]
+}
+/// `M · v` for a constant 3×3 matrix (rows).
+#[inline(always)]
+fn mat_vec3(m: &[[f64; 3]; 3], v: L3) -> L3 {
+    let row = |r: &[f64; 3]| add(add(mulc(r[0], v[0]), mulc(r[1], v[1])), mulc(r[2], v[2]));
+    [row(&m[0]), row(&m[1]), row(&m[2])]
+}
+/// `RotZ(θ)ᵀ · RotX(α)ᵀ · v`: frame {i-1} to frame {i} (as `robot::vec3::rot_to_next`).
+#[inline(always)]
+fn rot_to_next(ca: f64, sa: f64, c: Lanes, s: Lanes, v: L3) -> L3 {
+    let u = add(mulc(ca, v[1]), mulc(sa, v[2]));
+    let z = add(mulc(-sa, v[1]), mulc(ca, v[2]));
+    [
+        add(mul(c, v[0]), mul(s, u)),
+        add(mul(zip(s, s, |x, _| -x), v[0]), mul(c, u)),
+        z,
+    ]
+}
+/// `RotX(α) · RotZ(θ) · v`: frame {i} to frame {i-1} (as `robot::vec3::rot_to_prev`).
+#[inline(always)]
+fn rot_to_prev(ca: f64, sa: f64, c: Lanes, s: Lanes, v: L3) -> L3 {
+    let x = sub(mul(c, v[0]), mul(s, v[1]));
+    let y = add(mul(s, v[0]), mul(c, v[1]));
+    [
+        x,
+        sub(mulc(ca, y), mulc(sa, v[2])),
+        add(mulc(sa, y), mulc(ca, v[2])),
+    ]
+}
+
+/// `(sin x, cos x)` per lane: Cody–Waite reduction by π/2 (exact for `|x| < 2^20`), then the
+/// Cephes minimax polynomials on `[-π/4, π/4]`; within 2 ulp of `f64::sin_cos` for
+/// `|x| < 1e5` (tested). Non-finite lanes give NaN.
+#[inline(always)]
+pub fn sin_cos_lanes(x: Lanes) -> (Lanes, Lanes) {
+    const PIO2_HI: f64 = 1.570_796_326_734_125_6; // first 33 bits of π/2
+    const PIO2_LO: f64 = 6.077_100_506_506_192e-11; // π/2 - PIO2_HI
+    const S: [f64; 6] = [
+        1.589_623_015_765_465_7e-10,
+        -2.505_074_776_285_780_7e-8,
+        2.755_731_362_138_572_5e-6,
+        -1.984_126_982_958_953_9e-4,
+        8.333_333_333_322_118e-3,
+        -1.666_666_666_666_663_1e-1,
+    ];
+    const C: [f64; 6] = [
+        -1.135_853_652_138_768_2e-11,
+        2.087_570_084_197_473e-9,
+        -2.755_731_417_929_674e-7,
+        2.480_158_728_885_170_5e-5,
+        -1.388_888_888_887_305_6e-3,
+        4.166_666_666_666_659_3e-2,
+    ];
+    let mut sin = [0.0; LANES];
+    let mut cos = [0.0; LANES];
+    for l in 0..LANES {
+        let q = (x[l] * std::f64::consts::FRAC_2_PI).round();
+        let r = (x[l] - q * PIO2_HI) - q * PIO2_LO;
+        let z = r * r;
+        let ps = ((((S[0] * z + S[1]) * z + S[2]) * z + S[3]) * z + S[4]) * z + S[5];
+        let pc = ((((C[0] * z + C[1]) * z + C[2]) * z + C[3]) * z + C[4]) * z + C[5];
+        let s = r + r * z * ps;
+        let c = 1.0 - 0.5 * z + z * z * pc;
+        // Quadrant 0..3 of q (as f64, branch-free selects).
+        let quad = q - 4.0 * (q * 0.25).floor();
+        let odd = quad == 1.0 || quad == 3.0;
+        let (s1, c1) = if odd { (c, s) } else { (s, c) };
+        sin[l] = if quad >= 2.0 { -s1 } else { s1 };
+        cos[l] = if quad == 1.0 || quad == 2.0 { -c1 } else { c1 };
+    }
+    (sin, cos)
+}
+
+#[derive(Clone, Debug)]
+struct LinkConst {
+    ca: f64,
+    sa: f64,
+    p: [f64; 3],
+    offset: f64,
+    m: f64,
+    pc: [f64; 3],
+    mpc: [f64; 3],
+    inertia: [[f64; 3]; 3],
+    armature: f64,
+}
+
+/// Newton–Euler inverse dynamics of [`LANES`] states at once (see the module docs), with its
+/// scratch. Built from the same model as the scalar [`crate::robot::rne`] it mirrors.
+#[derive(Clone, Debug)]
+pub struct LaneDynamics {
+    links: Vec<LinkConst>,
+    gravity: [f64; 3],
+    cs: Vec<(Lanes, Lanes)>,
+    force: Vec<L3>,
+    moment: Vec<L3>,
+}
+
+impl LaneDynamics {
+    /// Precomputes the link constants of `model` (as [`crate::robot::RneWorkspace::new`]).
+    pub fn new(model: &RobotModel) -> Self {
+        let n = model.dof();
+        let links = model
+            .links
+            .iter()
+            .map(|l| {
+                let (sa, ca) = l.alpha_prev.sin_cos();
+                let [ixx, iyy, izz, ixy, iyz, ixz] = l.inertia;
+                LinkConst {
+                    ca,
+                    sa,
+                    p: [l.a_prev, -sa * l.d, ca * l.d],
+                    offset: l.theta_offset,
+                    m: l.mass,
+                    pc: l.com,
+                    mpc: [l.mass * l.com[0], l.mass * l.com[1], l.mass * l.com[2]],
+                    inertia: [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]],
+                    armature: if model.include_motor_inertia {
+                        l.gear_ratio * l.gear_ratio * l.motor_inertia
+                    } else {
+                        0.0
+                    },
+                }
+            })
+            .collect();
+        Self {
+            links,
+            gravity: model.gravity,
+            cs: vec![(splat(1.0), splat(0.0)); n],
+            force: vec![[splat(0.0); 3]; n],
+            moment: vec![[splat(0.0); 3]; n],
+        }
+    }
+
+    /// Joint torques [N·m] per joint and lane for angles `q` [rad], velocities `qd` [rad/s] and
+    /// accelerations `qdd` [rad/s²] (each `n` lane vectors).
+    #[inline(always)]
+    pub fn torques(&mut self, q: &[Lanes], qd: &[Lanes], qdd: &[Lanes], tau: &mut [Lanes]) {
+        let n = self.links.len();
+        assert!(q.len() == n && qd.len() == n && qdd.len() == n && tau.len() == n);
+        let (links, cs, force, moment) =
+            (&self.links, &mut self.cs, &mut self.force, &mut self.moment);
+        let mut w: L3 = [splat(0.0); 3];
+        let mut wd: L3 = [splat(0.0); 3];
+        let mut vd: L3 = self.gravity.map(|g| splat(-g));
+        for i in 0..n {
+            let l = &links[i];
+            let (s, c) = sin_cos_lanes(q[i].map(|x| x + l.offset));
+            cs[i] = (c, s);
+            let p = l.p.map(splat);
+            let vd_prev = add3(add3(cross3(wd, p), cross3(w, cross3(w, p))), vd);
+            vd = rot_to_next(l.ca, l.sa, c, s, vd_prev);
+            let rw = rot_to_next(l.ca, l.sa, c, s, w);
+            let rwd = rot_to_next(l.ca, l.sa, c, s, wd);
+            w = [rw[0], rw[1], add(rw[2], qd[i])];
+            wd = [
+                add(rwd[0], mul(rw[1], qd[i])),
+                sub(rwd[1], mul(rw[0], qd[i])),
+                add(rwd[2], qdd[i]),
+            ];
+            force[i] = add3(
+                add3(cross3c(wd, l.mpc), cross3(w, cross3c(w, l.mpc))),
+                scale3(splat(l.m), vd),
+            );
+            moment[i] = add3(mat_vec3(&l.inertia, wd), cross3(w, mat_vec3(&l.inertia, w)));
+        }
+        let mut f: L3 = [splat(0.0); 3];
+        let mut nm: L3 = [splat(0.0); 3];
+        for i in (0..n).rev() {
+            let l = &links[i];
+            let (rf, rn, p_next) = if i + 1 < n {
+                let ln = &links[i + 1];
+                let (c, s) = cs[i + 1];
+                (
+                    rot_to_prev(ln.ca, ln.sa, c, s, f),
+                    rot_to_prev(ln.ca, ln.sa, c, s, nm),
+                    ln.p,
+                )
+            } else {
+                ([splat(0.0); 3], [splat(0.0); 3], [0.0; 3])
+            };
+            f = add3(rf, force[i]);
+            nm = add3(
+                add3(add3(moment[i], rn), ccross3(l.pc, force[i])),
+                ccross3(p_next, rf),
+            );
+            tau[i] = add(nm[2], mulc(l.armature, qdd[i]));
+        }
+    }
+}
+
+/// Scratch for [`sample_torques_lanes`]: transposed span coefficients and lane states.
+#[derive(Clone, Debug, Default)]
+pub struct LaneScratch {
+    /// `coef[(span·n + joint)·N_COEF + k][lane]`.
+    coef: Vec<Lanes>,
+    h: Vec<Lanes>,
+    t0: Vec<Lanes>,
+    q: Vec<Lanes>,
+    qd: Vec<Lanes>,
+    qdd: Vec<Lanes>,
+    tau: Vec<Lanes>,
+    max_abs: Vec<Lanes>,
+    t_at: Vec<Lanes>,
+}
+
+/// Samples the torques of `LANES` trajectories (same joint and span counts) at the layout of
+/// `sampling`, into each lane's `scratch` and maxima `out` (reset first), as the sampling phase
+/// of [`crate::trajectory::torque_maxima_into`] does for one. The refinement is then run per
+/// lane. Uses AVX-512 or AVX2 code when the CPU has it (same results).
+pub(crate) fn sample_torques_lanes(
+    splines: [&QuinticBSpline; LANES],
+    sampling: TorqueSampling,
+    dynamics: &mut LaneDynamics,
+    ls: &mut LaneScratch,
+    scratch: &mut [TorqueScratch],
+    out: &mut [JointMaxima],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (just detected).
+            return unsafe { sample_avx512(splines, sampling, dynamics, ls, scratch, out) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (just detected).
+            return unsafe { sample_avx2(splines, sampling, dynamics, ls, scratch, out) };
+        }
+    }
+    sample_generic(splines, sampling, dynamics, ls, scratch, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn sample_avx512(
+    splines: [&QuinticBSpline; LANES],
+    sampling: TorqueSampling,
+    dynamics: &mut LaneDynamics,
+    ls: &mut LaneScratch,
+    scratch: &mut [TorqueScratch],
+    out: &mut [JointMaxima],
+) {
+    sample_generic(splines, sampling, dynamics, ls, scratch, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn sample_avx2(
+    splines: [&QuinticBSpline; LANES],
+    sampling: TorqueSampling,
+    dynamics: &mut LaneDynamics,
+    ls: &mut LaneScratch,
+    scratch: &mut [TorqueScratch],
+    out: &mut [JointMaxima],
+) {
+    sample_generic(splines, sampling, dynamics, ls, scratch, out)
+}
+
+#[inline(always)]
+fn sample_generic(
+    splines: [&QuinticBSpline; LANES],
+    sampling: TorqueSampling,
+    dynamics: &mut LaneDynamics,
+    ls: &mut LaneScratch,
+    scratch: &mut [TorqueScratch],
+    out: &mut [JointMaxima],
+) {
+    let (n, m) = (splines[0].n_joints(), splines[0].n_spans());
+    ls.coef.clear();
+    ls.coef.resize(m * n * N_COEF, splat(0.0));
+    ls.h.clear();
+    ls.h.resize(m, splat(0.0));
+    ls.t0.clear();
+    ls.t0.resize(m, splat(0.0));
+    for (lane, sp) in splines.iter().enumerate() {
+        for span in 0..m {
+            ls.h[span][lane] = sp.span_length(span);
+            ls.t0[span][lane] = sp.times()[span];
+            for j in 0..n {
+                for (k, &c) in sp.span_coefficients(span, j).iter().enumerate() {
+                    ls.coef[(span * n + j) * N_COEF + k][lane] = c;
+                }
+            }
+        }
+    }
+    for v in [&mut ls.q, &mut ls.qd, &mut ls.qdd, &mut ls.tau] {
+        v.clear();
+        v.resize(n, splat(0.0));
+    }
+    let n_samples = sampling.n_samples(m);
+    for sc in scratch.iter_mut().take(LANES) {
+        sc.abs_tau.clear();
+        sc.abs_tau.resize(n_samples * n, 0.0);
+        sc.t.clear();
+        sc.t.resize(n_samples, 0.0);
+    }
+    // Running maxima per joint, across lanes.
+    ls.max_abs.clear();
+    ls.max_abs.resize(n, splat(f64::NEG_INFINITY));
+    ls.t_at.clear();
+    ls.t_at.resize(n, splat(0.0));
+    let k_per = sampling.per_span;
+    for k in 0..n_samples {
+        // Same local time as TorqueSampling::sample_point: h · i / K (and h at the end).
+        let (span, s): (usize, Lanes) = if k >= m * k_per {
+            (m - 1, ls.h[m - 1])
+        } else {
+            let (span, i) = (k / k_per, (k % k_per) as f64);
+            (span, ls.h[span].map(|h| h * i / k_per as f64))
+        };
+        for j in 0..n {
+            let c = &ls.coef[(span * n + j) * N_COEF..][..N_COEF];
+            let (c0, c1, c2, c3, c4, c5) = (c[0], c[1], c[2], c[3], c[4], c[5]);
+            let horner = |a: [Lanes; 6]| {
+                let mut acc = a[5];
+                for coef in a[..5].iter().rev() {
+                    acc = add(mul(acc, s), *coef);
+                }
+                acc
+            };
+            ls.q[j] = horner([c0, c1, c2, c3, c4, c5]);
+            let z = splat(0.0);
+            ls.qd[j] = horner([
+                c1,
+                mulc(2.0, c2),
+                mulc(3.0, c3),
+                mulc(4.0, c4),
+                mulc(5.0, c5),
+                z,
+            ]);
+            ls.qdd[j] = horner([
+                mulc(2.0, c2),
+                mulc(6.0, c3),
+                mulc(12.0, c4),
+                mulc(20.0, c5),
+                z,
+                z,
+            ]);
+        }
+        dynamics.torques(&ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
+        let t = add(ls.t0[span], s);
+        for j in 0..n {
+            let a = ls.tau[j].map(f64::abs);
+            for l in 0..LANES {
+                if a[l] > ls.max_abs[j][l] {
+                    ls.max_abs[j][l] = a[l];
+                    ls.t_at[j][l] = t[l];
+                }
+            }
+        }
+        for (lane, sc) in scratch.iter_mut().enumerate().take(LANES) {
+            sc.t[k] = t[lane];
+            for (j, tj) in ls.tau.iter().enumerate() {
+                sc.abs_tau[k * n + j] = tj[lane].abs();
+            }
+        }
+    }
+    for (lane, o) in out.iter_mut().enumerate().take(LANES) {
+        o.reset(n);
+        for j in 0..n {
+            o.max_abs[j] = ls.max_abs[j][lane];
+            o.t_at[j] = ls.t_at[j][lane];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::{RneWorkspace, rne};
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    fn sweep() -> usize {
+        std::env::var("TRAJSWARM_SWEEP")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(2000)
+    }
+
+    #[test]
+    fn sin_cos_matches_libm() {
+        let mut rng = Pcg64::seed_from_u64(11);
+        for _ in 0..sweep() {
+            let x: Lanes = std::array::from_fn(|l| {
+                let r: f64 = rng.random_range(-1.0..1.0);
+                r * [1.0, 4.0, 10.0, 100.0, 1e3, 1e4, 1e5, 0.01][l]
+            });
+            let (s, c) = sin_cos_lanes(x);
+            for l in 0..LANES {
+                let (es, ec) = x[l].sin_cos();
+                assert!(
+                    (s[l] - es).abs() <= 4.5e-16,
+                    "sin({}) {} vs {es}",
+                    x[l],
+                    s[l]
+                );
+                assert!(
+                    (c[l] - ec).abs() <= 4.5e-16,
+                    "cos({}) {} vs {ec}",
+                    x[l],
+                    c[l]
+                );
+            }
+        }
+        let (s, c) = sin_cos_lanes(splat(0.0));
+        assert_eq!((s[0], c[0]), (0.0, 1.0));
+    }
+
+    /// The lane recursion against `crate::robot::rne`, for the rigid body and with armature.
+    #[test]
+    fn lane_dynamics_match_robot_rne() {
+        let mut rng = Pcg64::seed_from_u64(5);
+        for armature in [false, true] {
+            let mut model = RobotModel::puma560();
+            model.include_motor_inertia = armature;
+            let mut lanes = LaneDynamics::new(&model);
+            let mut ws = RneWorkspace::new(&model);
+            let n = model.dof();
+            for _ in 0..sweep() / LANES + 1 {
+                let mut draw = |a: f64| -> Vec<Lanes> {
+                    (0..n)
+                        .map(|_| std::array::from_fn(|_| rng.random_range(-a..a)))
+                        .collect()
+                };
+                let (q, qd, qdd) = (draw(3.2), draw(2.0), draw(5.0));
+                let mut tau = vec![splat(0.0); n];
+                lanes.torques(&q, &qd, &qdd, &mut tau);
+                for l in 0..LANES {
+                    let pick = |v: &[Lanes]| v.iter().map(|x| x[l]).collect::<Vec<f64>>();
+                    let mut want = vec![0.0; n];
+                    rne(
+                        &model,
+                        &mut ws,
+                        &pick(&q),
+                        &pick(&qd),
+                        &pick(&qdd),
+                        &mut want,
+                    );
+                    let scale = want.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+                    for j in 0..n {
+                        assert!(
+                            (tau[j][l] - want[j]).abs() < 1e-12 * scale,
+                            "joint {j}: {} vs {}",
+                            tau[j][l],
+                            want[j]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
