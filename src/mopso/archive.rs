@@ -19,7 +19,7 @@
 use super::grid::Grid;
 use super::nondominated::NonDominated;
 use super::rng::SwarmRng;
-use super::roulette::Roulette;
+use super::roulette::DeletionWheel;
 
 /// How the archive deletes members above its cap.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -86,7 +86,7 @@ pub struct Archive {
     open: Vec<usize>,
     selected_f: Vec<f64>,
     grid: Grid,
-    wheel: Roulette,
+    wheel: DeletionWheel,
 }
 
 impl Archive {
@@ -107,7 +107,7 @@ impl Archive {
             open: Vec::new(),
             selected_f: Vec::new(),
             grid: Grid::default(),
-            wheel: Roulette::default(),
+            wheel: DeletionWheel::default(),
         }
     }
 
@@ -203,15 +203,16 @@ impl Archive {
                         .extend_from_slice(&self.pool.f[i * self.k..(i + 1) * self.k]);
                 }
                 self.grid.build(&self.selected_f, self.k, divisions, alpha);
+                self.wheel.reset(self.grid.counts(), sigma);
                 for _ in 0..excess {
                     // eq. 53-54: a cell by roulette, then a uniform member of it
-                    self.wheel.set_deletion_weights(self.grid.counts(), sigma);
                     let cell = self
                         .wheel
                         .pick(rng.unit())
                         .expect("more members than the cap remain");
                     let j = rng.index(self.grid.counts()[cell]);
                     let s = self.grid.take_member(cell, j);
+                    self.wheel.remove_one(cell);
                     self.alive[s] = false;
                 }
             }

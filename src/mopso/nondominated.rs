@@ -7,11 +7,13 @@
 //! objective or an infinite violation are never kept.
 //!
 //! The Pareto filter sorts the candidates lexicographically (objective 1, then 2, …, then
-//! index). A point can then only be weakly dominated by points before it, so one sweep decides:
+//! index; `-0.0` equals `0.0`). A point can then only be weakly dominated by points before it, so one sweep decides:
 //! * 2 objectives: keep a point iff its `f2` is below every earlier kept `f2` — `O(n log n)`;
 //! * 3 objectives: keep a point iff no earlier kept point weakly dominates it in `(f2, f3)`,
-//!   tested against the 2-D staircase of the kept points (Kung, Luccio & Preparata 1975) by
-//!   binary search — `O(n log n)` plus the staircase edits (a `memmove` of at most its length);
+//!   tested as a prefix minimum (the 2-D staircase of Kung, Luccio & Preparata 1975): the least
+//!   `f3` of the kept points with `f2` at most this one's, from a Fenwick tree over the ranks of
+//!   `f2` — `O(n log n)`, arrays only (a staircase in a sorted vector or a B-tree was 3-5 times
+//!   slower on 10⁵ points near a simplex, whose staircase holds a large part of the points);
 //! * more objectives: against every kept point — `O(n · front)`.
 //!
 //! Exact duplicates (equal objective vectors) are weakly dominated by their first copy, so only
@@ -28,8 +30,10 @@ use super::dominance::weakly_dominates;
 /// Reusable buffers of the non-dominated filter.
 #[derive(Clone, Debug, Default)]
 pub struct NonDominated {
+    keyed: Vec<(u64, usize)>,
     order: Vec<usize>,
-    stair: Vec<(f64, f64)>,
+    rank: Vec<usize>,
+    tree: Vec<f64>,
 }
 
 impl NonDominated {
@@ -57,17 +61,36 @@ impl NonDominated {
         if least == f64::INFINITY {
             return;
         }
-        self.order
-            .extend((0..n).filter(|&i| usable(i) && violations[i] == least));
-        self.order.sort_unstable_by(|&a, &b| {
-            row(a)
-                .iter()
-                .zip(row(b))
-                .map(|(x, y)| x.total_cmp(y))
-                .find(|o| o.is_ne())
-                .unwrap_or(Ordering::Equal)
-                .then(a.cmp(&b))
-        });
+        // sort by (f1, index) on integer keys, then order runs of equal f1 by the remaining
+        // objectives: much faster than a lexicographic comparator over 10⁵ points
+        self.keyed.clear();
+        self.keyed.extend(
+            (0..n)
+                .filter(|&i| usable(i) && violations[i] == least)
+                .map(|i| (order_key(objectives[i * k]), i)),
+        );
+        self.keyed.sort_unstable();
+        self.order.extend(self.keyed.iter().map(|&(_, i)| i));
+        let mut start = 0;
+        while start < self.keyed.len() {
+            let key = self.keyed[start].0;
+            let mut end = start + 1;
+            while end < self.keyed.len() && self.keyed[end].0 == key {
+                end += 1;
+            }
+            if end - start > 1 {
+                self.order[start..end].sort_unstable_by(|&a, &b| {
+                    row(a)[1..]
+                        .iter()
+                        .zip(&row(b)[1..])
+                        .map(|(x, y)| x.partial_cmp(y).unwrap_or(Ordering::Equal))
+                        .find(|o| o.is_ne())
+                        .unwrap_or(Ordering::Equal)
+                        .then(a.cmp(&b))
+                });
+            }
+            start = end;
+        }
         match k {
             2 => {
                 let mut best = f64::INFINITY;
@@ -80,22 +103,42 @@ impl NonDominated {
                 }
             }
             3 => {
-                self.stair.clear();
+                // rank of f2 among the candidates (equal values share a rank)
+                self.keyed.clear();
+                self.keyed.extend(
+                    self.order
+                        .iter()
+                        .map(|&i| (order_key(objectives[i * 3 + 1]), i)),
+                );
+                self.keyed.sort_unstable();
+                self.rank.clear();
+                self.rank.resize(n, 0);
+                let mut r = 0;
+                for j in 0..self.keyed.len() {
+                    if j > 0 && self.keyed[j].0 != self.keyed[j - 1].0 {
+                        r += 1;
+                    }
+                    self.rank[self.keyed[j].1] = r;
+                }
+                // prefix minimum of f3 over f2 ranks (Fenwick tree, 1-based)
+                self.tree.clear();
+                self.tree.resize(r + 2, f64::INFINITY);
                 for &i in &self.order {
-                    let (f2, f3) = (objectives[i * 3 + 1], objectives[i * 3 + 2]);
-                    // stair: f2 increasing, f3 strictly decreasing
-                    let pos = self.stair.partition_point(|s| s.0 <= f2);
-                    if pos > 0 && self.stair[pos - 1].1 <= f3 {
+                    let f3 = objectives[i * 3 + 2];
+                    let mut p = self.rank[i] + 1;
+                    let mut least = f64::INFINITY;
+                    while p > 0 {
+                        least = least.min(self.tree[p]);
+                        p &= p - 1;
+                    }
+                    if least <= f3 {
                         continue;
                     }
                     out.push(i);
-                    let start = self.stair.partition_point(|s| s.0 < f2);
-                    let end = start + self.stair[start..].partition_point(|s| s.1 >= f3);
-                    if end > start {
-                        self.stair[start] = (f2, f3);
-                        self.stair.drain(start + 1..end);
-                    } else {
-                        self.stair.insert(start, (f2, f3));
+                    let mut p = self.rank[i] + 1;
+                    while p < self.tree.len() {
+                        self.tree[p] = self.tree[p].min(f3);
+                        p += p & p.wrapping_neg();
                     }
                 }
             }
@@ -107,6 +150,17 @@ impl NonDominated {
                 }
             }
         }
+    }
+}
+
+/// A `u64` whose order is the numeric order of the finite `f` (`-0.0` and `0.0` map to the same
+/// key, so equal values compare equal as the dominance tests do).
+fn order_key(f: f64) -> u64 {
+    let bits = (f + 0.0).to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | 1 << 63
     }
 }
 
@@ -161,6 +215,20 @@ mod tests {
             got.sort();
             assert_eq!(got, brute(&f, &v, k), "case {case}, k {k}");
         }
+    }
+
+    #[test]
+    fn order_key_is_numeric_order() {
+        let v = [-1e300, -2.5, -1e-310, -0.0, 0.0, 1e-310, 3.0, 1e300];
+        for w in v.windows(2) {
+            assert!(order_key(w[0]) <= order_key(w[1]));
+            assert_eq!(order_key(w[0]) == order_key(w[1]), w[0] == w[1]);
+        }
+        // -0 and +0 are the same value for dominance: (0, -0, 5) is dominated by (0, 0, 3)
+        let f = [0.0, -0.0, 5.0, -0.0, 0.0, 3.0];
+        let mut out = Vec::new();
+        NonDominated::default().filter(&f, &[0.0, 0.0], 3, &mut out);
+        assert_eq!(out, vec![1]);
     }
 
     #[test]

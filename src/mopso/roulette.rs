@@ -1,6 +1,7 @@
 //! Roulette-wheel selection of grid cells (paper eq. 52-54).
 //!
 //! With `N_i` the number of archive members in occupied cell `i`:
+//! [`Roulette`] serves leader selection, [`DeletionWheel`] the archive truncation.
 //! * leader selection, eq. 52: `P_i,1 = exp(-β N_i) / Σ_j exp(-β N_j)` (sparse cells favoured);
 //! * deletion, eq. 53: `P_i,2 = exp(σ N_i) / Σ_j exp(σ N_j)` (crowded cells favoured);
 //! * eq. 54: cumulative `Q_i = Σ_{j<=i} P_j`; a uniform `r ∈ [0, 1)` selects the first cell with
@@ -30,18 +31,6 @@ impl Roulette {
         }));
     }
 
-    /// Eq. 53 weights for deletion from the cell counts (`sigma >= 0`).
-    pub fn set_deletion_weights(&mut self, counts: &[usize], sigma: f64) {
-        let max = counts.iter().copied().max().unwrap_or(0);
-        self.set_weights(counts.iter().map(|&n| {
-            if n == 0 {
-                0.0
-            } else {
-                (sigma * (n as f64 - max as f64)).exp()
-            }
-        }));
-    }
-
     /// Sets arbitrary non-negative weights (eq. 54's cumulative sums are formed here).
     pub fn set_weights(&mut self, weights: impl Iterator<Item = f64>) {
         self.cumulative.clear();
@@ -52,8 +41,8 @@ impl Roulette {
         }
     }
 
-    /// Eq. 54: the first item whose cumulative probability exceeds `r ∈ [0, 1)`; never an item
-    /// of weight 0. `None` when there are no items or all weights are 0.
+    /// Eq. 54: the first item whose cumulative probability exceeds `r ∈ [0, 1)` (binary
+    /// search); never an item of weight 0. `None` when there are no items or all weights are 0.
     pub fn pick(&self, r: f64) -> Option<usize> {
         let total = *self.cumulative.last()?;
         if total <= 0.0 {
@@ -70,6 +59,86 @@ impl Roulette {
     }
 }
 
+/// The eq. 53 wheel of the archive truncation, which deletes many members in a row: one cell's
+/// weight changes per deletion, so the weights are updated in `O(1)` and a pick is a linear
+/// eq. 54 scan over the (at most `n_d^e`) occupied cells, with no `exp` per cell and deletion.
+/// Weights are `exp(σ (N_i - S))` with a shift `S`, the largest count when the weights were last
+/// computed; they are recomputed with a new shift if they all fall below `1e-250`.
+#[derive(Clone, Debug, Default)]
+pub struct DeletionWheel {
+    counts: Vec<usize>,
+    weights: Vec<f64>,
+    sigma: f64,
+    /// `exp(-σ)`: the factor of one deletion.
+    step: f64,
+}
+
+impl DeletionWheel {
+    /// Eq. 53 weights for the cell counts (`sigma >= 0`).
+    pub fn reset(&mut self, counts: &[usize], sigma: f64) {
+        self.counts.clear();
+        self.counts.extend_from_slice(counts);
+        self.sigma = sigma;
+        self.step = (-sigma).exp();
+        self.reweigh();
+    }
+
+    fn reweigh(&mut self) {
+        let shift = self.counts.iter().copied().max().unwrap_or(0) as f64;
+        let sigma = self.sigma;
+        self.weights.clear();
+        self.weights
+            .extend(self.counts.iter().map(|&n| weight(n, sigma, shift)));
+    }
+
+    /// Lowers cell `cell`'s count by one (after a deletion from it).
+    pub fn remove_one(&mut self, cell: usize) {
+        let n = self.counts[cell];
+        debug_assert!(n > 0);
+        self.counts[cell] = n - 1;
+        // exp(σ(n-1-S)) = exp(σ(n-S)) · exp(-σ), exact up to rounding
+        self.weights[cell] = if n == 1 {
+            0.0
+        } else {
+            self.weights[cell] * self.step
+        };
+    }
+
+    /// Eq. 54: the first cell whose cumulative probability exceeds `r ∈ [0, 1)`; never an empty
+    /// cell. `None` when all cells are empty.
+    pub fn pick(&mut self, r: f64) -> Option<usize> {
+        let mut total: f64 = self.weights.iter().sum();
+        if total < 1e-250 {
+            self.reweigh();
+            total = self.weights.iter().sum();
+        }
+        if total <= 0.0 {
+            return None;
+        }
+        let target = r * total;
+        let mut acc = 0.0;
+        let mut last = None;
+        for (i, &w) in self.weights.iter().enumerate() {
+            if w > 0.0 {
+                acc += w;
+                if acc > target {
+                    return Some(i);
+                }
+                last = Some(i);
+            }
+        }
+        last
+    }
+}
+
+fn weight(n: usize, sigma: f64, shift: f64) -> f64 {
+    if n == 0 {
+        0.0
+    } else {
+        (sigma * (n as f64 - shift)).exp()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -77,11 +146,11 @@ mod tests {
 
     /// Draws `n` times and checks the frequencies against `p` with a chi-square statistic
     /// (the 99.9 % quantile for up to 7 degrees of freedom is below 24.4).
-    fn check_frequencies(wheel: &Roulette, p: &[f64], n: usize) {
+    fn check_frequencies(mut pick: impl FnMut(f64) -> Option<usize>, p: &[f64], n: usize) {
         let mut rng = SwarmRng::new(42);
         let mut counts = vec![0usize; p.len()];
         for _ in 0..n {
-            counts[wheel.pick(rng.unit()).unwrap()] += 1;
+            counts[pick(rng.unit()).unwrap()] += 1;
         }
         let mut chi2 = 0.0;
         for (&c, &pi) in counts.iter().zip(p) {
@@ -117,7 +186,11 @@ mod tests {
         for beta in [0.0, 0.5, 2.0] {
             let mut wheel = Roulette::default();
             wheel.set_leader_weights(&counts, beta);
-            check_frequencies(&wheel, &eq_probabilities(&counts, -beta), 200_000);
+            check_frequencies(
+                |r| wheel.pick(r),
+                &eq_probabilities(&counts, -beta),
+                200_000,
+            );
         }
     }
 
@@ -125,21 +198,40 @@ mod tests {
     fn deletion_frequencies_follow_eq53() {
         let counts = [1, 2, 0, 3, 1, 4];
         for sigma in [0.0, 0.5, 2.0] {
-            let mut wheel = Roulette::default();
-            wheel.set_deletion_weights(&counts, sigma);
-            check_frequencies(&wheel, &eq_probabilities(&counts, sigma), 200_000);
+            let mut wheel = DeletionWheel::default();
+            wheel.reset(&counts, sigma);
+            check_frequencies(
+                |r| wheel.pick(r),
+                &eq_probabilities(&counts, sigma),
+                200_000,
+            );
         }
+        // after deletions the weights follow the new counts
+        let mut wheel = DeletionWheel::default();
+        wheel.reset(&[3, 5, 1, 2], 2.0);
+        wheel.remove_one(1);
+        wheel.remove_one(1);
+        wheel.remove_one(2);
+        let now = [3, 3, 0, 2];
+        check_frequencies(|r| wheel.pick(r), &eq_probabilities(&now, 2.0), 200_000);
     }
 
     #[test]
     fn huge_counts_do_not_overflow() {
-        let mut wheel = Roulette::default();
-        wheel.set_deletion_weights(&[1000, 999, 1], 2.0);
+        let mut wheel = DeletionWheel::default();
+        wheel.reset(&[1000, 999, 1], 2.0);
         // P = 1 / (1 + e^-2 + e^-1998) for the first cell
         let p0 = 1.0 / (1.0 + (-2.0f64).exp());
-        check_frequencies(&wheel, &[p0, 1.0 - p0, 0.0], 100_000);
-        wheel.set_leader_weights(&[1000, 999, 1], 2.0);
-        assert_eq!(wheel.pick(0.999), Some(2));
+        check_frequencies(|r| wheel.pick(r), &[p0, 1.0 - p0, 0.0], 100_000);
+        // weights fall below 1e-250 after ~290 deletions per big cell: re-shifted, still right
+        for _ in 0..600 {
+            wheel.remove_one(0);
+            wheel.remove_one(1);
+        }
+        check_frequencies(|r| wheel.pick(r), &[p0, 1.0 - p0, 0.0], 100_000);
+        let mut leader = Roulette::default();
+        leader.set_leader_weights(&[1000, 999, 1], 2.0);
+        assert_eq!(leader.pick(0.999), Some(2));
     }
 
     #[test]
