@@ -6,6 +6,9 @@ pub mod eval;
 pub mod indicators;
 pub mod mopso;
 pub mod problem;
+pub mod report;
 pub mod robot;
+pub mod scenario;
+pub mod trajectory;
 
 pub use error::{Error, Result};

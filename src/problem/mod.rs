@@ -10,6 +10,8 @@
 pub mod dtlz;
 pub mod zdt;
 
+pub mod trajectory;
+
 /// A multi-objective minimisation problem with box bounds and inequality constraints.
 pub trait Problem: Sync {
     /// Scratch memory reused between evaluations on one thread.
