@@ -5,6 +5,8 @@
 //! constraint values in an [`Evaluations`]. Nothing in the optimiser knows which backend ran.
 
 mod cpu;
+#[cfg(feature = "gpu")]
+pub mod gpu;
 
 pub use cpu::CpuEvaluator;
 

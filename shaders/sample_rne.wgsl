@@ -1,0 +1,168 @@
+// Stage 2, one thread per (particle, knot span): samples q, qd, qdd of every joint at
+// tau = k / S (k = 0..=S) of the span from the Taylor coefficients of stage 1, the joint torques
+// by recursive Newton-Euler in modified DH (paper eq. 24-32; rigid body plus the optional
+// armature G^2 Jm qdd), and the span's maxima of |q|, |qd|, |qdd|, |tau| per joint. Each maximum
+// is refined by the vertex of the parabola through three consecutive samples wherever that
+// parabola is concave with its vertex inside the three samples, so the result lies within
+// O((h/S)^3) of the continuous maximum.
+//
+// CPU twin: crate::robot::rne and the constraint maxima of
+// crate::problem::trajectory::TrajectoryProblem.
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> links: array<Link>;
+/// Per (particle, span), written by spline_solve.wgsl.
+@group(0) @binding(2) var<storage, read> coeffs: array<f32>;
+/// Per (particle, span): 4 n maxima ordered [|q| j1..n, |qd| .., |qdd| .., |tau| ..].
+@group(0) @binding(3) var<storage, read_write> partial: array<f32>;
+
+/// Kinematic state of the chain at one sample.
+var<private> q: array<f32, MAX_JOINTS>;
+var<private> qd: array<f32, MAX_JOINTS>;
+var<private> qdd: array<f32, MAX_JOINTS>;
+var<private> tau: array<f32, MAX_JOINTS>;
+/// Newton-Euler scratch: cos/sin of theta_i, net force F_i and moment N_i of link i (frame {i}).
+var<private> ct: array<f32, MAX_JOINTS>;
+var<private> st: array<f32, MAX_JOINTS>;
+var<private> force: array<vec3<f32>, MAX_JOINTS>;
+var<private> moment: array<vec3<f32>, MAX_JOINTS>;
+
+/// R^T v: a vector of frame {i-1} expressed in frame {i}, R = RotX(alpha) RotZ(theta).
+fn rot_t(ca: f32, sa: f32, c: f32, s: f32, v: vec3<f32>) -> vec3<f32> {
+    let w1 = ca * v.y + sa * v.z;
+    return vec3<f32>(c * v.x + s * w1, -s * v.x + c * w1, -sa * v.y + ca * v.z);
+}
+
+/// R v: a vector of frame {i} expressed in frame {i-1}.
+fn rot(ca: f32, sa: f32, c: f32, s: f32, v: vec3<f32>) -> vec3<f32> {
+    let w0 = c * v.x - s * v.y;
+    let w1 = s * v.x + c * v.y;
+    return vec3<f32>(w0, ca * w1 - sa * v.z, sa * w1 + ca * v.z);
+}
+
+/// Origin of frame {i} in frame {i-1}: TransX(a) RotX(alpha) TransZ(d).
+fn origin(l: Link) -> vec3<f32> {
+    return vec3<f32>(l.dh.z, -l.dh.y * l.dh.w, l.dh.x * l.dh.w);
+}
+
+/// Inertia tensor about the centre of mass times v.
+fn inertia_mul(l: Link, v: vec3<f32>) -> vec3<f32> {
+    let d = l.inertia_diag;
+    let o = l.inertia_off; // Ixy, Iyz, Ixz
+    return vec3<f32>(
+        d.x * v.x + o.x * v.y + o.z * v.z,
+        o.x * v.x + d.y * v.y + o.y * v.z,
+        o.z * v.x + o.y * v.y + d.z * v.z,
+    );
+}
+
+/// Joint torques tau [N m] for the state (q, qd, qdd), recursive Newton-Euler, modified DH.
+/// Base: omega = omegad = 0, linear acceleration -gravity (gravity enters as a base acceleration).
+fn newton_euler(n: u32) {
+    var w = vec3<f32>(0.0);
+    var wd = vec3<f32>(0.0);
+    var vd = -params.gravity.xyz;
+    let z = vec3<f32>(0.0, 0.0, 1.0);
+    for (var i = 0u; i < n; i++) {
+        let l = links[i];
+        let th = q[i] + l.offset_mass.x;
+        ct[i] = cos(th);
+        st[i] = sin(th);
+        let ca = l.dh.x;
+        let sa = l.dh.y;
+        let p = origin(l);
+        let w_prev_i = rot_t(ca, sa, ct[i], st[i], w);
+        vd = rot_t(ca, sa, ct[i], st[i], cross(wd, p) + cross(w, cross(w, p)) + vd);
+        wd = rot_t(ca, sa, ct[i], st[i], wd) + cross(w_prev_i, qd[i] * z) + qdd[i] * z;
+        w = w_prev_i + qd[i] * z;
+        let c = l.com.xyz;
+        let vc = cross(wd, c) + cross(w, cross(w, c)) + vd;
+        force[i] = l.offset_mass.y * vc;
+        moment[i] = inertia_mul(l, wd) + cross(w, inertia_mul(l, w));
+    }
+    var f = vec3<f32>(0.0);
+    var nn = vec3<f32>(0.0);
+    for (var k = 0u; k < n; k++) {
+        let i = n - 1u - k;
+        let l = links[i];
+        var f_next = vec3<f32>(0.0);
+        var n_next = vec3<f32>(0.0);
+        var p_next = vec3<f32>(0.0);
+        if (i + 1u < n) {
+            let ln = links[i + 1u];
+            f_next = rot(ln.dh.x, ln.dh.y, ct[i + 1u], st[i + 1u], f);
+            n_next = rot(ln.dh.x, ln.dh.y, ct[i + 1u], st[i + 1u], nn);
+            p_next = origin(ln);
+        }
+        f = f_next + force[i];
+        nn = moment[i] + n_next + cross(l.com.xyz, force[i]) + cross(p_next, f_next);
+        tau[i] = nn.z + l.offset_mass.z * qdd[i];
+    }
+}
+
+/// Running maxima with parabolic refinement over the samples of one span.
+var<private> best: array<f32, 4u * MAX_JOINTS>;
+var<private> prev1: array<f32, 4u * MAX_JOINTS>;
+var<private> prev2: array<f32, 4u * MAX_JOINTS>;
+
+/// Feeds |value| of quantity `qi` at sample k.
+fn track(qi: u32, value: f32, k: u32) {
+    let a = abs(value);
+    if (k == 0u) {
+        best[qi] = a;
+    } else {
+        best[qi] = max(best[qi], a);
+        if (k >= 2u) {
+            let a0 = prev2[qi];
+            let a1 = prev1[qi];
+            let d = a0 - 2.0 * a1 + a;
+            if (d < 0.0 && abs(a0 - a) <= -2.0 * d) {
+                best[qi] = max(best[qi], a1 - 0.125 * (a - a0) * (a - a0) / d);
+            }
+        }
+    }
+    prev2[qi] = prev1[qi];
+    prev1[qi] = a;
+}
+
+@compute @workgroup_size(WORKGROUP)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let n = params.n_joints;
+    let n_rows = arrayLength(&partial) / partial_stride(n);
+    let row = gid.x; // particle * m + span
+    if (row >= n_rows) {
+        return;
+    }
+    let base = row * params.coeff_stride;
+    let h = coeffs[base];
+    let ih = 1.0 / h;
+    let ih2 = ih * ih;
+    let ns = params.samples_per_span;
+    let inv_ns = 1.0 / f32(ns);
+    for (var k = 0u; k <= ns; k++) {
+        let t = f32(k) * inv_ns;
+        for (var j = 0u; j < n; j++) {
+            let c = base + 1u + 6u * j;
+            let a0 = coeffs[c];
+            let a1 = coeffs[c + 1u];
+            let a2 = coeffs[c + 2u];
+            let a3 = coeffs[c + 3u];
+            let a4 = coeffs[c + 4u];
+            let a5 = coeffs[c + 5u];
+            q[j] = a0 + t * (a1 + t * (a2 + t * (a3 + t * (a4 + t * a5))));
+            qd[j] = (a1 + t * (2.0 * a2 + t * (3.0 * a3 + t * (4.0 * a4 + t * 5.0 * a5)))) * ih;
+            qdd[j] = (2.0 * a2 + t * (6.0 * a3 + t * (12.0 * a4 + t * 20.0 * a5))) * ih2;
+        }
+        newton_euler(n);
+        for (var j = 0u; j < n; j++) {
+            track(j, q[j], k);
+            track(n + j, qd[j], k);
+            track(2u * n + j, qdd[j], k);
+            track(3u * n + j, tau[j], k);
+        }
+    }
+    let o = row * partial_stride(n);
+    for (var i = 0u; i < 4u * n; i++) {
+        partial[o + i] = best[i];
+    }
+}

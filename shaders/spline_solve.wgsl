@@ -1,0 +1,268 @@
+// Stage 1, one thread per particle: knot vector from the time intervals (eq. 36-38), the
+// collocation solve of the clamped quintic B-spline per joint (interpolation of the via points,
+// qd = qdd = 0 at both ends; one banded factorisation shared by all joints), conversion to
+// per-span Taylor coefficients, and the objectives S1 = T, S2, S3 (eq. 46-47) by 4-point
+// Gauss-Legendre quadrature per span (exact: qdd^2 has degree 6, qddd^2 degree 4).
+//
+// CPU twin: crate::trajectory::QuinticBSpline + the objectives of
+// crate::problem::trajectory::TrajectoryProblem.
+
+@group(0) @binding(0) var<uniform> params: Params;
+/// Via points, (m + 1) x n, row-major [rad].
+@group(0) @binding(1) var<storage, read> via: array<f32>;
+/// This batch's decision vectors: particles x m time intervals [s].
+@group(0) @binding(2) var<storage, read> x: array<f32>;
+/// Per (particle, span): h [s], then n x 6 Taylor coefficients a_k of q(tau) = sum a_k tau^k,
+/// tau = (t - t_s) / h in [0, 1].
+@group(0) @binding(3) var<storage, read_write> coeffs: array<f32>;
+/// This batch's output rows (objectives written here, constraints by reduce.wgsl).
+@group(0) @binding(4) var<storage, read_write> out_rows: array<f32>;
+
+/// Time of the via points t_0 = 0 .. t_m = T [s].
+var<private> times: array<f32, MAX_VIA>;
+
+/// Knot i of the clamped knot vector in physical time: [t_0] x 6, t_1 .. t_{m-1}, [t_m] x 6.
+fn knot(i: i32, m: i32) -> f32 {
+    return times[clamp(i - 5, 0, m)];
+}
+
+/// Values of the six B-splines N_{s}..N_{s+5} that can be nonzero at the left end of span s
+/// (Cox-de Boor, Piegl & Tiller A2.2). N_{s+5} is 0 there.
+fn basis_at_span_start(s: i32, m: i32) -> array<f32, 6> {
+    let i = s + 5;
+    let u = times[s];
+    var n: array<f32, 6>;
+    var left: array<f32, 6>;
+    var right: array<f32, 6>;
+    n[0] = 1.0;
+    for (var j = 1; j <= 5; j++) {
+        left[j] = u - knot(i + 1 - j, m);
+        right[j] = knot(i + j, m) - u;
+        var saved = 0.0;
+        for (var r = 0; r < j; r++) {
+            let temp = n[r] / (right[r + 1] + left[j - r]);
+            n[r] = saved + right[r + 1] * temp;
+            saved = left[j - r] * temp;
+        }
+        n[j] = saved;
+    }
+    return n;
+}
+
+/// Derivatives d^k N_{s+r} / d tau^k (k, r = 0..5) at the left end of span s, in the local
+/// coordinate tau = (t - t_s) / h (Piegl & Tiller A2.3 on knots shifted and scaled to the span,
+/// which keeps float32 well conditioned).
+fn ders_at_span_start(s: i32, m: i32) -> array<array<f32, 6>, 6> {
+    let i = s + 5;
+    let t0 = times[s];
+    let inv_h = 1.0 / (times[s + 1] - t0);
+    var lk: array<f32, 12>; // local knots i-5 .. i+6
+    for (var r = 0; r < 12; r++) {
+        lk[r] = (knot(i - 5 + r, m) - t0) * inv_h;
+    }
+    // ndu: basis values (upper triangle incl. diagonal) and knot differences (lower).
+    var ndu: array<array<f32, 6>, 6>;
+    var left: array<f32, 6>;
+    var right: array<f32, 6>;
+    ndu[0][0] = 1.0;
+    for (var j = 1; j <= 5; j++) {
+        left[j] = 0.0 - lk[5 + 1 - j];
+        right[j] = lk[5 + j];
+        var saved = 0.0;
+        for (var r = 0; r < j; r++) {
+            ndu[j][r] = right[r + 1] + left[j - r];
+            let temp = ndu[r][j - 1] / ndu[j][r];
+            ndu[r][j] = saved + right[r + 1] * temp;
+            saved = left[j - r] * temp;
+        }
+        ndu[j][j] = saved;
+    }
+    var ders: array<array<f32, 6>, 6>;
+    for (var j = 0; j <= 5; j++) {
+        ders[0][j] = ndu[j][5];
+    }
+    var a: array<array<f32, 6>, 2>;
+    for (var r = 0; r <= 5; r++) {
+        var s1 = 0;
+        var s2 = 1;
+        a[0][0] = 1.0;
+        for (var k = 1; k <= 5; k++) {
+            var d = 0.0;
+            let rk = r - k;
+            let pk = 5 - k;
+            if (r >= k) {
+                a[s2][0] = a[s1][0] / ndu[pk + 1][rk];
+                d = a[s2][0] * ndu[rk][pk];
+            }
+            var j1 = 1;
+            if (rk < -1) {
+                j1 = -rk;
+            }
+            var j2 = 5 - r;
+            if (r - 1 <= pk) {
+                j2 = k - 1;
+            }
+            for (var j = j1; j <= j2; j++) {
+                a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][rk + j];
+                d += a[s2][j] * ndu[rk + j][pk];
+            }
+            if (r <= pk) {
+                a[s2][k] = -a[s1][k - 1] / ndu[pk + 1][r];
+                d += a[s2][k] * ndu[r][pk];
+            }
+            ders[k][r] = d;
+            let tmp = s1;
+            s1 = s2;
+            s2 = tmp;
+        }
+    }
+    var f = 5.0;
+    for (var k = 1; k <= 5; k++) {
+        for (var j = 0; j <= 5; j++) {
+            ders[k][j] *= f;
+        }
+        f *= f32(5 - k);
+    }
+    return ders;
+}
+
+@compute @workgroup_size(WORKGROUP)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let m = i32(params.n_spans);
+    let nj = params.n_joints;
+    let n_particles = arrayLength(&x) / params.n_spans;
+    let p = gid.x;
+    if (p >= n_particles) {
+        return;
+    }
+
+    // Knot times (eq. 36-38): t_0 = 0, t_k = t_{k-1} + dt_k.
+    times[0] = 0.0;
+    for (var k = 0; k < m; k++) {
+        times[k + 1] = times[k] + x[p * params.n_spans + u32(k)];
+    }
+    let total = times[m];
+
+    // Collocation matrix: row r interpolates via point r+1 at knot t_{r+1}; unknown c is
+    // control point c + 3 (control points 0..2 equal via_0 and m+2..m+4 equal via_m, which
+    // gives qd = qdd = 0 at the ends). Band storage: band[5 r + e] is column r - 2 + e.
+    let nu = m - 1;
+    var band: array<f32, 5u * MAX_UNKNOWNS>;
+    var known0: array<f32, MAX_UNKNOWNS>;
+    var known1: array<f32, MAX_UNKNOWNS>;
+    for (var r = 0; r < nu; r++) {
+        let nb = basis_at_span_start(r + 1, m);
+        known0[r] = 0.0;
+        known1[r] = 0.0;
+        for (var e = 0; e < 5; e++) {
+            let ctrl = r + 1 + e;
+            band[5 * r + e] = 0.0;
+            if (ctrl < 3) {
+                known0[r] += nb[e];
+            } else if (ctrl > m + 1) {
+                known1[r] += nb[e];
+            } else {
+                band[5 * r + e] = nb[e];
+            }
+        }
+    }
+    // LU without pivoting (collocation matrices of B-splines are totally positive, so this is
+    // stable: de Boor & Pinkus 1977). Multipliers overwrite the sub-diagonals.
+    for (var r = 0; r < nu; r++) {
+        let piv = band[5 * r + 2];
+        for (var d = 1; d <= 2; d++) {
+            if (r + d < nu) {
+                let l = band[5 * (r + d) + 2 - d] / piv;
+                band[5 * (r + d) + 2 - d] = l;
+                for (var e = 1; e <= 2; e++) {
+                    band[5 * (r + d) + 2 + e - d] -= l * band[5 * r + 2 + e];
+                }
+            }
+        }
+    }
+
+    // Per joint: solve, store the control points of all joints.
+    var ctrl: array<f32, MAX_CTRL * MAX_JOINTS>; // index c * n + j
+    for (var j = 0u; j < nj; j++) {
+        let v0 = via[j];
+        let vm = via[u32(m) * nj + j];
+        var y: array<f32, MAX_UNKNOWNS>;
+        for (var r = 0; r < nu; r++) {
+            var acc = via[u32(r + 1) * nj + j] - known0[r] * v0 - known1[r] * vm;
+            for (var d = 1; d <= 2; d++) {
+                if (r - d >= 0) {
+                    acc -= band[5 * r + 2 - d] * y[r - d];
+                }
+            }
+            y[r] = acc;
+        }
+        for (var r = nu - 1; r >= 0; r--) {
+            var acc = y[r];
+            for (var e = 1; e <= 2; e++) {
+                if (r + e < nu) {
+                    acc -= band[5 * r + 2 + e] * y[r + e];
+                }
+            }
+            y[r] = acc / band[5 * r + 2];
+        }
+        for (var c = 0; c < 3; c++) {
+            ctrl[u32(c) * nj + j] = v0;
+            ctrl[u32(m + 2 + c) * nj + j] = vm;
+        }
+        for (var r = 0; r < nu; r++) {
+            ctrl[u32(r + 3) * nj + j] = y[r];
+        }
+    }
+
+    // Per span: Taylor coefficients a_k = (d^k q / d tau^k)(0) / k!, and the quadrature of
+    // qdd^2 and qddd^2 (4-point Gauss-Legendre on [0, 1]).
+    var gl_x = array<f32, 4>(0.0694318442029737, 0.3300094782075719, 0.6699905217924281, 0.9305681557970263);
+    var gl_w = array<f32, 4>(0.1739274225687269, 0.3260725774312731, 0.3260725774312731, 0.1739274225687269);
+    var inv_fact = array<f32, 6>(1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0);
+    var acc2: array<f32, MAX_JOINTS>;
+    var jerk2: array<f32, MAX_JOINTS>;
+    for (var j = 0u; j < nj; j++) {
+        acc2[j] = 0.0;
+        jerk2[j] = 0.0;
+    }
+    for (var s = 0; s < m; s++) {
+        let h = times[s + 1] - times[s];
+        let ders = ders_at_span_start(s, m);
+        let base = (p * params.n_spans + u32(s)) * params.coeff_stride;
+        coeffs[base] = h;
+        let ih2 = 1.0 / (h * h);
+        let ih3 = ih2 / h;
+        for (var j = 0u; j < nj; j++) {
+            var a: array<f32, 6>;
+            for (var k = 0; k < 6; k++) {
+                var v = 0.0;
+                for (var r = 0; r < 6; r++) {
+                    v += ders[k][r] * ctrl[u32(s + r) * nj + j];
+                }
+                a[k] = v * inv_fact[k];
+                coeffs[base + 1u + 6u * j + u32(k)] = a[k];
+            }
+            var ia = 0.0;
+            var ij = 0.0;
+            for (var g = 0; g < 4; g++) {
+                let tau = gl_x[g];
+                let qdd = (2.0 * a[2] + tau * (6.0 * a[3] + tau * (12.0 * a[4] + tau * 20.0 * a[5]))) * ih2;
+                let qddd = (6.0 * a[3] + tau * (24.0 * a[4] + tau * 60.0 * a[5])) * ih3;
+                ia += gl_w[g] * qdd * qdd;
+                ij += gl_w[g] * qddd * qddd;
+            }
+            acc2[j] += ia * h;
+            jerk2[j] += ij * h;
+        }
+    }
+    var s2 = 0.0;
+    var s3 = 0.0;
+    for (var j = 0u; j < nj; j++) {
+        s2 += sqrt(acc2[j] / total);
+        s3 += sqrt(jerk2[j] / total);
+    }
+    let o = p * out_stride(nj);
+    out_rows[o] = total;
+    out_rows[o + 1u] = s2;
+    out_rows[o + 2u] = s3;
+}

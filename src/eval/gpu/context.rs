@@ -1,0 +1,246 @@
+//! [`GpuContext`]: adapter selection, device creation with the adapter's own limits, and the
+//! conversion of every wgpu failure (no adapter, validation, out-of-memory, device loss,
+//! timeout) into [`Error::Gpu`] — never a panic, never an unbounded wait.
+
+use std::future::Future;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use crate::error::{Error, Result};
+
+/// Longest wait for one submission before giving up with an error [s]. Generous: lavapipe
+/// evaluates a million-particle swarm in tens of seconds.
+const SUBMIT_TIMEOUT: Duration = Duration::from_secs(600);
+
+/// Fewest storage buffers per shader stage the stages bind (4 at most per stage).
+const NEEDED_STORAGE_BUFFERS: u32 = 4;
+
+/// An adapter, its device and queue, and a slot where asynchronous failures (device loss,
+/// uncaptured errors) are recorded so that the next call reports them.
+pub struct GpuContext {
+    /// The adapter the device was created on.
+    pub adapter: wgpu::Adapter,
+    /// The device, created with the adapter's limits.
+    pub device: wgpu::Device,
+    /// The device's queue.
+    pub queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+    limits: wgpu::Limits,
+    fault: Arc<Mutex<Option<String>>>,
+}
+
+impl GpuContext {
+    /// Finds an adapter (honouring `WGPU_BACKEND`, preferring a high-performance one) that
+    /// offers what the shaders need. Errors clearly when there is none.
+    pub fn request_adapter() -> Result<wgpu::Adapter> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            ..Default::default()
+        }))
+        .map_err(|e| Error::Gpu {
+            reason: format!(
+                "no GPU adapter found ({e}); install a Vulkan driver (for a software one: Mesa \
+                 lavapipe, package mesa-vulkan-drivers) or use the CPU backend"
+            ),
+        })?;
+        check_capabilities(&adapter)?;
+        Ok(adapter)
+    }
+
+    /// Creates the device and queue on `adapter`, requesting the adapter's own limits (so
+    /// large buffers are available) and no optional feature (the shaders are plain f32).
+    pub fn from_adapter(adapter: wgpu::Adapter) -> Result<Self> {
+        check_capabilities(&adapter)?;
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        let (device, queue) = block_on_result(
+            adapter.request_device(&wgpu::DeviceDescriptor {
+                label: Some("trajswarm"),
+                required_features: wgpu::Features::empty(),
+                required_limits: limits.clone(),
+                experimental_features: wgpu::ExperimentalFeatures::disabled(),
+                memory_hints: wgpu::MemoryHints::Performance,
+                trace: wgpu::Trace::Off,
+            }),
+            "device creation",
+        )?;
+        let fault = Arc::new(Mutex::new(None));
+        let lost = Arc::clone(&fault);
+        device.set_device_lost_callback(move |reason, message| {
+            record(&lost, format!("device lost ({reason:?}): {message}"));
+        });
+        let uncaptured = Arc::clone(&fault);
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            record(&uncaptured, e.to_string());
+        }));
+        Ok(Self {
+            adapter,
+            device,
+            queue,
+            info,
+            limits,
+            fault,
+        })
+    }
+
+    /// [`GpuContext::request_adapter`] then [`GpuContext::from_adapter`].
+    pub fn new() -> Result<Self> {
+        Self::from_adapter(Self::request_adapter()?)
+    }
+
+    /// The adapter's description (name, driver, backend, device type).
+    pub fn info(&self) -> &wgpu::AdapterInfo {
+        &self.info
+    }
+
+    /// The device's limits (those of the adapter).
+    pub fn limits(&self) -> &wgpu::Limits {
+        &self.limits
+    }
+
+    /// Whether the adapter is a software rasteriser on the CPU (e.g. lavapipe, llvmpipe):
+    /// correct, but its timings say nothing about a GPU.
+    pub fn is_software(&self) -> bool {
+        is_software(&self.info)
+    }
+
+    /// One line for summaries, e.g. `"llvmpipe (LLVM 19.1.7, 256 bits) (Vulkan, software)"`.
+    pub fn describe(&self) -> String {
+        describe(&self.info)
+    }
+
+    /// Runs `f` inside validation, out-of-memory and internal error scopes and turns any error
+    /// captured there, or recorded asynchronously before, into [`Error::Gpu`] naming `what`.
+    pub fn scoped<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T> {
+        self.check_fault(what)?;
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let internal = self.device.push_error_scope(wgpu::ErrorFilter::Internal);
+        let value = f();
+        let errors = [
+            pollster::block_on(internal.pop()),
+            pollster::block_on(validation.pop()),
+            pollster::block_on(oom.pop()),
+        ];
+        if let Some(e) = errors.into_iter().flatten().next() {
+            return Err(Error::Gpu {
+                reason: format!("{what}: {e}"),
+            });
+        }
+        self.check_fault(what)?;
+        Ok(value)
+    }
+
+    /// Waits (bounded) for `submission` to finish; errors on timeout or device loss.
+    pub fn wait(&self, submission: wgpu::SubmissionIndex, what: &str) -> Result<()> {
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(submission),
+                timeout: Some(SUBMIT_TIMEOUT),
+            })
+            .map_err(|e| Error::Gpu {
+                reason: format!("{what}: {e}"),
+            })?;
+        self.check_fault(what)
+    }
+
+    /// Waits (bounded) for all submitted work and pending map callbacks.
+    pub fn wait_all(&self, what: &str) -> Result<()> {
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: Some(SUBMIT_TIMEOUT),
+            })
+            .map_err(|e| Error::Gpu {
+                reason: format!("{what}: {e}"),
+            })?;
+        self.check_fault(what)
+    }
+
+    /// Errors if a device loss or an uncaptured error has been recorded.
+    pub fn check_fault(&self, what: &str) -> Result<()> {
+        match self.fault.lock() {
+            Ok(slot) => match slot.as_ref() {
+                Some(reason) => Err(Error::Gpu {
+                    reason: format!("{what}: {reason}"),
+                }),
+                None => Ok(()),
+            },
+            Err(_) => Err(Error::Gpu {
+                reason: format!("{what}: error slot poisoned"),
+            }),
+        }
+    }
+}
+
+/// Whether an adapter is a software rasteriser on the CPU.
+pub fn is_software(info: &wgpu::AdapterInfo) -> bool {
+    info.device_type == wgpu::DeviceType::Cpu
+}
+
+/// One line describing an adapter.
+pub fn describe(info: &wgpu::AdapterInfo) -> String {
+    let kind = match info.device_type {
+        wgpu::DeviceType::DiscreteGpu => "discrete GPU",
+        wgpu::DeviceType::IntegratedGpu => "integrated GPU",
+        wgpu::DeviceType::VirtualGpu => "virtual GPU",
+        wgpu::DeviceType::Cpu => "software, on the CPU",
+        wgpu::DeviceType::Other => "unknown device type",
+    };
+    let driver = if info.driver_info.is_empty() {
+        String::new()
+    } else {
+        format!(", {}", info.driver_info)
+    };
+    format!("{} ({:?}{driver}, {kind})", info.name, info.backend)
+}
+
+/// Errors unless `adapter` runs compute shaders with the bindings and workgroup size the
+/// stages use.
+fn check_capabilities(adapter: &wgpu::Adapter) -> Result<()> {
+    let info = adapter.get_info();
+    let name = describe(&info);
+    if !adapter
+        .get_downlevel_capabilities()
+        .flags
+        .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
+    {
+        return Err(Error::Gpu {
+            reason: format!("adapter {name} cannot run compute shaders"),
+        });
+    }
+    let l = adapter.limits();
+    let wg = super::shaders::WORKGROUP;
+    if l.max_storage_buffers_per_shader_stage < NEEDED_STORAGE_BUFFERS
+        || l.max_compute_invocations_per_workgroup < wg
+        || l.max_compute_workgroup_size_x < wg
+    {
+        return Err(Error::Gpu {
+            reason: format!(
+                "adapter {name} offers {} storage buffers per stage and {} invocations per \
+                 workgroup; the shaders need {NEEDED_STORAGE_BUFFERS} and {wg}",
+                l.max_storage_buffers_per_shader_stage, l.max_compute_invocations_per_workgroup
+            ),
+        });
+    }
+    Ok(())
+}
+
+fn record(slot: &Mutex<Option<String>>, reason: String) {
+    if let Ok(mut s) = slot.lock()
+        && s.is_none()
+    {
+        *s = Some(reason);
+    }
+}
+
+fn block_on_result<T, E: std::fmt::Display>(
+    f: impl Future<Output = std::result::Result<T, E>>,
+    what: &str,
+) -> Result<T> {
+    pollster::block_on(f).map_err(|e| Error::Gpu {
+        reason: format!("{what}: {e}"),
+    })
+}

@@ -1,0 +1,489 @@
+//! [`GpuEvaluator`]: pipelines and buffers of one trajectory problem, and the per-generation
+//! upload → three dispatches → readback.
+
+use std::sync::Arc;
+use std::sync::mpsc;
+
+use super::context::GpuContext;
+use super::layout::GpuProblemData;
+use super::shaders;
+use crate::error::{Error, Result};
+use crate::eval::{Dims, Evaluations, Evaluator};
+
+/// Batches start at multiples of this many particles, so every binding offset is a multiple of
+/// `256 × 4` bytes, above any adapter's `min_storage_buffer_offset_alignment` (at most 256).
+const PARTICLE_UNIT: usize = 256;
+
+/// Bytes per f32.
+const F32: usize = 4;
+
+/// Evaluates a trajectory problem for a whole swarm on the GPU, in float32.
+///
+/// Built once per problem: pipelines and the problem buffers (links, limits, via points) are
+/// created in [`GpuEvaluator::new`]; the swarm buffers are created on the first
+/// [`Evaluator::evaluate`] and grown only when the swarm grows. Each call uploads the decision
+/// vectors as f32 and reads back only the objectives and constraint values.
+///
+/// Dispatches are split into batches so that no binding exceeds the adapter's
+/// `max_storage_buffer_binding_size`, no dispatch exceeds `max_compute_workgroups_per_dimension`,
+/// and into submissions so that no buffer exceeds `max_buffer_size` (all read from the adapter).
+pub struct GpuEvaluator {
+    ctx: Arc<GpuContext>,
+    data: GpuProblemData,
+    pipelines: [wgpu::ComputePipeline; 3],
+    params: wgpu::Buffer,
+    links: wgpu::Buffer,
+    via: wgpu::Buffer,
+    limits: wgpu::Buffer,
+    /// Most particles per batch (dispatch set) and per submission.
+    batch_cap: usize,
+    group_cap: usize,
+    swarm: Option<SwarmBuffers>,
+    upload: Vec<f32>,
+}
+
+/// Buffers sized for a swarm, and the bind groups of its batches.
+struct SwarmBuffers {
+    /// Particles per submission the buffers hold.
+    group_capacity: usize,
+    /// Particles per batch the scratch buffers hold.
+    batch_capacity: usize,
+    x: wgpu::Buffer,
+    coeffs: wgpu::Buffer,
+    partial: wgpu::Buffer,
+    out: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    /// Swarm size the bind groups below were made for.
+    n: usize,
+    /// Bind groups for a full submission and for the last (shorter) one.
+    full: Vec<Batch>,
+    last: Vec<Batch>,
+}
+
+/// One batch of a submission: `count` particles from `start` (relative to the submission).
+struct Batch {
+    count: usize,
+    binds: [wgpu::BindGroup; 3],
+}
+
+impl GpuEvaluator {
+    /// Compiles the three stages on `ctx`'s device and uploads the problem data.
+    pub fn new(ctx: Arc<GpuContext>, data: GpuProblemData) -> Result<Self> {
+        let device = &ctx.device;
+        let pipelines = ctx.scoped("shader compilation", || {
+            shaders::ALL.map(|(name, src)| {
+                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(name),
+                    source: wgpu::ShaderSource::Wgsl(src.into()),
+                });
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(name),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    cache: None,
+                })
+            })
+        })?;
+        let (params, links, via, limits) = ctx.scoped("problem buffers", || {
+            use wgpu::util::DeviceExt;
+            let make = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(label),
+                    contents,
+                    usage,
+                })
+            };
+            (
+                make(
+                    "params",
+                    bytemuck::bytes_of(&data.params),
+                    wgpu::BufferUsages::UNIFORM,
+                ),
+                make(
+                    "links",
+                    bytemuck::cast_slice(&data.links),
+                    wgpu::BufferUsages::STORAGE,
+                ),
+                make(
+                    "via",
+                    bytemuck::cast_slice(&data.via),
+                    wgpu::BufferUsages::STORAGE,
+                ),
+                make(
+                    "limits",
+                    bytemuck::cast_slice(&data.limits),
+                    wgpu::BufferUsages::STORAGE,
+                ),
+            )
+        })?;
+        let (batch_cap, group_cap) = split_caps(&data, ctx.limits())?;
+        Ok(Self {
+            ctx,
+            data,
+            pipelines,
+            params,
+            links,
+            via,
+            limits,
+            batch_cap,
+            group_cap,
+            swarm: None,
+            upload: Vec::new(),
+        })
+    }
+
+    /// The context this evaluator runs on.
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    /// Most particles per batch (one dispatch per stage) and per submission, as derived from
+    /// the adapter's limits.
+    pub fn split_caps(&self) -> (usize, usize) {
+        (self.batch_cap, self.group_cap)
+    }
+
+    /// Lowers the particles per batch and per submission below what the adapter allows
+    /// (rounded down to multiples of 256; a submission holds whole batches). Tests use it to
+    /// exercise the splitting on small swarms.
+    pub fn limit_split(&mut self, batch: usize, group: usize) -> Result<()> {
+        let batch = batch.min(self.batch_cap) / PARTICLE_UNIT * PARTICLE_UNIT;
+        if batch == 0 {
+            return Err(Error::invalid(
+                "GPU batch size",
+                format!("must be at least {PARTICLE_UNIT} particles"),
+            ));
+        }
+        let group = (group.min(self.group_cap) / batch * batch).max(batch);
+        self.batch_cap = batch;
+        self.group_cap = group;
+        self.swarm = None;
+        Ok(())
+    }
+
+    /// Makes sure the swarm buffers and bind groups fit `n` particles.
+    fn prepare(&mut self, n: usize) -> Result<()> {
+        let group = n.min(self.group_cap);
+        let batch = n.min(self.batch_cap);
+        let fits = self
+            .swarm
+            .as_ref()
+            .is_some_and(|s| s.group_capacity >= group && s.batch_capacity >= batch);
+        if !fits {
+            self.swarm = None; // free before allocating the larger set
+            let d = &self.data;
+            let device = &self.ctx.device;
+            let bytes = |particles: usize, floats: usize| (particles * floats * F32) as u64;
+            let storage = wgpu::BufferUsages::STORAGE;
+            let make = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size,
+                    usage,
+                    mapped_at_creation: false,
+                })
+            };
+            let (x, coeffs, partial, out, readback) = self.ctx.scoped("swarm buffers", || {
+                (
+                    make(
+                        "x",
+                        bytes(group, d.n_spans()),
+                        storage | wgpu::BufferUsages::COPY_DST,
+                    ),
+                    make("coeffs", bytes(batch, d.coeff_floats()), storage),
+                    make("partial", bytes(batch, d.partial_floats()), storage),
+                    make(
+                        "out",
+                        bytes(group, d.out_stride()),
+                        storage | wgpu::BufferUsages::COPY_SRC,
+                    ),
+                    make(
+                        "readback",
+                        bytes(group, d.out_stride()),
+                        wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    ),
+                )
+            })?;
+            self.swarm = Some(SwarmBuffers {
+                group_capacity: group,
+                batch_capacity: batch,
+                x,
+                coeffs,
+                partial,
+                out,
+                readback,
+                n: 0,
+                full: Vec::new(),
+                last: Vec::new(),
+            });
+        }
+        let swarm = self.swarm.as_ref().expect("swarm buffers were just made");
+        if swarm.n != n {
+            let full = self.batches(swarm, group)?;
+            let rest = n % group;
+            let last = if rest == 0 {
+                Vec::new()
+            } else {
+                self.batches(swarm, rest)?
+            };
+            let swarm = self.swarm.as_mut().expect("swarm buffers were just made");
+            swarm.full = full;
+            swarm.last = last;
+            swarm.n = n;
+        }
+        Ok(())
+    }
+
+    /// Bind groups for the batches of a submission of `g` particles.
+    fn batches(&self, swarm: &SwarmBuffers, g: usize) -> Result<Vec<Batch>> {
+        let d = &self.data;
+        let device = &self.ctx.device;
+        fn range(
+            buf: &wgpu::Buffer,
+            start: usize,
+            count: usize,
+            floats: usize,
+        ) -> wgpu::BindingResource<'_> {
+            wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                buffer: buf,
+                offset: (start * floats * F32) as u64,
+                size: wgpu::BufferSize::new((count * floats * F32) as u64),
+            })
+        }
+        fn whole(buf: &wgpu::Buffer) -> wgpu::BindingResource<'_> {
+            buf.as_entire_binding()
+        }
+        let bind = |stage: usize, resources: Vec<wgpu::BindingResource>| {
+            let entries: Vec<_> = resources
+                .into_iter()
+                .enumerate()
+                .map(|(i, resource)| wgpu::BindGroupEntry {
+                    binding: i as u32,
+                    resource,
+                })
+                .collect();
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(shaders::ALL[stage].0),
+                layout: &self.pipelines[stage].get_bind_group_layout(0),
+                entries: &entries,
+            })
+        };
+        self.ctx.scoped("bind groups", || {
+            (0..g)
+                .step_by(self.batch_cap)
+                .map(|start| {
+                    let count = self.batch_cap.min(g - start);
+                    let (m, co, pa, os) = (
+                        d.n_spans(),
+                        d.coeff_floats(),
+                        d.partial_floats(),
+                        d.out_stride(),
+                    );
+                    Batch {
+                        count,
+                        binds: [
+                            bind(
+                                0,
+                                vec![
+                                    whole(&self.params),
+                                    whole(&self.via),
+                                    range(&swarm.x, start, count, m),
+                                    range(&swarm.coeffs, 0, count, co),
+                                    range(&swarm.out, start, count, os),
+                                ],
+                            ),
+                            bind(
+                                1,
+                                vec![
+                                    whole(&self.params),
+                                    whole(&self.links),
+                                    range(&swarm.coeffs, 0, count, co),
+                                    range(&swarm.partial, 0, count, pa),
+                                ],
+                            ),
+                            bind(
+                                2,
+                                vec![
+                                    whole(&self.params),
+                                    whole(&self.limits),
+                                    range(&swarm.partial, 0, count, pa),
+                                    range(&swarm.out, start, count, os),
+                                ],
+                            ),
+                        ],
+                    }
+                })
+                .collect()
+        })
+    }
+
+    /// Runs one submission of `g` particles whose f32 decision vectors are `xs`, and writes
+    /// their rows into `objectives` and `constraints`.
+    fn run_group(
+        &self,
+        xs: &[f32],
+        last: bool,
+        objectives: &mut [f64],
+        constraints: &mut [f64],
+    ) -> Result<()> {
+        let swarm = self.swarm.as_ref().expect("prepare() ran");
+        let batches = if last { &swarm.last } else { &swarm.full };
+        let m = self.data.n_spans();
+        let os = self.data.out_stride();
+        let g = xs.len() / m;
+        let out_bytes = (g * os * F32) as u64;
+        let wg = shaders::WORKGROUP as usize;
+        let submission = self.ctx.scoped("dispatch", || {
+            self.ctx
+                .queue
+                .write_buffer(&swarm.x, 0, bytemuck::cast_slice(xs));
+            let mut enc = self
+                .ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("evaluate"),
+                });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("evaluate"),
+                    timestamp_writes: None,
+                });
+                for b in batches {
+                    let threads = [b.count, b.count * m, b.count];
+                    for (stage, pipeline) in self.pipelines.iter().enumerate() {
+                        pass.set_pipeline(pipeline);
+                        pass.set_bind_group(0, &b.binds[stage], &[]);
+                        pass.dispatch_workgroups(threads[stage].div_ceil(wg) as u32, 1, 1);
+                    }
+                }
+            }
+            enc.copy_buffer_to_buffer(&swarm.out, 0, &swarm.readback, 0, out_bytes);
+            self.ctx.queue.submit([enc.finish()])
+        })?;
+        self.ctx.wait(submission, "evaluation")?;
+
+        let slice = swarm.readback.slice(..out_bytes);
+        let (tx, rx) = mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.ctx
+            .wait_all("readback")
+            .and_then(|()| match rx.try_recv() {
+                Ok(Ok(())) => Ok(()),
+                Ok(Err(e)) => Err(Error::Gpu {
+                    reason: format!("readback: {e}"),
+                }),
+                Err(_) => Err(Error::Gpu {
+                    reason: "readback: the buffer was not mapped".into(),
+                }),
+            })?;
+        {
+            let view = slice.get_mapped_range().map_err(|e| Error::Gpu {
+                reason: format!("readback: {e}"),
+            })?;
+            let rows: &[f32] = bytemuck::cast_slice(&view);
+            let c = os - 3;
+            for (i, row) in rows.chunks_exact(os).enumerate() {
+                for (o, &v) in objectives[3 * i..3 * i + 3].iter_mut().zip(&row[..3]) {
+                    *o = f64::from(v);
+                }
+                for (o, &v) in constraints[c * i..c * (i + 1)].iter_mut().zip(&row[3..]) {
+                    *o = f64::from(v);
+                }
+            }
+        }
+        swarm.readback.unmap();
+        Ok(())
+    }
+}
+
+impl Evaluator for GpuEvaluator {
+    fn dims(&self) -> Dims {
+        Dims {
+            n_vars: self.data.n_spans(),
+            n_objectives: 3,
+            n_constraints: 4 * self.data.n_joints(),
+        }
+    }
+
+    fn backend(&self) -> String {
+        format!("gpu: {} (f32)", self.ctx.describe())
+    }
+
+    fn evaluate(&mut self, x: &[f64], out: &mut Evaluations) -> Result<()> {
+        let dims = self.dims();
+        let m = dims.n_vars;
+        if x.len() % m != 0 {
+            return Err(Error::invalid(
+                "decision vectors",
+                format!("length {} is not a multiple of n_vars = {m}", x.len()),
+            ));
+        }
+        self.upload.clear();
+        for (i, &v) in x.iter().enumerate() {
+            // f32 must stay positive and finite: the knot spans are divided by.
+            if !(v.is_finite() && v as f32 > 0.0 && (v as f32).is_finite()) {
+                return Err(Error::invalid(
+                    format!("time interval {} of particle {}", i % m + 1, i / m),
+                    format!("{v}; must be finite and > 0 [s]"),
+                ));
+            }
+            self.upload.push(v as f32);
+        }
+        let n = x.len() / m;
+        out.resize(n, dims);
+        if n == 0 {
+            return Ok(());
+        }
+        self.prepare(n)?;
+        let upload = std::mem::take(&mut self.upload);
+        let group = n.min(self.group_cap);
+        let c = dims.n_constraints;
+        let result = (0..n).step_by(group).try_for_each(|start| {
+            let g = group.min(n - start);
+            self.run_group(
+                &upload[start * m..(start + g) * m],
+                g < group,
+                &mut out.objectives[3 * start..3 * (start + g)],
+                &mut out.constraints[c * start..c * (start + g)],
+            )
+        });
+        self.upload = upload;
+        result
+    }
+}
+
+/// Most particles per batch and per submission allowed by the adapter's limits for `data`.
+fn split_caps(data: &GpuProblemData, limits: &wgpu::Limits) -> Result<(usize, usize)> {
+    let per_particle = [
+        data.n_spans(),
+        data.coeff_floats(),
+        data.partial_floats(),
+        data.out_stride(),
+    ]
+    .map(|f| (f * F32) as u64);
+    let widest = per_particle.into_iter().max().unwrap_or(1);
+    let binding = limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size);
+    let wg = u64::from(shaders::WORKGROUP);
+    let max_threads = u64::from(limits.max_compute_workgroups_per_dimension) * wg;
+    let batch = (binding / widest)
+        .min(max_threads / data.n_spans() as u64)
+        .min(u64::from(u32::MAX) / 4);
+    let batch = (batch as usize) / PARTICLE_UNIT * PARTICLE_UNIT;
+    if batch == 0 {
+        return Err(Error::Gpu {
+            reason: format!(
+                "one particle needs {widest} bytes per binding; the adapter allows \
+                 {binding} bytes per storage binding, too few for {PARTICLE_UNIT} particles"
+            ),
+        });
+    }
+    let io = (data.n_spans().max(data.out_stride()) * F32) as u64;
+    let group = ((limits.max_buffer_size / io) as usize / batch * batch).max(batch);
+    Ok((batch, group))
+}

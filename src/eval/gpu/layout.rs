@@ -1,0 +1,213 @@
+//! Problem data as the shaders see them: `#[repr(C)]` + [`bytemuck::Pod`] twins of the WGSL
+//! structs, and [`GpuProblemData`], which builds them from a robot, its via points and the
+//! sample density.
+//!
+//! Keep in sync with `shaders/prelude.wgsl` (`Params`, `Link`, `MAX_JOINTS`, `MAX_VIA`):
+//! `tests/gpu_shaders.rs` checks the WGSL sizes against [`size_of`] by naga reflection.
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::error::{Error, Result};
+use crate::robot::RobotModel;
+
+/// Most joints a robot may have on the GPU backend (WGSL `MAX_JOINTS`).
+pub const MAX_JOINTS: usize = 8;
+/// Most via points (`m + 1`, so at most 31 time intervals) on the GPU backend (WGSL `MAX_VIA`).
+pub const MAX_VIA: usize = 32;
+/// Fewest and most sample intervals per knot span for the constraint maxima.
+pub const SAMPLES_PER_SPAN_RANGE: std::ops::RangeInclusive<u32> = 2..=4096;
+
+/// Problem sizes and gravity (WGSL `Params`, a uniform). Keep in sync with shaders/prelude.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuParams {
+    /// Joints `n`.
+    pub n_joints: u32,
+    /// Time intervals `m` (via points − 1).
+    pub n_spans: u32,
+    /// Sample intervals `S` per knot span (samples at `τ = k/S`, `k = 0..=S`).
+    pub samples_per_span: u32,
+    /// Floats per (particle, span) in the coefficient buffer: `1 + 6n`.
+    pub coeff_stride: u32,
+    /// Gravity in the base frame [m/s²]; `w` unused.
+    pub gravity: [f32; 4],
+}
+
+/// One link (WGSL `Link`): modified DH and inertial parameters in frame {i}.
+/// Keep in sync with shaders/prelude.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuLink {
+    /// `cos α_{i−1}`, `sin α_{i−1}`, `a_{i−1}` [m], `d_i` [m].
+    pub dh: [f32; 4],
+    /// θ offset [rad], mass [kg], armature `G² Jm` [kg·m²] (0 unless the model includes motor
+    /// inertia), unused.
+    pub offset_mass: [f32; 4],
+    /// Centre of mass [m]; `w` unused.
+    pub com: [f32; 4],
+    /// `Ixx, Iyy, Izz` about the centre of mass [kg·m²]; `w` unused.
+    pub inertia_diag: [f32; 4],
+    /// `Ixy, Iyz, Ixz` [kg·m²]; `w` unused.
+    pub inertia_off: [f32; 4],
+}
+
+/// Everything the shaders need about one trajectory problem, in the layout they read it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GpuProblemData {
+    /// Sizes and gravity.
+    pub params: GpuParams,
+    /// Links `1..=n`.
+    pub links: Vec<GpuLink>,
+    /// Per joint `[angle [rad], velocity [rad/s], acceleration [rad/s²], torque [N·m]]` limits.
+    pub limits: Vec<[f32; 4]>,
+    /// Via points, `(m + 1) × n` row-major [rad].
+    pub via: Vec<f32>,
+}
+
+impl GpuProblemData {
+    /// Builds the GPU data for `robot` passing through `via` (`m + 1` rows of `n` joint angles
+    /// [rad], interpolated at the knots `t_0 = 0, t_k = t_{k−1} + dt_k`, eq. 36-38), with
+    /// `samples_per_span` sample intervals per knot span for the constraint maxima.
+    pub fn new(robot: &RobotModel, via: &[Vec<f64>], samples_per_span: u32) -> Result<Self> {
+        let n = robot.dof();
+        if n == 0 || n > MAX_JOINTS {
+            return Err(Error::invalid(
+                "robot",
+                format!("{n} joints; the GPU backend supports 1 to {MAX_JOINTS}"),
+            ));
+        }
+        if via.len() < 2 || via.len() > MAX_VIA {
+            return Err(Error::invalid(
+                "via points",
+                format!(
+                    "{} given; the GPU backend supports 2 to {MAX_VIA}",
+                    via.len()
+                ),
+            ));
+        }
+        if !SAMPLES_PER_SPAN_RANGE.contains(&samples_per_span) {
+            return Err(Error::invalid(
+                "samples per span",
+                format!("{samples_per_span}; must lie in {SAMPLES_PER_SPAN_RANGE:?}"),
+            ));
+        }
+        let mut via_f32 = Vec::with_capacity(via.len() * n);
+        for (k, row) in via.iter().enumerate() {
+            if row.len() != n {
+                return Err(Error::invalid(
+                    format!("via point {k}"),
+                    format!("{} values for a {n}-joint robot", row.len()),
+                ));
+            }
+            if let Some(v) = row.iter().find(|v| !v.is_finite()) {
+                return Err(Error::invalid(format!("via point {k}"), format!("{v}")));
+            }
+            via_f32.extend(row.iter().map(|&v| v as f32));
+        }
+        let lim = &robot.limits;
+        let kinds = [
+            ("angle", &lim.angle),
+            ("velocity", &lim.velocity),
+            ("acceleration", &lim.acceleration),
+            ("torque", &lim.torque),
+        ];
+        let mut limits = vec![[0.0f32; 4]; n];
+        for (kind, (name, values)) in kinds.iter().enumerate() {
+            if values.len() != n {
+                return Err(Error::invalid(
+                    format!("{name} limits"),
+                    format!("{} values for a {n}-joint robot", values.len()),
+                ));
+            }
+            for (j, &v) in values.iter().enumerate() {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(Error::invalid(
+                        format!("{name} limit of joint {}", j + 1),
+                        format!("{v}; must be finite and > 0"),
+                    ));
+                }
+                limits[j][kind] = v as f32;
+            }
+        }
+        let mut links = Vec::with_capacity(n);
+        for (i, l) in robot.links.iter().enumerate() {
+            let values = [
+                l.alpha_prev,
+                l.a_prev,
+                l.d,
+                l.theta_offset,
+                l.mass,
+                l.motor_inertia,
+                l.gear_ratio,
+            ]
+            .into_iter()
+            .chain(l.com)
+            .chain(l.inertia);
+            if values.clone().any(|v| !v.is_finite()) {
+                return Err(Error::invalid(
+                    format!("link {}", i + 1),
+                    "a parameter is not finite",
+                ));
+            }
+            let armature = if robot.include_motor_inertia {
+                l.gear_ratio * l.gear_ratio * l.motor_inertia
+            } else {
+                0.0
+            };
+            let [ixx, iyy, izz, ixy, iyz, ixz] = l.inertia.map(|v| v as f32);
+            links.push(GpuLink {
+                dh: [
+                    l.alpha_prev.cos() as f32,
+                    l.alpha_prev.sin() as f32,
+                    l.a_prev as f32,
+                    l.d as f32,
+                ],
+                offset_mass: [l.theta_offset as f32, l.mass as f32, armature as f32, 0.0],
+                com: [l.com[0] as f32, l.com[1] as f32, l.com[2] as f32, 0.0],
+                inertia_diag: [ixx, iyy, izz, 0.0],
+                inertia_off: [ixy, iyz, ixz, 0.0],
+            });
+        }
+        if robot.gravity.iter().any(|g| !g.is_finite()) {
+            return Err(Error::invalid("gravity", "not finite"));
+        }
+        let g = robot.gravity;
+        Ok(Self {
+            params: GpuParams {
+                n_joints: n as u32,
+                n_spans: (via.len() - 1) as u32,
+                samples_per_span,
+                coeff_stride: (1 + 6 * n) as u32,
+                gravity: [g[0] as f32, g[1] as f32, g[2] as f32, 0.0],
+            },
+            links,
+            limits,
+            via: via_f32,
+        })
+    }
+
+    /// Joints `n`.
+    pub fn n_joints(&self) -> usize {
+        self.params.n_joints as usize
+    }
+
+    /// Time intervals `m` (the decision variables per particle).
+    pub fn n_spans(&self) -> usize {
+        self.params.n_spans as usize
+    }
+
+    /// Floats per particle in the output: 3 objectives, then `4n` constraint values.
+    pub fn out_stride(&self) -> usize {
+        3 + 4 * self.n_joints()
+    }
+
+    /// Floats per particle in the coefficient buffer: `m (1 + 6n)`.
+    pub fn coeff_floats(&self) -> usize {
+        self.n_spans() * self.params.coeff_stride as usize
+    }
+
+    /// Floats per particle in the partial-maxima buffer: `m · 4n`.
+    pub fn partial_floats(&self) -> usize {
+        self.n_spans() * 4 * self.n_joints()
+    }
+}
