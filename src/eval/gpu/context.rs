@@ -27,6 +27,8 @@ pub struct GpuContext {
     info: wgpu::AdapterInfo,
     limits: wgpu::Limits,
     fault: Arc<Mutex<Option<String>>>,
+    /// The compiled stages, made on first use (compilation is the slow part on lavapipe).
+    pipelines: Mutex<Option<[wgpu::ComputePipeline; 3]>>,
 }
 
 impl GpuContext {
@@ -82,6 +84,7 @@ impl GpuContext {
             info,
             limits,
             fault,
+            pipelines: Mutex::new(None),
         })
     }
 
@@ -109,6 +112,36 @@ impl GpuContext {
     /// One line for summaries, e.g. `"llvmpipe (LLVM 19.1.7, 256 bits) (Vulkan, software)"`.
     pub fn describe(&self) -> String {
         describe(&self.info)
+    }
+
+    /// The three stages of `shaders::ALL`, compiled on the first call and shared by every
+    /// evaluator on this context (they depend on no problem: sizes come from buffers).
+    pub fn pipelines(&self) -> Result<[wgpu::ComputePipeline; 3]> {
+        let mut slot = self.pipelines.lock().map_err(|_| Error::Gpu {
+            reason: "pipeline cache poisoned".into(),
+        })?;
+        if let Some(p) = slot.as_ref() {
+            return Ok(p.clone());
+        }
+        let device = &self.device;
+        let made = self.scoped("shader compilation", || {
+            super::shaders::ALL.map(|(name, src)| {
+                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(name),
+                    source: wgpu::ShaderSource::Wgsl(src.into()),
+                });
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(name),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    cache: None,
+                })
+            })
+        })?;
+        *slot = Some(made.clone());
+        Ok(made)
     }
 
     /// Runs `f` inside validation, out-of-memory and internal error scopes and turns any error

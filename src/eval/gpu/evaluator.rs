@@ -67,25 +67,11 @@ struct Batch {
 }
 
 impl GpuEvaluator {
-    /// Compiles the three stages on `ctx`'s device and uploads the problem data.
+    /// Uploads the problem data to `ctx`'s device (the three stages are compiled once per
+    /// context, see [`GpuContext::pipelines`]).
     pub fn new(ctx: Arc<GpuContext>, data: GpuProblemData) -> Result<Self> {
         let device = &ctx.device;
-        let pipelines = ctx.scoped("shader compilation", || {
-            shaders::ALL.map(|(name, src)| {
-                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(name),
-                    source: wgpu::ShaderSource::Wgsl(src.into()),
-                });
-                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(name),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some("main"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    cache: None,
-                })
-            })
-        })?;
+        let pipelines = ctx.pipelines()?;
         let (params, links, via, limits) = ctx.scoped("problem buffers", || {
             use wgpu::util::DeviceExt;
             let make = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
