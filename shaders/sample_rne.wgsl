@@ -6,6 +6,12 @@
 // parabola is concave with its vertex inside the three samples, so the result lies within
 // O((h/S)^3) of the continuous maximum.
 //
+// Every loop over joints runs to the constant MAX_JOINTS with an `if (j < n)` guard, and every
+// private array is indexed by the loop variable alone, so that compilers unroll the loops and
+// keep the arrays in registers (a private array indexed at run time becomes, on some drivers,
+// e.g. Mesa's llvmpipe, a chain of selects over all its elements: two orders of magnitude
+// slower).
+//
 // CPU twin: crate::robot::rne and the constraint maxima of
 // crate::problem::trajectory::TrajectoryProblem.
 
@@ -63,7 +69,10 @@ fn newton_euler(n: u32) {
     var wd = vec3<f32>(0.0);
     var vd = -params.gravity.xyz;
     let z = vec3<f32>(0.0, 0.0, 1.0);
-    for (var i = 0u; i < n; i++) {
+    for (var i = 0u; i < MAX_JOINTS; i++) {
+        if (i >= n) {
+            continue;
+        }
         let l = links[i];
         let th = q[i] + l.offset_mass.x;
         ct[i] = cos(th);
@@ -82,8 +91,11 @@ fn newton_euler(n: u32) {
     }
     var f = vec3<f32>(0.0);
     var nn = vec3<f32>(0.0);
-    for (var k = 0u; k < n; k++) {
-        let i = n - 1u - k;
+    for (var ii = 0u; ii < MAX_JOINTS; ii++) {
+        let i = MAX_JOINTS - 1u - ii;
+        if (i >= n) {
+            continue;
+        }
         let l = links[i];
         var f_next = vec3<f32>(0.0);
         var n_next = vec3<f32>(0.0);
@@ -100,7 +112,8 @@ fn newton_euler(n: u32) {
     }
 }
 
-/// Running maxima with parabolic refinement over the samples of one span.
+/// Running maxima with parabolic refinement over the samples of one span, quantity
+/// `kind * MAX_JOINTS + j` (kind: 0 angle, 1 velocity, 2 acceleration, 3 torque).
 var<private> best: array<f32, 4u * MAX_JOINTS>;
 var<private> prev1: array<f32, 4u * MAX_JOINTS>;
 var<private> prev2: array<f32, 4u * MAX_JOINTS>;
@@ -141,7 +154,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let inv_ns = 1.0 / f32(ns);
     for (var k = 0u; k <= ns; k++) {
         let t = f32(k) * inv_ns;
-        for (var j = 0u; j < n; j++) {
+        for (var j = 0u; j < MAX_JOINTS; j++) {
+            if (j >= n) {
+                continue;
+            }
             let c = base + 1u + 6u * j;
             let a0 = coeffs[c];
             let a1 = coeffs[c + 1u];
@@ -154,15 +170,22 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             qdd[j] = (2.0 * a2 + t * (6.0 * a3 + t * (12.0 * a4 + t * 20.0 * a5))) * ih2;
         }
         newton_euler(n);
-        for (var j = 0u; j < n; j++) {
+        for (var j = 0u; j < MAX_JOINTS; j++) {
+            if (j >= n) {
+                continue;
+            }
             track(j, q[j], k);
-            track(n + j, qd[j], k);
-            track(2u * n + j, qdd[j], k);
-            track(3u * n + j, tau[j], k);
+            track(MAX_JOINTS + j, qd[j], k);
+            track(2u * MAX_JOINTS + j, qdd[j], k);
+            track(3u * MAX_JOINTS + j, tau[j], k);
         }
     }
     let o = row * partial_stride(n);
-    for (var i = 0u; i < 4u * n; i++) {
-        partial[o + i] = best[i];
+    for (var kind = 0u; kind < 4u; kind++) {
+        for (var j = 0u; j < MAX_JOINTS; j++) {
+            if (j < n) {
+                partial[o + kind * n + j] = best[kind * MAX_JOINTS + j];
+            }
+        }
     }
 }

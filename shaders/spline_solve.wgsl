@@ -1,6 +1,7 @@
 // Stage 1, one thread per particle: knot vector from the time intervals (eq. 36-38), the
 // collocation solve of the clamped quintic B-spline per joint (interpolation of the via points,
-// qd = qdd = 0 at both ends; one banded factorisation shared by all joints), conversion to
+// given qd and qdd at both ends, zero in the paper; one banded factorisation shared by all
+// joints), conversion to
 // per-span Taylor coefficients, and the objectives S1 = T, S2, S3 (eq. 46-47) by 4-point
 // Gauss-Legendre quadrature per span (exact: qdd^2 has degree 6, qddd^2 degree 4).
 //
@@ -8,7 +9,8 @@
 // crate::problem::trajectory::TrajectoryProblem.
 
 @group(0) @binding(0) var<uniform> params: Params;
-/// Via points, (m + 1) x n, row-major [rad].
+/// Via points, (m + 1) x n, row-major [rad], then per joint the boundary conditions
+/// (qd(0) [rad/s], qdd(0) [rad/s^2], qd(T), qdd(T)).
 @group(0) @binding(1) var<storage, read> via: array<f32>;
 /// This batch's decision vectors: particles x m time intervals [s].
 @group(0) @binding(2) var<storage, read> x: array<f32>;
@@ -143,27 +145,20 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let total = times[m];
 
-    // Collocation matrix: row r interpolates via point r+1 at knot t_{r+1}; unknown c is
-    // control point c + 3 (control points 0..2 equal via_0 and m+2..m+4 equal via_m, which
-    // gives qd = qdd = 0 at the ends). Band storage: band[5 r + e] is column r - 2 + e.
+    // Collocation matrix: row r interpolates via point r+1 at knot t_{r+1} (nonzero B-splines
+    // N_{r+1}..N_{r+5}); unknown c is control point c + 3. Control points 0..2 and m+2..m+4
+    // follow from the via points at the ends and the boundary conditions; their basis values
+    // go to `known` (the right-hand side). Band storage: band[5 r + e] is column r - 2 + e.
     let nu = m - 1;
     var band: array<f32, 5u * MAX_UNKNOWNS>;
-    var known0: array<f32, MAX_UNKNOWNS>;
-    var known1: array<f32, MAX_UNKNOWNS>;
+    var known: array<f32, 5u * MAX_UNKNOWNS>;
     for (var r = 0; r < nu; r++) {
         let nb = basis_at_span_start(r + 1, m);
-        known0[r] = 0.0;
-        known1[r] = 0.0;
         for (var e = 0; e < 5; e++) {
-            let ctrl = r + 1 + e;
-            band[5 * r + e] = 0.0;
-            if (ctrl < 3) {
-                known0[r] += nb[e];
-            } else if (ctrl > m + 1) {
-                known1[r] += nb[e];
-            } else {
-                band[5 * r + e] = nb[e];
-            }
+            let c = r + 1 + e;
+            let unknown = c >= 3 && c <= m + 1;
+            band[5 * r + e] = select(0.0, nb[e], unknown);
+            known[5 * r + e] = select(nb[e], 0.0, unknown);
         }
     }
     // LU without pivoting (collocation matrices of B-splines are totally positive, so this is
@@ -181,14 +176,40 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
 
-    // Per joint: solve, store the control points of all joints.
+    // End control points from the boundary conditions (derivative control points
+    // d1_i = 5 (c_{i+1} - c_i) / (u_{i+6} - u_{i+1}), d2_i = 4 (d1_{i+1} - d1_i) / (u_{i+6} - u_{i+2});
+    // eq. 41 with its missing factor k - l + 1, see the errata).
+    let h_start1 = knot(6, m) - knot(1, m);
+    let h_start2 = knot(7, m) - knot(2, m);
+    let h_end1 = knot(m + 9, m) - knot(m + 4, m);
+    let h_end2 = knot(m + 8, m) - knot(m + 3, m);
+    let bc0 = (u32(m) + 1u) * nj;
+
+    // Per joint: end control points, solve, store the control points of all joints.
     var ctrl: array<f32, MAX_CTRL * MAX_JOINTS>; // index c * n + j
     for (var j = 0u; j < nj; j++) {
         let v0 = via[j];
         let vm = via[u32(m) * nj + j];
+        let bc = vec4<f32>(via[bc0 + 4u * j], via[bc0 + 4u * j + 1u], via[bc0 + 4u * j + 2u], via[bc0 + 4u * j + 3u]);
+        let c1 = v0 + bc.x * h_start1 / 5.0;
+        let c2 = c1 + (bc.x + bc.y * h_start1 / 4.0) * h_start2 / 5.0;
+        let c3_end = vm - bc.z * h_end1 / 5.0; // control point m + 3
+        let c2_end = c3_end - (bc.z - bc.w * h_end1 / 4.0) * h_end2 / 5.0; // m + 2
+        ctrl[j] = v0;
+        ctrl[nj + j] = c1;
+        ctrl[2u * nj + j] = c2;
+        ctrl[u32(m + 2) * nj + j] = c2_end;
+        ctrl[u32(m + 3) * nj + j] = c3_end;
+        ctrl[u32(m + 4) * nj + j] = vm;
         var y: array<f32, MAX_UNKNOWNS>;
         for (var r = 0; r < nu; r++) {
-            var acc = via[u32(r + 1) * nj + j] - known0[r] * v0 - known1[r] * vm;
+            var acc = via[u32(r + 1) * nj + j];
+            for (var e = 0; e < 5; e++) {
+                let c = r + 1 + e;
+                if (c < 3 || c > m + 1) {
+                    acc -= known[5 * r + e] * ctrl[u32(c) * nj + j];
+                }
+            }
             for (var d = 1; d <= 2; d++) {
                 if (r - d >= 0) {
                     acc -= band[5 * r + 2 - d] * y[r - d];
@@ -204,10 +225,6 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 }
             }
             y[r] = acc / band[5 * r + 2];
-        }
-        for (var c = 0; c < 3; c++) {
-            ctrl[u32(c) * nj + j] = v0;
-            ctrl[u32(m + 2 + c) * nj + j] = vm;
         }
         for (var r = 0; r < nu; r++) {
             ctrl[u32(r + 3) * nj + j] = y[r];

@@ -8,7 +8,7 @@
 use bytemuck::{Pod, Zeroable};
 
 use crate::error::{Error, Result};
-use crate::robot::RobotModel;
+use crate::robot::{JointLimits, RobotModel};
 
 /// Most joints a robot may have on the GPU backend (WGSL `MAX_JOINTS`).
 pub const MAX_JOINTS: usize = 8;
@@ -60,15 +60,50 @@ pub struct GpuProblemData {
     pub links: Vec<GpuLink>,
     /// Per joint `[angle [rad], velocity [rad/s], acceleration [rad/s²], torque [N·m]]` limits.
     pub limits: Vec<[f32; 4]>,
-    /// Via points, `(m + 1) × n` row-major [rad].
+    /// Via points, `(m + 1) × n` row-major [rad], then per joint the boundary conditions
+    /// `[q̇(0) [rad/s], q̈(0) [rad/s²], q̇(T), q̈(T)]`.
     pub via: Vec<f32>,
 }
 
+/// Start and end velocity [rad/s] and acceleration [rad/s²] per joint, in the order
+/// `[start velocity, start acceleration, end velocity, end acceleration]` (each of length `n`).
+pub type Boundary<'a> = [&'a [f64]; 4];
+
 impl GpuProblemData {
-    /// Builds the GPU data for `robot` passing through `via` (`m + 1` rows of `n` joint angles
-    /// [rad], interpolated at the knots `t_0 = 0, t_k = t_{k−1} + dt_k`, eq. 36-38), with
-    /// `samples_per_span` sample intervals per knot span for the constraint maxima.
+    /// The paper's setting for `robot` through `via` (`m + 1` rows of `n` joint angles [rad],
+    /// interpolated at the knots `t_0 = 0, t_k = t_{k−1} + dt_k`, eq. 36-38): the robot's own
+    /// limits, zero velocity and acceleration at both ends, `samples_per_span` sample
+    /// intervals per knot span for the constraint maxima.
     pub fn new(robot: &RobotModel, via: &[Vec<f64>], samples_per_span: u32) -> Result<Self> {
+        let n = robot.dof();
+        let zero = vec![0.0; n];
+        let flat: Vec<f64> = via.iter().flatten().copied().collect();
+        for (k, row) in via.iter().enumerate() {
+            if row.len() != n {
+                return Err(Error::invalid(
+                    format!("via point {k}"),
+                    format!("{} values for a {n}-joint robot", row.len()),
+                ));
+            }
+        }
+        Self::from_parts(
+            robot,
+            &robot.limits,
+            &flat,
+            [&zero, &zero, &zero, &zero],
+            samples_per_span,
+        )
+    }
+
+    /// General form: `via` flat, `(m + 1) × n` row-major [rad]; `limits` replace the robot's;
+    /// `boundary` as in [`Boundary`].
+    pub fn from_parts(
+        robot: &RobotModel,
+        limits: &JointLimits,
+        via: &[f64],
+        boundary: Boundary<'_>,
+        samples_per_span: u32,
+    ) -> Result<Self> {
         let n = robot.dof();
         if n == 0 || n > MAX_JOINTS {
             return Err(Error::invalid(
@@ -76,11 +111,12 @@ impl GpuProblemData {
                 format!("{n} joints; the GPU backend supports 1 to {MAX_JOINTS}"),
             ));
         }
-        if via.len() < 2 || via.len() > MAX_VIA {
+        let rows = via.len() / n;
+        if via.len() % n != 0 || rows < 2 || rows > MAX_VIA {
             return Err(Error::invalid(
                 "via points",
                 format!(
-                    "{} given; the GPU backend supports 2 to {MAX_VIA}",
+                    "{} values for {n} joints; the GPU backend supports 2 to {MAX_VIA} via points",
                     via.len()
                 ),
             ));
@@ -91,20 +127,25 @@ impl GpuProblemData {
                 format!("{samples_per_span}; must lie in {SAMPLES_PER_SPAN_RANGE:?}"),
             ));
         }
-        let mut via_f32 = Vec::with_capacity(via.len() * n);
-        for (k, row) in via.iter().enumerate() {
-            if row.len() != n {
+        if let Some(v) = via.iter().find(|v| !v.is_finite()) {
+            return Err(Error::invalid("via points", format!("{v} is not finite")));
+        }
+        let mut via_f32: Vec<f32> = via.iter().map(|&v| v as f32).collect();
+        for (name, values) in ["start velocity", "start acceleration", "end velocity", "end acceleration"]
+            .iter()
+            .zip(boundary)
+        {
+            if values.len() != n || values.iter().any(|v| !v.is_finite()) {
                 return Err(Error::invalid(
-                    format!("via point {k}"),
-                    format!("{} values for a {n}-joint robot", row.len()),
+                    format!("boundary condition {name}"),
+                    format!("need {n} finite values, got {values:?}"),
                 ));
             }
-            if let Some(v) = row.iter().find(|v| !v.is_finite()) {
-                return Err(Error::invalid(format!("via point {k}"), format!("{v}")));
-            }
-            via_f32.extend(row.iter().map(|&v| v as f32));
         }
-        let lim = &robot.limits;
+        for j in 0..n {
+            via_f32.extend(boundary.iter().map(|b| b[j] as f32));
+        }
+        let lim = limits;
         let kinds = [
             ("angle", &lim.angle),
             ("velocity", &lim.velocity),
@@ -175,7 +216,7 @@ impl GpuProblemData {
         Ok(Self {
             params: GpuParams {
                 n_joints: n as u32,
-                n_spans: (via.len() - 1) as u32,
+                n_spans: (rows - 1) as u32,
                 samples_per_span,
                 coeff_stride: (1 + 6 * n) as u32,
                 gravity: [g[0] as f32, g[1] as f32, g[2] as f32, 0.0],
