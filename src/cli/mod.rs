@@ -1,6 +1,9 @@
 //! The `trajswarm` command line: one module per subcommand (or family of subcommands).
 
+mod eval;
 mod jsonl;
+mod robot_tools;
+mod scenario;
 
 use std::process::ExitCode;
 
@@ -15,13 +18,32 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Forward kinematics, JSON Lines: {"q":[..]} -> {"T":[[..] x4]} (end frame in the base, rows).
+    Fk(robot_tools::RobotArgs),
+    /// Inverse kinematics (Pieper closed form), JSON Lines: {"T":[[..] x4]} -> {"solutions":[[..],..]}.
+    Ik(robot_tools::RobotArgs),
+    /// Inverse dynamics (Newton–Euler), JSON Lines: {"q":[..],"qd":[..],"qdd":[..]} -> {"tau":[..]} [N·m].
+    Rne(robot_tools::RobotArgs),
+    /// Evaluate trajectories of a scenario, JSON Lines: {"times":[..]} or {"dt":[..]} (optional
+    /// "via") -> {"objectives":[S1,S2,S3],"feasible":..,"ratios":{..}}; or one with --times/--dt.
+    Eval(eval::EvalArgs),
+    /// Scenario files: `scenario show` prints the paper scenario as a starting point.
+    #[command(subcommand)]
+    Scenario(scenario::ScenarioCommand),
+}
 
 /// Parses the command line, runs the subcommand, and turns an error into a message on stderr
 /// and a non-zero exit status.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::Fk(args) => robot_tools::fk(&args),
+        Command::Ik(args) => robot_tools::ik(&args),
+        Command::Rne(args) => robot_tools::rne_tool(&args),
+        Command::Eval(args) => eval::run(&args),
+        Command::Scenario(cmd) => scenario::run(&cmd),
+    }
 }
 
 /// Prints `err` (with its causes) on stderr as `trajswarm: ...` and returns exit status 1.
