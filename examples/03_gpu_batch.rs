@@ -18,7 +18,11 @@ fn main() -> trajswarm::Result<()> {
         .unwrap_or(1000);
     let t = Instant::now();
     let ctx = Arc::new(GpuContext::new()?);
-    println!("adapter: {} ({:.2} s)", ctx.describe(), t.elapsed().as_secs_f64());
+    println!(
+        "adapter: {} ({:.2} s)",
+        ctx.describe(),
+        t.elapsed().as_secs_f64()
+    );
     let t = Instant::now();
     ctx.pipelines()?;
     println!("pipelines compiled in {:.2} s", t.elapsed().as_secs_f64());
@@ -44,10 +48,17 @@ fn main() -> trajswarm::Result<()> {
         let t = Instant::now();
         eval.evaluate(&x, &mut out)?;
         let s = t.elapsed().as_secs_f64();
-        println!("generation {round}: {n} particles in {s:.3} s ({:.0} evals/s)", n as f64 / s);
+        println!(
+            "generation {round}: {n} particles in {s:.3} s ({:.0} evals/s)",
+            n as f64 / s
+        );
     }
     for i in 0..n.min(3) {
-        println!("particle {i}: dt {:?} -> S {:?}", &x[5 * i..5 * i + 5], &out.objectives[3 * i..3 * i + 3]);
+        println!(
+            "particle {i}: dt {:?} -> S {:?}",
+            &x[5 * i..5 * i + 5],
+            &out.objectives[3 * i..3 * i + 3]
+        );
     }
     Ok(())
 }

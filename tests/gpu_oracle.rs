@@ -39,7 +39,11 @@ fn oracle_splines_objectives_and_ratios() {
             let want = obj[key].as_f64().unwrap();
             let e = rel(out.objectives[k], want, 1e-12);
             worst_obj = worst_obj.max(e);
-            assert!(e < 1e-4, "{name} {key}: gpu {} vs {want} (rel {e:.2e})", out.objectives[k]);
+            assert!(
+                e < 1e-4,
+                "{name} {key}: gpu {} vs {want} (rel {e:.2e})",
+                out.objectives[k]
+            );
         }
         let feas = &case["feasibility"];
         if feas.is_null() {
@@ -48,13 +52,21 @@ fn oracle_splines_objectives_and_ratios() {
         checked_feasibility += 1;
         let mut feasible = true;
         let mut near_boundary = false;
-        for (kind, key) in ["angle", "velocity", "acceleration", "torque"].iter().enumerate() {
+        for (kind, key) in ["angle", "velocity", "acceleration", "torque"]
+            .iter()
+            .enumerate()
+        {
             let want = floats(&feas[key]["ratio"]);
             for j in 0..n {
                 let got = out.constraints[kind * n + j] + 1.0;
                 let e = (got - want[j]).abs();
                 worst_ratio = worst_ratio.max(e);
-                assert!(e < 1e-3, "{name} {key} joint {}: ratio gpu {got} vs {}", j + 1, want[j]);
+                assert!(
+                    e < 1e-3,
+                    "{name} {key} joint {}: ratio gpu {got} vs {}",
+                    j + 1,
+                    want[j]
+                );
                 feasible &= want[j] <= 1.0;
                 near_boundary |= (want[j] - 1.0).abs() < 1e-3;
             }
@@ -69,7 +81,10 @@ fn oracle_splines_objectives_and_ratios() {
             assert_eq!(gpu_feasible, feasible, "{name}: feasibility");
         }
     }
-    assert!(checked_feasibility >= 10, "feasibility cases checked: {checked_feasibility}");
+    assert!(
+        checked_feasibility >= 10,
+        "feasibility cases checked: {checked_feasibility}"
+    );
     eprintln!(
         "oracle parity over {} cases: max rel objective error {worst_obj:.2e}, max ratio error {worst_ratio:.2e}",
         cases.len()

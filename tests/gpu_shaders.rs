@@ -21,7 +21,11 @@ fn every_stage_validates() {
         validator
             .validate(&module)
             .unwrap_or_else(|e| panic!("{name}.wgsl: {}", e.emit_to_string(src)));
-        let entry: Vec<_> = module.entry_points.iter().map(|e| e.name.as_str()).collect();
+        let entry: Vec<_> = module
+            .entry_points
+            .iter()
+            .map(|e| e.name.as_str())
+            .collect();
         assert_eq!(entry, ["main"], "{name}.wgsl entry points");
         assert_eq!(
             module.entry_points[0].workgroup_size,
@@ -59,12 +63,23 @@ fn wgsl_const_u32(module: &naga::Module, name: &str) -> u32 {
 fn struct_layouts_match_rust() {
     for (name, src) in shaders::ALL {
         let module = parse(name, src);
-        assert_eq!(wgsl_size(&module, "Params"), size_of::<GpuParams>(), "{name}: Params");
-        assert_eq!(wgsl_size(&module, "Link"), size_of::<GpuLink>(), "{name}: Link");
+        assert_eq!(
+            wgsl_size(&module, "Params"),
+            size_of::<GpuParams>(),
+            "{name}: Params"
+        );
+        assert_eq!(
+            wgsl_size(&module, "Link"),
+            size_of::<GpuLink>(),
+            "{name}: Link"
+        );
         assert_eq!(wgsl_const_u32(&module, "MAX_JOINTS") as usize, MAX_JOINTS);
         assert_eq!(wgsl_const_u32(&module, "MAX_VIA") as usize, MAX_VIA);
         assert_eq!(wgsl_const_u32(&module, "MAX_CTRL") as usize, MAX_VIA + 4);
-        assert_eq!(wgsl_const_u32(&module, "MAX_UNKNOWNS") as usize, MAX_VIA - 2);
+        assert_eq!(
+            wgsl_const_u32(&module, "MAX_UNKNOWNS") as usize,
+            MAX_VIA - 2
+        );
         assert_eq!(wgsl_const_u32(&module, "WORKGROUP"), shaders::WORKGROUP);
     }
 }

@@ -9,29 +9,25 @@
 //!
 //! With `--times` or `--dt` one trajectory is taken from the command line instead; `--table`
 //! prints it as a readable table.
+//!
+//! The backend is chosen by [`crate::eval::select_backend`] (its reason goes to stderr). The
+//! CPU answers from [`TrajectoryProblem::evaluate_details`]; the GPU evaluates the trajectory as
+//! a swarm of one (float32) and answers the same fields from its objectives and constraint
+//! values. `--table` needs the CPU's details (times of the maxima): with `--backend auto` it
+//! uses the CPU, with `--backend gpu` it is an error.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
 use super::{fail, jsonl};
 use crate::error::{Error, Result};
+use crate::eval::{BackendKind, Evaluations, Selected, select_backend};
 use crate::problem::trajectory::{CATEGORIES, TrajectoryDetails, TrajectoryProblem};
 use crate::scenario::Scenario;
-
-/// Which evaluator runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Backend {
-    /// float64 on the CPU.
-    Cpu,
-    /// The wgpu backend.
-    Gpu,
-    /// The GPU if one is usable, else the CPU.
-    Auto,
-}
 
 /// Arguments of `trajswarm eval`.
 #[derive(Args)]
@@ -39,8 +35,8 @@ pub struct EvalArgs {
     /// Scenario TOML file; default: the built-in paper scenario.
     scenario: Option<PathBuf>,
     /// Evaluator backend.
-    #[arg(long, value_enum, default_value_t = Backend::Auto)]
-    backend: Backend,
+    #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
+    backend: BackendKind,
     /// Via times t_0,…,t_m [s] of one trajectory (instead of reading stdin).
     #[arg(
         long,
@@ -69,34 +65,143 @@ struct EvalRequest {
 pub fn run(args: &EvalArgs) -> ExitCode {
     match prepare(args) {
         Err(e) => fail(&e),
-        Ok((scenario, problem)) => match (&args.times, &args.dt) {
-            (None, None) => jsonl::run(
-                std::io::stdin().lock(),
-                std::io::stdout().lock(),
-                |req: EvalRequest| answer(&problem, req),
-            ),
-            (times, dt) => {
-                let req = EvalRequest {
-                    times: times.clone(),
-                    dt: dt.clone(),
-                    via: None,
-                };
-                let result = evaluate(&problem, &req).map(|d| {
-                    if args.table {
-                        table(&scenario, &problem, &d)
-                    } else {
-                        to_json(&d).to_string()
-                    }
-                });
-                match result {
-                    Ok(text) => {
-                        println!("{text}");
-                        ExitCode::SUCCESS
-                    }
-                    Err(e) => fail(&e),
+        Ok((scenario, problem)) => {
+            let kind = if args.table && args.backend == BackendKind::Auto {
+                BackendKind::Cpu
+            } else {
+                args.backend
+            };
+            match select_backend(kind, &problem) {
+                Err(e) => fail(&e),
+                Ok(selected) if !selected.on_gpu => {
+                    eprintln!("trajswarm: {}", selected.reason);
+                    drop(selected);
+                    run_cpu(args, &scenario, &problem)
+                }
+                Ok(mut selected) => {
+                    eprintln!("trajswarm: {}", selected.reason);
+                    run_batch(args, kind, &problem, &mut selected)
                 }
             }
+        }
+    }
+}
+
+/// Answers with the batch evaluator (the GPU): each request is a swarm of one.
+fn run_batch(
+    args: &EvalArgs,
+    kind: BackendKind,
+    problem: &TrajectoryProblem,
+    selected: &mut Selected<'_>,
+) -> ExitCode {
+    let mut answer = |req: EvalRequest| -> Result<Value> {
+        let dt = request_dt(problem, &req)?;
+        match &req.via {
+            None => batch_answer(problem, selected, &dt),
+            Some(via) => {
+                let replaced = problem.with_via(via.clone())?;
+                let mut other = select_backend(kind, &replaced)?;
+                batch_answer(&replaced, &mut other, &dt)
+            }
+        }
+    };
+    match (&args.times, &args.dt) {
+        (None, None) => jsonl::run(std::io::stdin().lock(), std::io::stdout().lock(), answer),
+        (times, dt) => {
+            let req = EvalRequest {
+                times: times.clone(),
+                dt: dt.clone(),
+                via: None,
+            };
+            match answer(req) {
+                Ok(v) => {
+                    println!("{v}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(&e),
+            }
+        }
+    }
+}
+
+/// The time intervals of a request (checked like the CPU path does).
+fn request_dt(problem: &TrajectoryProblem, req: &EvalRequest) -> Result<Vec<f64>> {
+    let m = problem.n_intervals();
+    match (&req.times, &req.dt) {
+        (Some(times), None) => {
+            jsonl::finite_vec("times", times, m + 1)?;
+            let dt: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+            problem.times_from_dt(&dt)?;
+            Ok(dt)
+        }
+        (None, Some(dt)) => {
+            jsonl::finite_vec("dt", dt, m)?;
+            problem.times_from_dt(dt)?;
+            Ok(dt.clone())
+        }
+        _ => Err(Error::invalid(
+            "request",
+            "give exactly one of \"times\" and \"dt\"",
+        )),
+    }
+}
+
+/// One trajectory through the batch evaluator, answered in the CPU path's JSON shape.
+fn batch_answer(
+    problem: &TrajectoryProblem,
+    selected: &mut Selected<'_>,
+    dt: &[f64],
+) -> Result<Value> {
+    let mut out = Evaluations::default();
+    selected.evaluator.evaluate(dt, &mut out)?;
+    let n = problem.n_joints();
+    let ratio = |c: usize| -> Vec<f64> {
+        out.constraints[c * n..(c + 1) * n]
+            .iter()
+            .map(|g| g + 1.0)
+            .collect()
+    };
+    Ok(json!({
+        "objectives": out.objectives,
+        "feasible": out.constraints.iter().all(|&g| g <= 0.0),
+        "ratios": {
+            "angle": ratio(0),
+            "velocity": ratio(1),
+            "acceleration": ratio(2),
+            "torque": ratio(3),
         },
+    }))
+}
+
+/// Answers with the CPU's details.
+fn run_cpu(args: &EvalArgs, scenario: &Scenario, problem: &TrajectoryProblem) -> ExitCode {
+    match (&args.times, &args.dt) {
+        (None, None) => jsonl::run(
+            std::io::stdin().lock(),
+            std::io::stdout().lock(),
+            |req: EvalRequest| answer(problem, req),
+        ),
+        (times, dt) => {
+            let req = EvalRequest {
+                times: times.clone(),
+                dt: dt.clone(),
+                via: None,
+            };
+            let result = evaluate(problem, &req).map(|d| {
+                if args.table {
+                    table(scenario, problem, &d)
+                } else {
+                    to_json(&d).to_string()
+                }
+            });
+            match result {
+                Ok(text) => {
+                    println!("{text}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(&e),
+            }
+        }
     }
 }
 
@@ -107,10 +212,11 @@ fn prepare(args: &EvalArgs) -> Result<(Scenario, TrajectoryProblem)> {
             "needs one trajectory on the command line (--times or --dt)",
         ));
     }
-    if args.backend == Backend::Gpu {
-        return Err(Error::Gpu {
-            reason: "the GPU backend is not built yet; use --backend cpu".into(),
-        });
+    if args.table && args.backend == BackendKind::Gpu {
+        return Err(Error::invalid(
+            "--table",
+            "needs the CPU evaluator's details (times of the maxima); use --backend cpu or auto",
+        ));
     }
     let scenario = Scenario::load(args.scenario.as_deref())?;
     let problem = scenario.problem()?;

@@ -4,10 +4,12 @@
 //! (`n_particles × n_vars`, row-major), and gets back per particle the objective vector and the
 //! constraint values in an [`Evaluations`]. Nothing in the optimiser knows which backend ran.
 
+mod backend;
 mod cpu;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 
+pub use backend::{BackendKind, Selected, select_backend};
 pub use cpu::CpuEvaluator;
 
 use crate::error::Result;

@@ -17,7 +17,9 @@ pub fn context(test: &str) -> Option<Arc<GpuContext>> {
             if std::env::var("TRAJSWARM_REQUIRE_GPU").is_ok_and(|v| v == "1") {
                 panic!("TRAJSWARM_REQUIRE_GPU=1 but no GPU adapter: {e}");
             }
-            eprintln!("SKIPPED {test}: no GPU adapter ({e}); set TRAJSWARM_REQUIRE_GPU=1 to fail instead");
+            eprintln!(
+                "SKIPPED {test}: no GPU adapter ({e}); set TRAJSWARM_REQUIRE_GPU=1 to fail instead"
+            );
             None
         }
     }

@@ -9,6 +9,7 @@ use super::layout::GpuProblemData;
 use super::shaders;
 use crate::error::{Error, Result};
 use crate::eval::{Dims, Evaluations, Evaluator};
+use crate::problem::trajectory::TrajectoryProblem;
 
 /// Batches start at multiples of this many particles, so every binding offset is a multiple of
 /// `256 × 4` bytes, above any adapter's `min_storage_buffer_offset_alignment` (at most 256).
@@ -118,6 +119,11 @@ impl GpuEvaluator {
             swarm: None,
             upload: Vec::new(),
         })
+    }
+
+    /// An evaluator for `problem` on `ctx` ([`GpuProblemData::from_problem`]).
+    pub fn for_problem(ctx: Arc<GpuContext>, problem: &TrajectoryProblem) -> Result<Self> {
+        Self::new(ctx, GpuProblemData::from_problem(problem)?)
     }
 
     /// The context this evaluator runs on.

@@ -8,6 +8,7 @@
 use bytemuck::{Pod, Zeroable};
 
 use crate::error::{Error, Result};
+use crate::problem::trajectory::TrajectoryProblem;
 use crate::robot::{JointLimits, RobotModel};
 
 /// Most joints a robot may have on the GPU backend (WGSL `MAX_JOINTS`).
@@ -70,6 +71,26 @@ pub struct GpuProblemData {
 pub type Boundary<'a> = [&'a [f64]; 4];
 
 impl GpuProblemData {
+    /// The data of `problem`: its robot, via points, limits and boundary conditions, and its
+    /// torque sample layout (`per_span` sample intervals per knot span, at least 2; the GPU
+    /// takes the kinematic maxima from the same samples, refined by parabolas).
+    pub fn from_problem(problem: &TrajectoryProblem) -> Result<Self> {
+        let bc = problem.boundary_conditions();
+        let per_span = problem.torque_sampling().per_span.max(2);
+        Self::from_parts(
+            problem.robot(),
+            problem.limits(),
+            problem.via(),
+            [
+                &bc.start_velocity,
+                &bc.start_acceleration,
+                &bc.end_velocity,
+                &bc.end_acceleration,
+            ],
+            u32::try_from(per_span).unwrap_or(u32::MAX),
+        )
+    }
+
     /// The paper's setting for `robot` through `via` (`m + 1` rows of `n` joint angles [rad],
     /// interpolated at the knots `t_0 = 0, t_k = t_{k−1} + dt_k`, eq. 36-38): the robot's own
     /// limits, zero velocity and acceleration at both ends, `samples_per_span` sample
@@ -131,9 +152,14 @@ impl GpuProblemData {
             return Err(Error::invalid("via points", format!("{v} is not finite")));
         }
         let mut via_f32: Vec<f32> = via.iter().map(|&v| v as f32).collect();
-        for (name, values) in ["start velocity", "start acceleration", "end velocity", "end acceleration"]
-            .iter()
-            .zip(boundary)
+        for (name, values) in [
+            "start velocity",
+            "start acceleration",
+            "end velocity",
+            "end acceleration",
+        ]
+        .iter()
+        .zip(boundary)
         {
             if values.len() != n || values.iter().any(|v| !v.is_finite()) {
                 return Err(Error::invalid(

@@ -25,8 +25,6 @@ mod evaluator;
 mod layout;
 pub mod shaders;
 
-pub use context::GpuContext;
+pub use context::{GpuContext, describe, is_software};
 pub use evaluator::GpuEvaluator;
-pub use layout::{
-    GpuLink, GpuParams, GpuProblemData, MAX_JOINTS, MAX_VIA, SAMPLES_PER_SPAN_RANGE,
-};
+pub use layout::{GpuLink, GpuParams, GpuProblemData, MAX_JOINTS, MAX_VIA, SAMPLES_PER_SPAN_RANGE};
