@@ -332,7 +332,11 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
     for (key, over, slot) in [
         ("limits.angle", raw.limits.angle, &mut limits.angle),
         ("limits.velocity", raw.limits.velocity, &mut limits.velocity),
-        ("limits.acceleration", raw.limits.acceleration, &mut limits.acceleration),
+        (
+            "limits.acceleration",
+            raw.limits.acceleration,
+            &mut limits.acceleration,
+        ),
         ("limits.torque", raw.limits.torque, &mut limits.torque),
     ] {
         if let Some(v) = over {
@@ -365,13 +369,21 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
 
     let mut boundary = BoundaryConditions::zero(n);
     for (key, given, slot) in [
-        ("boundary.start_velocity", raw.boundary.start_velocity, &mut boundary.start_velocity),
+        (
+            "boundary.start_velocity",
+            raw.boundary.start_velocity,
+            &mut boundary.start_velocity,
+        ),
         (
             "boundary.start_acceleration",
             raw.boundary.start_acceleration,
             &mut boundary.start_acceleration,
         ),
-        ("boundary.end_velocity", raw.boundary.end_velocity, &mut boundary.end_velocity),
+        (
+            "boundary.end_velocity",
+            raw.boundary.end_velocity,
+            &mut boundary.end_velocity,
+        ),
         (
             "boundary.end_acceleration",
             raw.boundary.end_acceleration,
@@ -384,9 +396,15 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
         }
     }
 
-    let torque_samples = raw.evaluation.torque_samples.unwrap_or(DEFAULT_TORQUE_SAMPLES);
+    let torque_samples = raw
+        .evaluation
+        .torque_samples
+        .unwrap_or(DEFAULT_TORQUE_SAMPLES);
     if torque_samples == 0 {
-        return Err(Error::invalid("evaluation.torque_samples", "must be at least 1"));
+        return Err(Error::invalid(
+            "evaluation.torque_samples",
+            "must be at least 1",
+        ));
     }
     let out = &raw.output;
     if !(out.rate.is_finite() && out.rate > 0.0) {
@@ -453,9 +471,8 @@ fn resolve_via(raw: RawVia, robot: &RobotModel, limits: &JointLimits) -> Result<
                             }
                             None => rows.last().cloned().unwrap_or_else(|| vec![0.0; n]),
                         };
-                        let sol = ik_closest(&model, &t, &reference).map_err(|e| {
-                            Error::invalid(format!("{key}.pose"), e.to_string())
-                        })?;
+                        let sol = ik_closest(&model, &t, &reference)
+                            .map_err(|e| Error::invalid(format!("{key}.pose"), e.to_string()))?;
                         match sol {
                             Some(s) => s.q,
                             None => {
@@ -518,13 +535,21 @@ mod tests {
     fn paper_scenario_has_the_paper_values() {
         let s = Scenario::paper();
         assert_eq!(s.via.len(), 6);
-        assert_eq!(s.via[2], vec![0.0383, -0.1212, 0.0608, 0.4289, -0.4005, 0.6502]);
+        assert_eq!(
+            s.via[2],
+            vec![0.0383, -0.1212, 0.0608, 0.4289, -0.4005, 0.6502]
+        );
         assert_eq!(s.dt_bounds, (0.75, 7.0));
         assert_eq!(s.limits, RobotModel::puma560().limits);
         assert_eq!(s.torque_samples, 200);
         let o = s.optimizer_table();
         assert_eq!(o["algorithm"].as_str(), Some("improved"));
-        for (k, v) in [("population", 200), ("iterations", 200), ("archive", 100), ("grid_divisions", 5)] {
+        for (k, v) in [
+            ("population", 200),
+            ("iterations", 200),
+            ("archive", 100),
+            ("grid_divisions", 5),
+        ] {
             assert_eq!(o[k].as_integer(), Some(v), "{k}");
         }
         assert_eq!(o["beta"].as_float(), Some(2.0));

@@ -1,6 +1,9 @@
 //! Results a person can look at: pictures ([`plot`]), choosing one solution from a front
-//! ([`select`]), and a chosen trajectory sampled at a control rate ([`samples`]).
+//! ([`select`]), and a chosen trajectory sampled at a control rate ([`samples`], [`export`]).
 
+pub mod export;
+pub mod figures;
+pub mod paper;
 pub mod plot;
 pub mod samples;
 pub mod select;

@@ -67,8 +67,16 @@ impl Figure for ArmPoses {
     }
 }
 
+/// Size of the animation frames [px].
+const GIF_SIZE: (u32, u32) = (600, 540);
+
 /// Writes an animated GIF of the arm: one frame per polyline in `frames` (at the times `t` [s],
-/// shown in the caption), `delay_ms` between frames, the wrist path drawn so far in grey.
+/// shown in the caption), `delay_ms` between frames (GIF resolution 10 ms), the flange path so
+/// far in grey, looping forever.
+///
+/// Frames are drawn into an RGB buffer and mapped onto a fixed 256-colour palette (a 6×6×6
+/// colour cube and a 40-step grey ramp), which is much faster than the adaptive quantisation of
+/// plotters' own GIF backend and exact for the white, grey and black of the drawing.
 pub fn write_arm_gif(
     path: &Path,
     title: &str,
@@ -89,9 +97,17 @@ pub fn write_arm_gif(
     register_font();
     let cube = Cube::around(frames.iter().flatten());
     let failed = |e: String| Error::io(path, std::io::Error::other(e));
-    let root = BitMapBackend::gif(path, (640, 580), delay_ms)
-        .map_err(|e| failed(e.to_string()))?
-        .into_drawing_area();
+    let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    let (w, h) = GIF_SIZE;
+    let palette = palette();
+    let mut encoder =
+        gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &palette)
+            .map_err(|e| failed(e.to_string()))?;
+    encoder
+        .set_repeat(gif::Repeat::Infinite)
+        .map_err(|e| failed(e.to_string()))?;
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    let mut indexed = vec![0u8; (w * h) as usize];
     let mut trace = Vec::with_capacity(frames.len());
     for (frame, &ti) in frames.iter().zip(t) {
         if let Some(&tip) = frame.last() {
@@ -99,12 +115,45 @@ pub fn write_arm_gif(
         }
         let caption = format!("{title}   t = {ti:.2} s");
         let pose = [(String::new(), frame.clone())];
-        root.fill(&WHITE)
-            .and_then(|_| draw_scene(&root, &caption, &cube, &pose, &trace))
-            .and_then(|_| root.present())
-            .map_err(|e| failed(e.to_string()))?;
+        {
+            let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+            root.fill(&WHITE)
+                .and_then(|_| draw_scene(&root, &caption, &cube, &pose, &trace))
+                .and_then(|_| root.present())
+                .map_err(|e| failed(e.to_string()))?;
+        }
+        for (px, c) in rgb.chunks_exact(3).zip(indexed.iter_mut()) {
+            *c = palette_index(px[0], px[1], px[2]);
+        }
+        let mut f = gif::Frame::from_indexed_pixels(w as u16, h as u16, &indexed, None);
+        f.delay = (delay_ms / 10).clamp(1, u16::MAX as u32) as u16;
+        encoder.write_frame(&f).map_err(|e| failed(e.to_string()))?;
     }
     Ok(())
+}
+
+/// The fixed palette: indices 0..216 the colour cube `(r, g, b) ∈ {0, 51, …, 255}³`, 216..256
+/// a grey ramp of 40 steps from 0 to 255.
+fn palette() -> Vec<u8> {
+    let mut p = Vec::with_capacity(256 * 3);
+    for i in 0..216u32 {
+        p.extend([(i / 36) * 51, (i / 6 % 6) * 51, (i % 6) * 51].map(|v| v as u8));
+    }
+    for k in 0..40u32 {
+        p.extend([(k * 255 / 39) as u8; 3]);
+    }
+    p
+}
+
+/// Nearest palette entry: the grey ramp for (near-)greys, else the colour cube.
+fn palette_index(r: u8, g: u8, b: u8) -> u8 {
+    let (lo, hi) = (r.min(g).min(b), r.max(g).max(b));
+    if hi - lo <= 12 {
+        let grey = (r as u32 + g as u32 + b as u32) / 3;
+        return 216 + ((grey * 39 + 127) / 255) as u8;
+    }
+    let q = |v: u8| (v as u32 + 25) / 51;
+    (q(r) * 36 + q(g) * 6 + q(b)) as u8
 }
 
 /// An axis-aligned cube [m] that holds all points (equal scales on the three axes).
@@ -189,6 +238,12 @@ fn draw_scene<DB: DrawingBackend>(
                 .map(|p| Circle::new(to_plot(p), 4, BLACK.filled())),
         )?;
     }
+    // The base: a post from the base origin down to the floor of the box, and a triangle.
+    let floor = [0.0, 0.0, cube.range(2).start];
+    chart.draw_series(LineSeries::new(
+        [to_plot(&[0.0; 3]), to_plot(&floor)],
+        RGBColor(90, 90, 90).stroke_width(7),
+    ))?;
     chart.draw_series([TriangleMarker::new(to_plot(&[0.0; 3]), 8, BLACK.filled())])?;
     let ranges = [cube.range(0), cube.range(2), (-yr.end)..(-yr.start)];
     title_3d_axes(&mut chart, ranges, ["x [m]", "z [m]", "y [m]"])?;

@@ -3,6 +3,7 @@
 //! (the paper's Table 4 points A-D).
 
 use plotters::coord::Shift;
+use plotters::coord::combinators::LogCoord;
 use plotters::prelude::*;
 
 use super::{
@@ -65,6 +66,14 @@ impl FrontPlot {
     }
 }
 
+/// A logarithmic axis over the values: ticks at powers of 2 when they span less than about
+/// 1.5 decades (e.g. travel times 3.75-35 s: 4, 8, 16, 32), else at powers of 10.
+fn log_axis(values: impl Iterator<Item = f64>) -> LogCoord<f64> {
+    let r = log_range(values);
+    let base = if r.end / r.start < 30.0 { 2.0 } else { 10.0 };
+    r.log_scale().base(base).into()
+}
+
 /// Whether a point can be drawn on logarithmic axes.
 fn drawable(p: &[f64; 3]) -> bool {
     p.iter().all(|v| v.is_finite() && *v > 0.0)
@@ -103,10 +112,7 @@ impl FrontPlot {
             .margin(14)
             .x_label_area_size(50)
             .y_label_area_size(72)
-            .build_cartesian_2d(
-                log_range(self.values(ix)).log_scale(),
-                log_range(self.values(iy)).log_scale(),
-            )?;
+            .build_cartesian_2d(log_axis(self.values(ix)), log_axis(self.values(iy)))?;
         chart
             .configure_mesh()
             .x_desc(self.axes[ix].as_str())

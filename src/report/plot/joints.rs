@@ -7,7 +7,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{
     CAPTION_PX, DESC_PX, DrawResult, Figure, TICK_PX, VIA_GREY, colour, finite_min_max,
-    padded_range, tick,
+    padded_range, significant, tick,
 };
 use crate::report::samples::{Quantity, SampledTrajectory};
 use crate::robot::JointLimits;
@@ -253,7 +253,8 @@ impl Figure for TorquePlot<'_> {
                 .joint(Quantity::Torque, j)
                 .map(|p| p.1.abs())
                 .fold(0.0, f64::max);
-            let ratio = limit.map(|l| format!(", peak {:.1} % of limit", 100.0 * peak / l));
+            let ratio =
+                limit.map(|l| format!(", peak {} % of limit", significant(100.0 * peak / l, 3)));
             Panel {
                 caption: format!("joint {}{}", j + 1, ratio.unwrap_or_default()),
                 y_desc: Quantity::Torque.axis_label(),

@@ -1,0 +1,42 @@
+//! The paper's published numbers (Wang et al., Sensors 2024, 24, 7663, Section 4), for marking
+//! them on pictures and comparing against them in `REPORT.md`. Objective vectors are
+//! `[S1 [s], S2 [rad/s²], S3 [rad/s³]]`.
+
+/// Table 4: four points A-D of the improved MOPSO's Pareto front.
+///
+/// D (`S1 = 39.58 s`) lies outside the paper's own decision bounds: five intervals of at most
+/// 7 s allow `T <= 35 s`.
+pub const TABLE4: [(&str, [f64; 3]); 4] = [
+    ("A", [3.7566, 3.2251, 8.2585]),
+    ("B", [4.8760, 1.6688, 3.0157]),
+    ("C", [9.0883, 0.4932, 0.4656]),
+    ("D", [39.5825, 0.0286, 0.0069]),
+];
+
+/// Table 5: solution C after optimisation and E before.
+pub const TABLE5: [(&str, [f64; 3]); 2] = [
+    ("C", [9.0883, 0.4932, 0.4656]),
+    ("E", [10.4, 1.1457, 1.8733]),
+];
+
+/// Via times [s] of C (the solution the paper executes, Fig. 6).
+pub const TIMES_C: [f64; 6] = [0.0, 1.1990, 3.6445, 5.3612, 7.2749, 9.0883];
+/// Via times [s] of E (the trajectory before optimisation, Table 5, Fig. 7).
+pub const TIMES_E: [f64; 6] = [0.0, 1.3, 2.4, 5.3, 8.4, 10.4];
+/// Via times [s] of the solution the paper calls D in Fig. 8 (not Table 4's D).
+pub const TIMES_FIG8: [f64; 6] = [0.0, 1.7255, 4.5821, 6.1810, 7.7798, 10.0];
+
+/// The paper's errata, as established by the independent reference implementation
+/// (`shared/reference/README.md`), one Markdown bullet each.
+pub const ERRATA: [&str; 6] = [
+    "Eq. 12 is garbled. Correct: `r = px² + py² + pz²` (wrist centre), `C = r - (a2² + a3² + d4² + \
+     d2² + d3² + 2 d2 d3)`, `theta3 = atan2(C/rho3, ±sqrt(1 - (C/rho3)²)) - atan2(a3, d4)`.",
+    "Eq. 41 lacks the factor (k - l + 1): `d_r^l = (k-l+1)(d_r^{l-1} - d_{r-1}^{l-1}) / \
+     (u_{r+k+1-l} - u_r)`.",
+    "In eq. 43, `a_e2` is garbled; the correct value is `a_e2 = -(a_e1 + a_e3)`. Taken as printed \
+     it gives S2 ≈ 21 instead of 0.49.",
+    "Text: \"the jerk of point C is 0.4932\" should read 0.4656 (84.56 % lower than B).",
+    "Text: C's travel time is 12.61 % lower than E's, not higher.",
+    "Table 4's D (S1 = 39.58 s) lies outside the paper's own bounds dt ∈ [0.75, 7] s, which allow \
+     T ≤ 35 s.",
+];
