@@ -1,9 +1,11 @@
 //! The `trajswarm` command line: one module per subcommand (or family of subcommands).
 
 mod eval;
+mod export;
 mod jsonl;
 mod robot_tools;
 mod scenario;
+mod select;
 
 use std::process::ExitCode;
 
@@ -31,6 +33,10 @@ enum Command {
     /// Scenario files: `scenario show` prints the paper scenario as a starting point.
     #[command(subcommand)]
     Scenario(scenario::ScenarioCommand),
+    /// Choose one solution of a front file: knee, weighted, ideal (TOPSIS) or constrained.
+    Select(select::SelectCmd),
+    /// Sample a trajectory at a control rate and write t, q, qd, qdd, qddd, tau (CSV or JSON).
+    Export(export::ExportCmd),
 }
 
 /// Parses the command line, runs the subcommand, and turns an error into a message on stderr
@@ -43,6 +49,8 @@ pub fn main() -> ExitCode {
         Command::Rne(args) => robot_tools::rne_tool(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Scenario(cmd) => scenario::run(&cmd),
+        Command::Select(args) => select::run(&args),
+        Command::Export(args) => export::run(&args),
     }
 }
 

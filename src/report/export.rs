@@ -175,7 +175,8 @@ pub fn write_trajectory(
 }
 
 /// CSV: header `t,q1..qn,qd1..qdn,qdd1..qddn,qddd1..qdddn,tau1..taun`, one row per sample,
-/// units [s], [rad], [rad/s], [rad/s²], [rad/s³], [N·m]; numbers in shortest round-trip form.
+/// units [s], [rad], [rad/s], [rad/s²], [rad/s³], [N·m]; numbers in shortest round-trip form
+/// (exponent notation below 1e-5, e.g. round-off `4.440892098500626e-16`).
 pub fn write_csv(w: &mut impl Write, traj: &SampledTrajectory) -> std::io::Result<()> {
     let n = traj.dof;
     let mut header = vec!["t".to_string()];
@@ -186,8 +187,12 @@ pub fn write_csv(w: &mut impl Write, traj: &SampledTrajectory) -> std::io::Resul
     for (i, t) in traj.t.iter().enumerate() {
         write!(w, "{t}")?;
         for q in COLUMNS {
-            for v in &traj.values(q)[i * n..(i + 1) * n] {
-                write!(w, ",{v}")?;
+            for &v in &traj.values(q)[i * n..(i + 1) * n] {
+                if v == 0.0 || (1e-5..1e16).contains(&v.abs()) {
+                    write!(w, ",{v}")?;
+                } else {
+                    write!(w, ",{v:e}")?;
+                }
             }
         }
         writeln!(w)?;

@@ -3,6 +3,7 @@
 
 pub mod export;
 pub mod figures;
+pub mod front_file;
 pub mod paper;
 pub mod plot;
 pub mod samples;

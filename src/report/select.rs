@@ -275,7 +275,7 @@ fn constrained<R: AsRef<[f64]>>(front: &[R], k: usize, upper: &[Option<f64>]) ->
                     .iter()
                     .map(|r| r.as_ref()[i])
                     .fold(f64::INFINITY, f64::min);
-                format!("smallest S{} on the front is {m:.6}", i + 1)
+                format!("smallest S{} on the front is {m}", i + 1)
             })
             .collect();
         Error::invalid(

@@ -1,0 +1,182 @@
+//! `trajswarm select FRONT.json --method knee|weighted|ideal|constrained [--weights a,b,c]
+//! [--max-s2 a] [--max-s3 b] [--out FILE]`: chooses one solution of a front file
+//! ([`crate::report::select`] documents the methods) among its feasible entries, prints it as
+//! one JSON line, and with `--out` writes it as a one-entry front file that `trajswarm export`
+//! reads.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, ValueEnum};
+use serde_json::json;
+
+use super::fail;
+use crate::error::{Error, Result};
+use crate::report::front_file::{FrontEntry, choose, read_front};
+use crate::report::select::Method;
+
+/// Selection methods (see `crate::report::select`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MethodName {
+    /// Farthest from the hyperplane through the extreme points (normalised objectives).
+    Knee,
+    /// Smallest weighted sum of normalised objectives (--weights, default equal).
+    Weighted,
+    /// TOPSIS: closest to the ideal and farthest from the nadir point (--weights, default equal).
+    Ideal,
+    /// Fastest (smallest S1) with S2 <= --max-s2 and S3 <= --max-s3.
+    Constrained,
+}
+
+/// How to choose a solution: shared by `select` and `export`.
+#[derive(Args, Clone, Debug)]
+pub struct SelectArgs {
+    /// Selection method.
+    #[arg(long, value_enum)]
+    pub method: Option<MethodName>,
+    /// Weights of S1, S2, S3 for `weighted` and `ideal` (non-negative, any scale).
+    #[arg(long, value_delimiter = ',')]
+    pub weights: Option<Vec<f64>>,
+    /// Upper bound on S2 [rad/s²] for `constrained`.
+    #[arg(long)]
+    pub max_s2: Option<f64>,
+    /// Upper bound on S3 [rad/s³] for `constrained`.
+    #[arg(long)]
+    pub max_s3: Option<f64>,
+}
+
+impl SelectArgs {
+    /// The method for a front of `k` objectives; `None` when no `--method` was given.
+    pub fn method(&self, k: usize) -> Result<Option<Method>> {
+        let Some(name) = self.method else {
+            if self.weights.is_some() || self.max_s2.is_some() || self.max_s3.is_some() {
+                return Err(Error::invalid(
+                    "--method",
+                    "--weights/--max-s2/--max-s3 need a --method",
+                ));
+            }
+            return Ok(None);
+        };
+        let weights = || self.weights.clone().unwrap_or_else(|| vec![1.0; k]);
+        let bounds_given = self.max_s2.is_some() || self.max_s3.is_some();
+        if name != MethodName::Constrained && bounds_given {
+            return Err(Error::invalid(
+                "--max-s2/--max-s3",
+                "only apply to --method constrained",
+            ));
+        }
+        if matches!(name, MethodName::Knee | MethodName::Constrained) && self.weights.is_some() {
+            return Err(Error::invalid(
+                "--weights",
+                "only apply to --method weighted or ideal",
+            ));
+        }
+        Ok(Some(match name {
+            MethodName::Knee => Method::Knee,
+            MethodName::Weighted => Method::Weighted(weights()),
+            MethodName::Ideal => Method::Ideal(weights()),
+            MethodName::Constrained => {
+                if !bounds_given {
+                    return Err(Error::invalid(
+                        "--method constrained",
+                        "needs --max-s2 and/or --max-s3",
+                    ));
+                }
+                let mut upper = vec![None; k.max(3)];
+                upper[1] = self.max_s2;
+                upper[2] = self.max_s3;
+                upper.truncate(k);
+                Method::Constrained(upper)
+            }
+        }))
+    }
+}
+
+/// Arguments of `trajswarm select`.
+#[derive(Args)]
+pub struct SelectCmd {
+    /// Front file (front.json from `trajswarm plan`).
+    front: PathBuf,
+    #[command(flatten)]
+    how: SelectArgs,
+    /// Write the choice as a one-entry front file (JSON) here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Chooses an entry of `entries` by `how`, or takes `index`; with neither, the only entry of a
+/// one-entry front. Returns the index and, for a method, its name and score.
+pub fn pick(
+    entries: &[FrontEntry],
+    how: &SelectArgs,
+    index: Option<usize>,
+) -> Result<(usize, Option<(String, f64)>)> {
+    let k = entries.first().map_or(0, |e| e.objectives.len());
+    match (how.method(k)?, index) {
+        (Some(_), Some(_)) => Err(Error::invalid("--index", "give either --index or --method")),
+        (Some(m), None) => {
+            let c = choose(entries, &m)?;
+            let name = how
+                .method
+                .map(|m| format!("{m:?}").to_lowercase())
+                .unwrap_or_default();
+            Ok((c.index, Some((name, c.score))))
+        }
+        (None, Some(i)) if i < entries.len() => Ok((i, None)),
+        (None, Some(i)) => Err(Error::invalid(
+            "--index",
+            format!(
+                "{i} is past the end of the front ({} entries)",
+                entries.len()
+            ),
+        )),
+        (None, None) if entries.len() == 1 => Ok((0, None)),
+        (None, None) => Err(Error::invalid(
+            "--method",
+            format!(
+                "the front has {} entries: choose one with --method or --index",
+                entries.len()
+            ),
+        )),
+    }
+}
+
+/// Runs `trajswarm select`.
+pub fn run(args: &SelectCmd) -> ExitCode {
+    match select_cmd(args) {
+        Ok(line) => {
+            println!("{line}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(&e),
+    }
+}
+
+fn select_cmd(args: &SelectCmd) -> Result<String> {
+    if args.how.method.is_none() {
+        return Err(Error::invalid(
+            "--method",
+            "is required (knee, weighted, ideal or constrained)",
+        ));
+    }
+    let entries = read_front(&args.front)?;
+    let (index, how) = pick(&entries, &args.how, None)?;
+    let (method, score) = how.unwrap_or_default();
+    let entry = &entries[index];
+    let line = json!({
+        "index": index,
+        "method": method,
+        "score": score,
+        "objectives": entry.objectives,
+        "times": entry.via_times()?,
+        "dt": entry.dt,
+        "feasible": entry.feasible,
+    });
+    if let Some(out) = &args.out {
+        let doc = json!({ "front": [entry], "selected": { "from": args.front, "index": index, "method": method, "score": score } });
+        let text = serde_json::to_string_pretty(&doc)
+            .map_err(|e| Error::invalid("front", e.to_string()))?;
+        std::fs::write(out, text + "\n").map_err(|e| Error::io(out, e))?;
+    }
+    Ok(line.to_string())
+}
