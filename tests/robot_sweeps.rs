@@ -22,12 +22,16 @@ fn random_vec(rng: &mut Pcg64, n: usize, scale: f64) -> Vec<f64> {
     (0..n).map(|_| rng.random_range(-scale..scale)).collect()
 }
 
-/// The Puma560, the same with a base height and joint offsets (exercising `d_1` and
-/// `theta_offset` in the IK), and the 3-joint example arm.
+/// The Puma560, the same with a base height, joint offsets (exercising `d_1` and
+/// `theta_offset` in the IK) and products of inertia (the non-diagonal dynamics path), and the
+/// 3-joint example arm.
 fn models() -> Vec<RobotModel> {
     let mut shifted = RobotModel::puma560();
     shifted.name = "Puma560 with offsets".into();
     shifted.links[0].d = 0.6;
+    shifted.links[1].inertia = [0.13, 0.524, 0.539, 0.01, -0.02, 0.015];
+    shifted.links[3].inertia = [1.8e-3, 1.8e-3, 1.3e-3, 1e-4, 2e-4, -1e-4];
+    shifted.validate().unwrap();
     for (l, o) in shifted
         .links
         .iter_mut()
@@ -215,6 +219,48 @@ fn gravity_torque_is_the_gradient_of_potential_energy() {
                     "{}: G[{j}] = {} but dV/dq = {grad}",
                     model.name,
                     g[j]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn velocity_terms_follow_lagrange_equations() {
+    // rne(q, qd, 0) - G(q) = Mdot(q) qd - ½ ∇_q (qdᵀ M(q) qd), with M (built with qd = 0, so
+    // free of the velocity terms) differentiated by central differences. This checks the
+    // Coriolis, centripetal and gyroscopic terms independently of the recursion.
+    let mut rng = Pcg64::seed_from_u64(17);
+    for model in models() {
+        let n = model.dof();
+        let mut ws = RneWorkspace::new(&model);
+        let (mut h, mut g) = (vec![0.0; n], vec![0.0; n]);
+        let zeros = vec![0.0; n];
+        for _ in 0..(sweep_count() / 10).max(20) {
+            let q = random_vec(&mut rng, n, PI);
+            let qd = random_vec(&mut rng, n, 2.0);
+            rne(&model, &mut ws, &q, &qd, &zeros, &mut h);
+            gravity_torque(&model, &mut ws, &q, &mut g);
+            let v = DVector::from_column_slice(&qd);
+            let step = 1e-6;
+            let shifted = |dir: &[f64], k: f64| -> Vec<f64> {
+                q.iter().zip(dir).map(|(a, d)| a + k * step * d).collect()
+            };
+            let m_plus = mass_matrix(&model, &mut ws, &shifted(&qd, 1.0));
+            let m_minus = mass_matrix(&model, &mut ws, &shifted(&qd, -1.0));
+            let mdot_qd = (m_plus - m_minus) * &v / (2.0 * step);
+            for k in 0..n {
+                let mut e = vec![0.0; n];
+                e[k] = 1.0;
+                let mp = mass_matrix(&model, &mut ws, &shifted(&e, 1.0));
+                let mm = mass_matrix(&model, &mut ws, &shifted(&e, -1.0));
+                let grad = (v.dot(&(mp * &v)) - v.dot(&(mm * &v))) / (2.0 * step);
+                let want = mdot_qd[k] - 0.5 * grad;
+                let got = h[k] - g[k];
+                assert!(
+                    (got - want).abs() <= 1e-6 * (1.0 + want.abs()),
+                    "{}: velocity torque [{k}] = {got} but Lagrange gives {want}",
+                    model.name
                 );
             }
         }

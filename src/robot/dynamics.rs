@@ -34,6 +34,8 @@ struct LinkConst {
     mpc: V3,
     /// Inertia about the COM, axes of {i}, as a symmetric matrix [kg·m²].
     inertia: [V3; 3],
+    /// Whether the products of inertia are all zero (then only the diagonal is used).
+    diagonal: bool,
     /// Link-side armature `G² Jm` [kg·m²] (0 unless the model includes motor inertia).
     armature: f64,
 }
@@ -74,6 +76,7 @@ impl RneWorkspace {
                     pc: l.com,
                     mpc: scale(l.mass, l.com),
                     inertia: [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]],
+                    diagonal: ixy == 0.0 && iyz == 0.0 && ixz == 0.0,
                     armature: if model.include_motor_inertia {
                         l.gear_ratio * l.gear_ratio * l.motor_inertia
                     } else {
@@ -150,7 +153,16 @@ fn newton_euler(
             add(cross(wd, l.mpc), cross(w, cross(w, l.mpc))),
             scale(l.m, vd),
         );
-        moment[i] = add(mat_vec(&l.inertia, wd), cross(w, mat_vec(&l.inertia, w)));
+        let (iwd, iw) = if l.diagonal {
+            let d = [l.inertia[0][0], l.inertia[1][1], l.inertia[2][2]];
+            (
+                [d[0] * wd[0], d[1] * wd[1], d[2] * wd[2]],
+                [d[0] * w[0], d[1] * w[1], d[2] * w[2]],
+            )
+        } else {
+            (mat_vec(&l.inertia, wd), mat_vec(&l.inertia, w))
+        };
+        moment[i] = add(iwd, cross(w, iw));
     }
     // Inward iteration, i: n-1 -> 0 (eq. 30-32), in frame {i}.
     let mut f: V3 = [0.0; 3];
