@@ -67,7 +67,10 @@ fn bench_rne(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
+    // No HTML plots: with the crate's own `plotters` (ab_glyph fonts) in the build, criterion's
+    // plot backend finds no font and panics.
     config = Criterion::default()
+        .without_plots()
         .warm_up_time(std::time::Duration::from_secs(1))
         .measurement_time(std::time::Duration::from_secs(3));
     targets = bench_fk, bench_ik, bench_rne
