@@ -1,7 +1,7 @@
 //! Evaluates a random swarm of the paper's trajectory problem on the GPU backend and prints
 //! the adapter, the time per stage of the set-up and per generation, and a few rows.
 //!
-//! `cargo run --release --example 03_gpu_batch -- [particles]`
+//! `cargo run --release --example 05_gpu_batch -- [particles]`
 
 use std::sync::Arc;
 use std::time::Instant;

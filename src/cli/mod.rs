@@ -54,13 +54,18 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// Prints `err` (with its causes) on stderr as `trajswarm: ...` and returns exit status 1.
-#[allow(dead_code)]
+/// Prints `err` on stderr as `trajswarm: ...`, followed by those of its causes that its own
+/// message does not already include, and returns exit status 1.
 fn fail(err: &crate::Error) -> ExitCode {
-    eprintln!("trajswarm: {err}");
+    let mut text = err.to_string();
+    eprintln!("trajswarm: {text}");
     let mut source = std::error::Error::source(err);
     while let Some(s) = source {
-        eprintln!("  caused by: {s}");
+        let cause = s.to_string();
+        if !text.contains(&cause) {
+            eprintln!("  caused by: {cause}");
+            text.push_str(&cause);
+        }
         source = s.source();
     }
     ExitCode::FAILURE
