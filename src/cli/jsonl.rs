@@ -5,7 +5,6 @@
 //! answered with `{"error":"..."}` on stdout and named with its line number on stderr; the other
 //! lines are still answered; the exit status is non-zero if any line failed.
 
-
 use std::io::{BufRead, Write};
 use std::process::ExitCode;
 
