@@ -13,25 +13,15 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
+use super::backend::Backend;
 use super::{fail, jsonl};
 use crate::error::{Error, Result};
 use crate::problem::trajectory::{CATEGORIES, TrajectoryDetails, TrajectoryProblem};
 use crate::scenario::Scenario;
-
-/// Which evaluator runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Backend {
-    /// float64 on the CPU.
-    Cpu,
-    /// The wgpu backend.
-    Gpu,
-    /// The GPU if one is usable, else the CPU.
-    Auto,
-}
 
 /// Arguments of `trajswarm eval`.
 #[derive(Args)]

@@ -1,7 +1,10 @@
 //! The `trajswarm` command line: one module per subcommand (or family of subcommands).
 
+mod backend;
 mod eval;
+mod front_files;
 mod jsonl;
+mod plan;
 mod robot_tools;
 mod scenario;
 
@@ -28,6 +31,9 @@ enum Command {
     /// Evaluate trajectories of a scenario, JSON Lines: {"times":[..]} or {"dt":[..]} (optional
     /// "via") -> {"objectives":[S1,S2,S3],"feasible":..,"ratios":{..}}; or one with --times/--dt.
     Eval(eval::EvalArgs),
+    /// Optimise a scenario (default: the paper's) or a benchmark problem (--problem) with the
+    /// MOPSO; writes front.json, front.csv and history.csv and prints a summary.
+    Plan(plan::PlanArgs),
     /// Scenario files: `scenario show` prints the paper scenario as a starting point.
     #[command(subcommand)]
     Scenario(scenario::ScenarioCommand),
@@ -42,6 +48,7 @@ pub fn main() -> ExitCode {
         Command::Ik(args) => robot_tools::ik(&args),
         Command::Rne(args) => robot_tools::rne_tool(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Plan(args) => plan::run(&args),
         Command::Scenario(cmd) => scenario::run(&cmd),
     }
 }

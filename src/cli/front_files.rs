@@ -1,0 +1,292 @@
+//! What `trajswarm plan` leaves behind: `front.json`, `front.csv`, `history.csv`, and the
+//! summary it prints.
+//!
+//! * `front.json`: `{"problem", "algorithm", "seed", "population", "iterations", "archive",
+//!   "settings": {every MopsoConfig key}, …problem-specific settings (scenario name; IGD for
+//!   benchmarks)…, "backend", "evaluations", "timing": {"optimise_s"}, "hv_reference",
+//!   "hypervolume", "front_size", "feasible_count", "front": [...]}`; a trajectory front entry is
+//!   `{"dt", "times", "objectives", "ratios": {"angle", "velocity", "acceleration", "torque"},
+//!   "feasible"}`, a benchmark entry `{"x", "objectives", "feasible"}`.
+//! * `front.csv`: `index, objectives…, feasible, violation, decision variables…`, sorted by the
+//!   first objective.
+//! * `history.csv`: `iteration, evaluations, archive_size, swarm_feasible, archive_feasible,
+//!   hypervolume, best_<objective>…` (iteration 0 = the initial swarm).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde_json::{Map, Value, json};
+
+use crate::error::{Error, Result};
+use crate::mopso::{MopsoConfig, RunResult};
+use crate::report::select::{Method, select};
+
+/// A finished run with everything the files and the summary need.
+pub struct Outcome {
+    /// Problem name (`"trajectory"`, `"zdt1"`, …).
+    pub problem: String,
+    /// Column names of the objectives.
+    pub objective_names: Vec<String>,
+    /// The configuration that ran.
+    pub config: MopsoConfig,
+    /// The optimiser's result.
+    pub result: RunResult,
+    /// Wall time of the optimisation [s].
+    pub seconds: f64,
+    /// `front.json` entries, one per front member, in front order.
+    pub entries: Vec<Value>,
+    /// Prefix of the decision-variable columns in `front.csv` (`"x_"`, `"dt_"`).
+    pub decision_prefix: &'static str,
+    settings: Map<String, Value>,
+}
+
+impl Outcome {
+    /// An outcome without entries or extra settings yet.
+    pub fn new(
+        problem: &str,
+        objective_names: Vec<String>,
+        config: MopsoConfig,
+        result: RunResult,
+        seconds: f64,
+    ) -> Self {
+        Self {
+            problem: problem.into(),
+            objective_names,
+            config,
+            result,
+            seconds,
+            entries: Vec::new(),
+            decision_prefix: "x_",
+            settings: Map::new(),
+        }
+    }
+
+    /// Adds a top-level `front.json` field (also shown in the summary).
+    pub fn setting(&mut self, key: &str, value: Value) {
+        self.settings.insert(key.into(), value);
+    }
+
+    fn feasible_count(&self) -> usize {
+        self.result.front.iter().filter(|s| s.feasible()).count()
+    }
+
+    fn final_hypervolume(&self) -> Option<f64> {
+        self.result.history.last().and_then(|h| h.hypervolume)
+    }
+
+    fn json(&self) -> Value {
+        let c = &self.config;
+        let mut v = json!({
+            "problem": self.problem,
+            "algorithm": c.algorithm,
+            "seed": c.seed,
+            "population": c.population,
+            "iterations": c.iterations,
+            "archive": c.archive,
+            "settings": c,
+            "backend": self.result.backend,
+            "evaluations": self.result.evaluations,
+            "timing": { "optimise_s": self.seconds },
+            "hv_reference": self.result.hv_reference,
+            "hypervolume": self.final_hypervolume(),
+            "front_size": self.result.front.len(),
+            "feasible_count": self.feasible_count(),
+        });
+        if let Value::Object(map) = &mut v {
+            for (key, value) in &self.settings {
+                map.insert(key.clone(), value.clone());
+            }
+            map.insert("front".into(), Value::Array(self.entries.clone()));
+        }
+        v
+    }
+
+    fn front_csv(&self) -> String {
+        let mut s = String::from("index");
+        for name in &self.objective_names {
+            let _ = write!(s, ",{name}");
+        }
+        s.push_str(",feasible,violation");
+        let n_vars = self.result.front.first().map_or(0, |f| f.x.len());
+        for d in 1..=n_vars {
+            let _ = write!(s, ",{}{d}", self.decision_prefix);
+        }
+        s.push('\n');
+        for (i, sol) in self.result.front.iter().enumerate() {
+            let _ = write!(s, "{i}");
+            for v in &sol.objectives {
+                let _ = write!(s, ",{v}");
+            }
+            let _ = write!(s, ",{},{}", sol.feasible(), sol.violation);
+            for v in &sol.x {
+                let _ = write!(s, ",{v}");
+            }
+            s.push('\n');
+        }
+        s
+    }
+
+    fn history_csv(&self) -> String {
+        let mut s = String::from(
+            "iteration,evaluations,archive_size,swarm_feasible,archive_feasible,hypervolume",
+        );
+        for name in &self.objective_names {
+            let _ = write!(s, ",best_{name}");
+        }
+        s.push('\n');
+        for h in &self.result.history {
+            let hv = h.hypervolume.map_or(String::new(), |v| v.to_string());
+            let _ = write!(
+                s,
+                "{},{},{},{},{},{hv}",
+                h.iteration, h.evaluations, h.archive_size, h.swarm_feasible, h.archive_feasible
+            );
+            for b in &h.best {
+                let _ = write!(s, ",{b}");
+            }
+            s.push('\n');
+        }
+        s
+    }
+}
+
+/// Writes the three files into `dir` (created if needed); returns their paths. An error names
+/// the path that failed.
+pub fn write(dir: &Path, outcome: &Outcome) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let json = serde_json::to_string_pretty(&outcome.json())
+        .map_err(|e| Error::invalid("front.json", e.to_string()))?;
+    let files = [
+        ("front.json", json + "\n"),
+        ("front.csv", outcome.front_csv()),
+        ("history.csv", outcome.history_csv()),
+    ];
+    let mut paths = Vec::new();
+    for (name, text) in files {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
+        paths.push(path);
+    }
+    Ok(paths)
+}
+
+/// Indices of up to `count` front members spread along the first objective (like the paper's
+/// A-D along the travel time): nearest to `count` targets from its minimum to its maximum,
+/// geometrically spaced when the objective is positive (linearly otherwise); duplicates removed.
+fn spread_along_first(front: &[Vec<f64>], count: usize) -> Vec<usize> {
+    let f1: Vec<f64> = front.iter().map(|o| o[0]).collect();
+    let (lo, hi) = f1
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let mut picked: Vec<usize> = Vec::new();
+    for j in 0..count {
+        let t = j as f64 / (count - 1).max(1) as f64;
+        let target = if lo > 0.0 {
+            lo * (hi / lo).powf(t)
+        } else {
+            lo + t * (hi - lo)
+        };
+        let best = (0..f1.len())
+            .min_by(|&a, &b| (f1[a] - target).abs().total_cmp(&(f1[b] - target).abs()));
+        if let Some(b) = best {
+            if !picked.contains(&b) {
+                picked.push(b);
+            }
+        }
+    }
+    picked
+}
+
+/// The summary table: run, front size, extremes, knee point and a few solutions spread along the
+/// first objective.
+pub fn summary(outcome: &Outcome) -> String {
+    let mut s = String::new();
+    let c = &outcome.config;
+    let r = &outcome.result;
+    let _ = writeln!(
+        s,
+        "plan: {} ({} MOPSO, seed {}): {} particles × {} iterations, archive {}",
+        outcome.problem, c.algorithm, c.seed, c.population, c.iterations, c.archive
+    );
+    for (key, value) in &outcome.settings {
+        let _ = writeln!(s, "  {key}: {value}");
+    }
+    let _ = writeln!(
+        s,
+        "backend {}: {} evaluations in {:.3} s",
+        r.backend, r.evaluations, outcome.seconds
+    );
+    let hv = outcome
+        .final_hypervolume()
+        .map_or("n/a".into(), |h| format!("{h:.6}"));
+    let _ = writeln!(
+        s,
+        "front: {} solutions, {} feasible; hypervolume {hv} (reference {:?})",
+        r.front.len(),
+        outcome.feasible_count(),
+        r.hv_reference
+    );
+    if r.front.is_empty() {
+        return s;
+    }
+    let front: Vec<Vec<f64>> = r.front.iter().map(|f| f.objectives.clone()).collect();
+    let names = &outcome.objective_names;
+    let mut rows: Vec<(String, usize)> = Vec::new();
+    for (i, name) in names.iter().enumerate() {
+        let best = (0..front.len()).min_by(|&a, &b| front[a][i].total_cmp(&front[b][i]));
+        if let Some(b) = best {
+            rows.push((format!("min {name}"), b));
+        }
+    }
+    if let Ok(knee) = select(&front, &Method::Knee) {
+        rows.push(("knee".into(), knee.index));
+    }
+    for (j, idx) in spread_along_first(&front, 4).into_iter().enumerate() {
+        rows.push((((b'A' + j as u8) as char).to_string(), idx));
+    }
+    let _ = write!(s, "{:>8}", "");
+    for name in names {
+        let _ = write!(s, " {name:>12}");
+    }
+    let _ = writeln!(
+        s,
+        "  feasible  {}",
+        outcome.decision_prefix.trim_end_matches('_')
+    );
+    for (label, idx) in rows {
+        let sol = &r.front[idx];
+        let _ = write!(s, "{label:>8}");
+        for v in &sol.objectives {
+            let _ = write!(s, " {v:>12.6}");
+        }
+        let x: Vec<String> = sol.x.iter().take(8).map(|v| format!("{v:.4}")).collect();
+        let more = if sol.x.len() > 8 { ", …" } else { "" };
+        let _ = writeln!(
+            s,
+            "  {:>8}  [{}{more}]",
+            if sol.feasible() { "yes" } else { "NO" },
+            x.join(", ")
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spread_picks_ends_and_geometric_middle() {
+        let front: Vec<Vec<f64>> = [1.0, 2.0, 4.0, 8.0, 9.0]
+            .iter()
+            .map(|&t| vec![t, 1.0 / t])
+            .collect();
+        // targets 1, 2.08, 4.33, 9
+        assert_eq!(spread_along_first(&front, 4), vec![0, 1, 2, 4]);
+        let lin: Vec<Vec<f64>> = [-1.0, 0.0, 1.0].iter().map(|&t| vec![t, -t]).collect();
+        assert_eq!(spread_along_first(&lin, 3), vec![0, 1, 2]);
+        assert_eq!(spread_along_first(&lin[..1], 4), vec![0]);
+    }
+}

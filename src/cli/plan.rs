@@ -1,0 +1,284 @@
+//! `trajswarm plan [SCENARIO] [--problem NAME] [--algorithm improved|traditional] [--seed N]
+//! [--population N] [--iterations N] [--archive N] [--backend auto|cpu|gpu] [--out DIR]`:
+//! runs the MOPSO on a scenario (default: the paper's) or on a benchmark problem, writes
+//! `front.json`, `front.csv` and `history.csv` into DIR (default: the scenario's output folder,
+//! `./trajswarm-out`) and prints a summary.
+//!
+//! Options given on the command line override the scenario's `[optimizer]` table. A progress
+//! bar is drawn on stderr only when it is a terminal. If the output cannot be written the
+//! summary is still printed, the error names the path, and the exit status is non-zero.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::{Map, json};
+
+use super::backend::{self, Backend};
+use super::fail;
+use super::front_files::{self, Outcome};
+use crate::error::{Error, Result};
+use crate::eval::Evaluator;
+use crate::indicators::igd;
+use crate::mopso::{Mopso, MopsoConfig, RunResult, Variant};
+use crate::problem::Problem;
+use crate::problem::dtlz::Dtlz2;
+use crate::problem::trajectory::{CATEGORIES, TrajectoryProblem};
+use crate::problem::zdt::{Zdt, ZdtKind};
+use crate::scenario::Scenario;
+
+/// Arguments of `trajswarm plan`.
+#[derive(Args)]
+pub struct PlanArgs {
+    /// Scenario TOML file; default: the built-in paper scenario.
+    scenario: Option<PathBuf>,
+    /// Run a benchmark problem instead of a scenario: zdt1, zdt2, zdt3, zdt4, zdt6 or dtlz2.
+    #[arg(long, conflicts_with = "scenario")]
+    problem: Option<String>,
+    /// Improved (the paper's) or traditional MOPSO.
+    #[arg(long)]
+    algorithm: Option<Variant>,
+    /// Seed of the random stream.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Number of particles.
+    #[arg(long)]
+    population: Option<usize>,
+    /// Number of iterations after the initial swarm.
+    #[arg(long)]
+    iterations: Option<usize>,
+    /// Archive cap (size of the reported front).
+    #[arg(long)]
+    archive: Option<usize>,
+    /// Evaluator backend.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Output folder [default: the scenario's, ./trajswarm-out].
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Runs `trajswarm plan`.
+pub fn run(args: &PlanArgs) -> ExitCode {
+    let outcome = match &args.problem {
+        Some(name) => benchmark(name, args),
+        None => trajectory(args),
+    };
+    match outcome {
+        Err(e) => fail(&e),
+        Ok((outcome, dir)) => {
+            let written = front_files::write(&dir, &outcome);
+            print!("{}", front_files::summary(&outcome));
+            match written {
+                Ok(paths) => {
+                    let names: Vec<String> =
+                        paths.iter().map(|p| p.display().to_string()).collect();
+                    println!("wrote {}", names.join(", "));
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("trajswarm: the front above was computed but not saved");
+                    fail(&e)
+                }
+            }
+        }
+    }
+}
+
+/// The scenario's (or the default) configuration with the command-line overrides, validated.
+fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<MopsoConfig> {
+    let mut c = match table {
+        Some(t) => MopsoConfig::from_table(t)?,
+        None => MopsoConfig::default(),
+    };
+    if let Some(a) = args.algorithm {
+        c.algorithm = a;
+    }
+    if let Some(s) = args.seed {
+        c.seed = s;
+    }
+    if let Some(p) = args.population {
+        c.population = p;
+    }
+    if let Some(i) = args.iterations {
+        c.iterations = i;
+    }
+    if let Some(a) = args.archive {
+        c.archive = a;
+    }
+    c.validate()?;
+    Ok(c)
+}
+
+/// Runs the optimiser with a progress bar on a terminal; returns the result and its wall time [s].
+fn optimise(
+    config: &MopsoConfig,
+    evaluator: &mut dyn Evaluator,
+    lower: &[f64],
+    upper: &[f64],
+) -> Result<(RunResult, f64)> {
+    let mopso = Mopso::new(config.clone())?;
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(config.iterations as u64 + 1);
+        if let Ok(style) =
+            ProgressStyle::with_template("{elapsed:>4} [{bar:30}] iteration {pos}/{len} {msg}")
+        {
+            b.set_style(style.progress_chars("=> "));
+        }
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let started = Instant::now();
+    let result = mopso.run(evaluator, lower, upper, |r| {
+        bar.set_position(r.iteration as u64 + 1);
+        let hv = r
+            .hypervolume
+            .map_or(String::new(), |h| format!(", HV {h:.5}"));
+        bar.set_message(format!("archive {}{hv}", r.archive_size));
+    });
+    bar.finish_and_clear();
+    Ok((result?, started.elapsed().as_secs_f64()))
+}
+
+fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf)> {
+    let scenario = Scenario::load(args.scenario.as_deref())?;
+    let problem = scenario.problem()?;
+    let mut config = config(Some(scenario.optimizer_table()), args)?;
+    if config.hv_reference.is_none() {
+        config.hv_reference = Some(trajectory_reference(&problem)?);
+    }
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| scenario.output.dir.clone());
+    let mut evaluator = backend::trajectory_evaluator(args.backend, &problem)?;
+    let (result, seconds) = optimise(
+        &config,
+        evaluator.as_mut(),
+        problem.lower_bounds(),
+        problem.upper_bounds(),
+    )?;
+    let mut outcome = Outcome::new(
+        "trajectory",
+        vec!["S1".into(), "S2".into(), "S3".into()],
+        config,
+        result,
+        seconds,
+    );
+    outcome.decision_prefix = "dt_";
+    outcome.setting("scenario", json!(scenario.name));
+    fill_trajectory_entries(&mut outcome, &problem)?;
+    Ok((outcome, dir))
+}
+
+/// The hypervolume reference point of a trajectory run when the scenario sets none, fixed by
+/// the problem alone (so runs of any seed or variant compare): the longest possible travel time
+/// `m · dt_max`, and 1.1 times `S2` and `S3` of the fastest trajectory (every `dt = dt_min`),
+/// which bound the accelerations and jerks of a front.
+pub fn trajectory_reference(problem: &TrajectoryProblem) -> Result<Vec<f64>> {
+    let fastest = problem.evaluate_details(problem.lower_bounds())?.objectives;
+    let t_max: f64 = problem.upper_bounds().iter().sum();
+    Ok(vec![t_max, 1.1 * fastest.s2, 1.1 * fastest.s3])
+}
+
+/// Per front member: intervals, via times, objectives, constraint ratios and feasibility from
+/// the problem's detailed evaluation (the same computation as the optimiser's).
+fn fill_trajectory_entries(outcome: &mut Outcome, problem: &TrajectoryProblem) -> Result<()> {
+    for s in &outcome.result.front {
+        let d = problem.evaluate_details(&s.x)?;
+        let mut ratios = Map::new();
+        for (name, r) in CATEGORIES.iter().zip(&d.ratios) {
+            ratios.insert((*name).into(), json!(r));
+        }
+        outcome.entries.push(json!({
+            "dt": s.x,
+            "times": d.times,
+            "objectives": s.objectives,
+            "ratios": ratios,
+            "feasible": d.feasible,
+        }));
+    }
+    Ok(())
+}
+
+fn benchmark(name: &str, args: &PlanArgs) -> Result<(Outcome, PathBuf)> {
+    let zdt = |kind| Zdt::new(kind);
+    match name {
+        "zdt1" => run_benchmark(
+            &zdt(ZdtKind::Zdt1),
+            zdt(ZdtKind::Zdt1).true_front(1000),
+            args,
+        ),
+        "zdt2" => run_benchmark(
+            &zdt(ZdtKind::Zdt2),
+            zdt(ZdtKind::Zdt2).true_front(1000),
+            args,
+        ),
+        "zdt3" => run_benchmark(
+            &zdt(ZdtKind::Zdt3),
+            zdt(ZdtKind::Zdt3).true_front(1000),
+            args,
+        ),
+        "zdt4" => run_benchmark(
+            &zdt(ZdtKind::Zdt4),
+            zdt(ZdtKind::Zdt4).true_front(1000),
+            args,
+        ),
+        "zdt6" => run_benchmark(
+            &zdt(ZdtKind::Zdt6),
+            zdt(ZdtKind::Zdt6).true_front(1000),
+            args,
+        ),
+        "dtlz2" => {
+            let p = Dtlz2::three();
+            let truth = p.true_front(44);
+            run_benchmark(&p, truth, args)
+        }
+        _ => Err(Error::invalid(
+            "--problem",
+            format!("{name:?} (expected zdt1, zdt2, zdt3, zdt4, zdt6 or dtlz2)"),
+        )),
+    }
+}
+
+fn run_benchmark<P: Problem>(
+    problem: &P,
+    truth: Vec<f64>,
+    args: &PlanArgs,
+) -> Result<(Outcome, PathBuf)> {
+    let config = config(None, args)?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("trajswarm-out"));
+    let mut evaluator = backend::benchmark_evaluator(args.backend, problem)?;
+    let (result, seconds) = optimise(
+        &config,
+        evaluator.as_mut(),
+        problem.lower_bounds(),
+        problem.upper_bounds(),
+    )?;
+    let k = problem.n_objectives();
+    let names = (1..=k).map(|i| format!("f{i}")).collect();
+    let mut outcome = Outcome::new(problem.name(), names, config, result, seconds);
+    let f: Vec<f64> = outcome
+        .result
+        .front
+        .iter()
+        .flat_map(|s| s.objectives.iter().copied())
+        .collect();
+    outcome.setting("igd", json!(igd(&f, &truth, k)?));
+    outcome.setting("true_front_points", json!(truth.len() / k));
+    for s in &outcome.result.front {
+        outcome.entries.push(json!({
+            "x": s.x,
+            "objectives": s.objectives,
+            "feasible": s.feasible(),
+        }));
+    }
+    Ok((outcome, dir))
+}
