@@ -1,10 +1,11 @@
 // Stage 2, one thread per (particle, knot span): samples q, qd, qdd of every joint at
 // tau = k / S (k = 0..=S) of the span from the Taylor coefficients of stage 1, the joint torques
 // by recursive Newton-Euler in modified DH (paper eq. 24-32; rigid body plus the optional
-// armature G^2 Jm qdd), and the span's maxima of |q|, |qd|, |qdd|, |tau| per joint. Each maximum
-// is refined by the vertex of the parabola through three consecutive samples wherever that
-// parabola is concave with its vertex inside the three samples, so the result lies within
-// O((h/S)^3) of the continuous maximum.
+// armature G^2 Jm qdd), and the span's maxima of |q|, |qd|, |qdd|, |tau| per joint. Kinematic
+// maxima are refined by the vertex of the parabola through three consecutive samples wherever
+// that parabola is concave with its vertex inside the three samples (O((h/S)^3) error); torque
+// maxima by successive parabolic interpolation on the true torque from the best sample, as the
+// CPU does (REFINE_STEPS Newton-Euler calls per joint and span beyond the three that start it).
 //
 // Every loop over joints runs to the constant MAX_JOINTS with an `if (j < n)` guard, and every
 // private array is indexed by the loop variable alone, so that compilers unroll the loops and
@@ -112,13 +113,22 @@ fn newton_euler(n: u32) {
     }
 }
 
-/// Running maxima with parabolic refinement over the samples of one span, quantity
-/// `kind * MAX_JOINTS + j` (kind: 0 angle, 1 velocity, 2 acceleration, 3 torque).
+/// Running maxima over the samples of one span, quantity `kind * MAX_JOINTS + j` (kind: 0 angle,
+/// 1 velocity, 2 acceleration, 3 torque), and the two previous samples of each.
 var<private> best: array<f32, 4u * MAX_JOINTS>;
 var<private> prev1: array<f32, 4u * MAX_JOINTS>;
 var<private> prev2: array<f32, 4u * MAX_JOINTS>;
+/// Per joint: the best score of a sampled local maximum of |tau| (the vertex of the parabola
+/// through it and its neighbours, or the sample) and the index of that sample.
+var<private> best_score: array<f32, MAX_JOINTS>;
+var<private> best_k: array<u32, MAX_JOINTS>;
 
-/// Feeds |value| of quantity `qi` at sample k.
+/// Successive parabolic steps on the true |tau_j| after the sampling.
+const REFINE_STEPS: u32 = 3u;
+
+/// Feeds |value| of kinematic quantity `qi` at sample k: the running maximum, raised to the
+/// vertex of the parabola through the last three samples where that parabola is concave with
+/// its vertex between them (the kinematics are quintics on the span, smooth at this scale).
 fn track(qi: u32, value: f32, k: u32) {
     let a = abs(value);
     if (k == 0u) {
@@ -138,6 +148,40 @@ fn track(qi: u32, value: f32, k: u32) {
     prev1[qi] = a;
 }
 
+/// q, qd, qdd of every joint at local time t in [0, 1] of the span whose coefficients start at
+/// `base` (h = span length [s]).
+fn state_at(base: u32, n: u32, t: f32, ih: f32) {
+    let ih2 = ih * ih;
+    for (var j = 0u; j < MAX_JOINTS; j++) {
+        if (j >= n) {
+            continue;
+        }
+        let c = base + 1u + 6u * j;
+        let a0 = coeffs[c];
+        let a1 = coeffs[c + 1u];
+        let a2 = coeffs[c + 2u];
+        let a3 = coeffs[c + 3u];
+        let a4 = coeffs[c + 4u];
+        let a5 = coeffs[c + 5u];
+        q[j] = a0 + t * (a1 + t * (a2 + t * (a3 + t * (a4 + t * a5))));
+        qd[j] = (a1 + t * (2.0 * a2 + t * (3.0 * a3 + t * (4.0 * a4 + t * 5.0 * a5)))) * ih;
+        qdd[j] = (2.0 * a2 + t * (6.0 * a3 + t * (12.0 * a4 + t * 20.0 * a5))) * ih2;
+    }
+}
+
+/// Torques at local time t; every joint's torque maximum takes the true values; returns
+/// |tau_jr|.
+fn torque_at(base: u32, n: u32, t: f32, ih: f32, jr: u32) -> f32 {
+    state_at(base, n, t, ih);
+    newton_euler(n);
+    for (var j = 0u; j < MAX_JOINTS; j++) {
+        if (j < n) {
+            best[3u * MAX_JOINTS + j] = max(best[3u * MAX_JOINTS + j], abs(tau[j]));
+        }
+    }
+    return abs(tau[jr]);
+}
+
 @compute @workgroup_size(WORKGROUP)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let n = params.n_joints;
@@ -147,28 +191,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let base = row * params.coeff_stride;
-    let h = coeffs[base];
-    let ih = 1.0 / h;
-    let ih2 = ih * ih;
+    let ih = 1.0 / coeffs[base];
     let ns = params.samples_per_span;
     let inv_ns = 1.0 / f32(ns);
     for (var k = 0u; k <= ns; k++) {
-        let t = f32(k) * inv_ns;
-        for (var j = 0u; j < MAX_JOINTS; j++) {
-            if (j >= n) {
-                continue;
-            }
-            let c = base + 1u + 6u * j;
-            let a0 = coeffs[c];
-            let a1 = coeffs[c + 1u];
-            let a2 = coeffs[c + 2u];
-            let a3 = coeffs[c + 3u];
-            let a4 = coeffs[c + 4u];
-            let a5 = coeffs[c + 5u];
-            q[j] = a0 + t * (a1 + t * (a2 + t * (a3 + t * (a4 + t * a5))));
-            qd[j] = (a1 + t * (2.0 * a2 + t * (3.0 * a3 + t * (4.0 * a4 + t * 5.0 * a5)))) * ih;
-            qdd[j] = (2.0 * a2 + t * (6.0 * a3 + t * (12.0 * a4 + t * 20.0 * a5))) * ih2;
-        }
+        state_at(base, n, f32(k) * inv_ns, ih);
         newton_euler(n);
         for (var j = 0u; j < MAX_JOINTS; j++) {
             if (j >= n) {
@@ -177,7 +204,79 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             track(j, q[j], k);
             track(MAX_JOINTS + j, qd[j], k);
             track(2u * MAX_JOINTS + j, qdd[j], k);
-            track(3u * MAX_JOINTS + j, tau[j], k);
+            let qi = 3u * MAX_JOINTS + j;
+            let a = abs(tau[j]);
+            if (k == 0u || a > best_score[j]) {
+                best_score[j] = a;
+                best_k[j] = k;
+            }
+            if (k >= 2u) {
+                let a0 = prev2[qi];
+                let a1 = prev1[qi];
+                let d = a0 - 2.0 * a1 + a;
+                if (a1 >= a0 && a1 >= a && d < 0.0) {
+                    let score = a1 - 0.125 * (a - a0) * (a - a0) / d;
+                    if (score > best_score[j]) {
+                        best_score[j] = score;
+                        best_k[j] = k - 1u;
+                    }
+                }
+            }
+            best[qi] = select(max(best[qi], a), a, k == 0u);
+            prev2[qi] = prev1[qi];
+            prev1[qi] = a;
+        }
+    }
+    // Torque maxima: successive parabolic interpolation on the true |tau_j| from the best-scoring
+    // sampled local maximum and its neighbours (the CPU's rule) (kept inside the span; a maximum at a span end is a sample of both
+    // spans that share it, or refined by the neighbour span). Every value taken is a true
+    // |tau(t)|, so the result never exceeds the continuous maximum.
+    for (var jr = 0u; jr < n; jr++) {
+        let kc = clamp(best_k[jr], 1u, ns - 1u);
+        var x = vec3<f32>(f32(kc - 1u), f32(kc), f32(kc + 1u)) * inv_ns;
+        var f = vec3<f32>(
+            torque_at(base, n, x.x, ih, jr),
+            torque_at(base, n, x.y, ih, jr),
+            torque_at(base, n, x.z, ih, jr),
+        );
+        for (var step = 0u; step < REFINE_STEPS; step++) {
+            // Vertex of the parabola through the three points (x sorted ascending).
+            let d10 = (f.y - f.x) / (x.y - x.x);
+            let d21 = (f.z - f.y) / (x.z - x.y);
+            let curv = (d21 - d10) / (x.z - x.x);
+            if (!(curv < 0.0)) {
+                break;
+            }
+            let xs = 0.5 * (x.x + x.y) - d10 / (2.0 * curv);
+            if (!(xs > 0.0 && xs < 1.0) || xs == x.x || xs == x.y || xs == x.z) {
+                break;
+            }
+            let fs = torque_at(base, n, xs, ih, jr);
+            // Keep the three best points, sorted.
+            var lo = 0u;
+            if (f.y < f[lo]) {
+                lo = 1u;
+            }
+            if (f.z < f[lo]) {
+                lo = 2u;
+            }
+            if (fs <= f[lo]) {
+                break;
+            }
+            x[lo] = xs;
+            f[lo] = fs;
+            if (x.x > x.y) {
+                x = vec3<f32>(x.y, x.x, x.z);
+                f = vec3<f32>(f.y, f.x, f.z);
+            }
+            if (x.y > x.z) {
+                x = vec3<f32>(x.x, x.z, x.y);
+                f = vec3<f32>(f.x, f.z, f.y);
+            }
+            if (x.x > x.y) {
+                x = vec3<f32>(x.y, x.x, x.z);
+                f = vec3<f32>(f.y, f.x, f.z);
+            }
         }
     }
     let o = row * partial_stride(n);

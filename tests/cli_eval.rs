@@ -224,11 +224,20 @@ fn gpu_backend_answers_like_the_cpu() {
     let (ok, cpu, err) = run(&["eval", "--backend", "cpu", "--dt", dt], "");
     assert!(ok, "{err}");
     let (gpu, cpu) = (&json_lines(&gpu)[0], &json_lines(&cpu)[0]);
-    for (g, c) in nums(&gpu["objectives"]).iter().zip(nums(&cpu["objectives"])) {
-        assert!((g - c).abs() <= 1e-4 * c.abs(), "objective gpu {g} vs cpu {c}");
+    for (g, c) in nums(&gpu["objectives"])
+        .iter()
+        .zip(nums(&cpu["objectives"]))
+    {
+        assert!(
+            (g - c).abs() <= 1e-4 * c.abs(),
+            "objective gpu {g} vs cpu {c}"
+        );
     }
     for cat in ["angle", "velocity", "acceleration", "torque"] {
-        for (g, c) in nums(&gpu["ratios"][cat]).iter().zip(nums(&cpu["ratios"][cat])) {
+        for (g, c) in nums(&gpu["ratios"][cat])
+            .iter()
+            .zip(nums(&cpu["ratios"][cat]))
+        {
             assert!((g - c).abs() <= 1e-3, "{cat} ratio gpu {g} vs cpu {c}");
         }
     }

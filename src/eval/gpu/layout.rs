@@ -15,6 +15,8 @@ use crate::robot::{JointLimits, RobotModel};
 pub const MAX_JOINTS: usize = 8;
 /// Most via points (`m + 1`, so at most 31 time intervals) on the GPU backend (WGSL `MAX_VIA`).
 pub const MAX_VIA: usize = 32;
+/// Fewest sample intervals per knot span [`GpuProblemData::from_problem`] uses.
+pub const MIN_SAMPLES_PER_SPAN: u32 = 16;
 /// Fewest and most sample intervals per knot span for the constraint maxima.
 pub const SAMPLES_PER_SPAN_RANGE: std::ops::RangeInclusive<u32> = 2..=4096;
 
@@ -72,11 +74,16 @@ pub type Boundary<'a> = [&'a [f64]; 4];
 
 impl GpuProblemData {
     /// The data of `problem`: its robot, via points, limits and boundary conditions, and its
-    /// torque sample layout (`per_span` sample intervals per knot span, at least 2; the GPU
-    /// takes the kinematic maxima from the same samples, refined by parabolas).
+    /// torque sample layout (`per_span` samples per knot span, at least
+    /// [`MIN_SAMPLES_PER_SPAN`]). Torque maxima are refined like the CPU's (successive
+    /// parabolic steps on the true torque); the kinematic maxima, exact on the CPU, come from the
+    /// same samples refined by a parabola through three of them.
     pub fn from_problem(problem: &TrajectoryProblem) -> Result<Self> {
         let bc = problem.boundary_conditions();
-        let per_span = problem.torque_sampling().per_span.max(2);
+        let per_span = problem.torque_sampling().per_span.clamp(
+            MIN_SAMPLES_PER_SPAN as usize,
+            *SAMPLES_PER_SPAN_RANGE.end() as usize,
+        );
         Self::from_parts(
             problem.robot(),
             problem.limits(),

@@ -27,4 +27,7 @@ pub mod shaders;
 
 pub use context::{GpuContext, describe, is_software};
 pub use evaluator::GpuEvaluator;
-pub use layout::{GpuLink, GpuParams, GpuProblemData, MAX_JOINTS, MAX_VIA, SAMPLES_PER_SPAN_RANGE};
+pub use layout::{
+    GpuLink, GpuParams, GpuProblemData, MAX_JOINTS, MAX_VIA, MIN_SAMPLES_PER_SPAN,
+    SAMPLES_PER_SPAN_RANGE,
+};
