@@ -1,5 +1,6 @@
 //! The `trajswarm` command line: one module per subcommand (or family of subcommands).
 
+mod bench;
 mod eval;
 mod jsonl;
 mod robot_tools;
@@ -28,6 +29,9 @@ enum Command {
     /// Evaluate trajectories of a scenario, JSON Lines: {"times":[..]} or {"dt":[..]} (optional
     /// "via") -> {"objectives":[S1,S2,S3],"feasible":..,"ratios":{..}}; or one with --times/--dt.
     Eval(eval::EvalArgs),
+    /// Evaluations per second of the CPU and GPU backends at several swarm sizes, and the
+    /// share of a generation spent in the archive update.
+    Bench(bench::BenchArgs),
     /// Scenario files: `scenario show` prints the paper scenario as a starting point.
     #[command(subcommand)]
     Scenario(scenario::ScenarioCommand),
@@ -42,6 +46,7 @@ pub fn main() -> ExitCode {
         Command::Ik(args) => robot_tools::ik(&args),
         Command::Rne(args) => robot_tools::rne_tool(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Bench(args) => bench::run(&args),
         Command::Scenario(cmd) => scenario::run(&cmd),
     }
 }
