@@ -1,6 +1,7 @@
 //! The `trajswarm` command line: one module per subcommand (or family of subcommands).
 
 mod backend;
+mod bench;
 mod eval;
 mod export;
 mod front_files;
@@ -36,6 +37,9 @@ enum Command {
     /// Optimise a scenario (default: the paper's) or a benchmark problem (--problem) with the
     /// MOPSO; writes front.json, front.csv and history.csv and prints a summary.
     Plan(plan::PlanArgs),
+    /// Evaluations per second of the CPU and GPU backends at several swarm sizes, and the
+    /// share of a generation spent in the archive update.
+    Bench(bench::BenchArgs),
     /// Scenario files: `scenario show` prints the paper scenario as a starting point.
     #[command(subcommand)]
     Scenario(scenario::ScenarioCommand),
@@ -55,6 +59,7 @@ pub fn main() -> ExitCode {
         Command::Rne(args) => robot_tools::rne_tool(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Plan(args) => plan::run(&args),
+        Command::Bench(args) => bench::run(&args),
         Command::Scenario(cmd) => scenario::run(&cmd),
         Command::Select(args) => select::run(&args),
         Command::Export(args) => export::run(&args),
