@@ -6,5 +6,6 @@ pub mod figures;
 pub mod front_file;
 pub mod paper;
 pub mod plot;
+pub mod run_report;
 pub mod samples;
 pub mod select;
