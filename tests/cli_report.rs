@@ -28,7 +28,7 @@ fn temp_dir(name: &str) -> PathBuf {
 
 /// A front of the paper scenario with a known knee: the fast end, C (the knee), a slow end, and
 /// one infeasible entry that dominates everything (must never be chosen).
-const FRONT: &str = r#"{"front": [
+const FRONT: &str = r#"{"scenario": "paper", "front": [
   {"dt": [0.75, 0.7566, 0.75, 0.75, 0.75], "objectives": [3.7566, 3.2243, 8.2557], "feasible": true},
   {"times": [0, 1.199, 3.6445, 5.3612, 7.2749, 9.0883], "objectives": [9.0883, 0.49643, 0.47401], "feasible": true},
   {"dt": [7, 7, 7, 7, 7], "objectives": [35.0, 0.03, 0.02], "feasible": true},
@@ -129,6 +129,17 @@ fn select_out_feeds_export() {
             rows[1199][1 + j]
         );
     }
+    // The choice keeps the scenario name; a front of another scenario is refused.
+    let chosen_doc: Value =
+        serde_json::from_str(&std::fs::read_to_string(&chosen).unwrap()).unwrap();
+    assert_eq!(chosen_doc["scenario"], "paper");
+    let other = dir.join("other.json");
+    std::fs::write(&other, FRONT.replace("\"paper\"", "\"arm3-demo\"")).unwrap();
+    let (ok, _, err) = run(&["export", other.to_str().unwrap(), "--index", "1"]);
+    assert!(
+        !ok && err.contains("arm3-demo") && err.contains("--scenario"),
+        "{err}"
+    );
     // Index and method are exclusive; a front of several entries needs one of them.
     let (ok, _, err) = run(&[
         "export",

@@ -66,9 +66,19 @@ fn export(args: &ExportCmd) -> Result<()> {
     }
     let times = match (&args.front, &args.times, &args.dt) {
         (Some(front), None, None) => {
-            let entries = read_front(front)?;
-            let (i, _) = pick(&entries, &args.how, args.index)?;
-            entries[i].via_times()?
+            let file = read_front(front)?;
+            if let Some(name) = file.scenario.as_ref().filter(|n| **n != scenario.name) {
+                return Err(Error::invalid(
+                    "--scenario",
+                    format!(
+                        "{} was planned on scenario {name:?}, not {:?}: pass its file with --scenario",
+                        front.display(),
+                        scenario.name
+                    ),
+                ));
+            }
+            let (i, _) = pick(&file.front, &args.how, args.index)?;
+            file.front[i].via_times()?
         }
         (None, Some(t), None) => t.clone(),
         (None, None, Some(dt)) => problem.times_from_dt(dt)?,

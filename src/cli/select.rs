@@ -159,8 +159,9 @@ fn select_cmd(args: &SelectCmd) -> Result<String> {
             "is required (knee, weighted, ideal or constrained)",
         ));
     }
-    let entries = read_front(&args.front)?;
-    let (index, how) = pick(&entries, &args.how, None)?;
+    let file = read_front(&args.front)?;
+    let entries = &file.front;
+    let (index, how) = pick(entries, &args.how, None)?;
     let (method, score) = how.unwrap_or_default();
     let entry = &entries[index];
     let line = json!({
@@ -173,7 +174,11 @@ fn select_cmd(args: &SelectCmd) -> Result<String> {
         "feasible": entry.feasible,
     });
     if let Some(out) = &args.out {
-        let doc = json!({ "front": [entry], "selected": { "from": args.front, "index": index, "method": method, "score": score } });
+        let doc = json!({
+            "scenario": file.scenario,
+            "front": [entry],
+            "selected": { "from": args.front, "index": index, "method": method, "score": score },
+        });
         let text = serde_json::to_string_pretty(&doc)
             .map_err(|e| Error::invalid("front", e.to_string()))?;
         std::fs::write(out, text + "\n").map_err(|e| Error::io(out, e))?;

@@ -48,15 +48,20 @@ impl FrontEntry {
     }
 }
 
-#[derive(Deserialize)]
-struct FrontDoc {
-    front: Vec<FrontEntry>,
+/// A front file: its entries and the name of the scenario it was planned on (if recorded).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct FrontFile {
+    /// The solutions, in file order.
+    pub front: Vec<FrontEntry>,
+    /// `scenario` of the file (`trajswarm plan` records the scenario's name).
+    #[serde(default)]
+    pub scenario: Option<String>,
 }
 
-/// Reads the entries of a front file.
-pub fn read_front(path: &Path) -> Result<Vec<FrontEntry>> {
+/// Reads a front file; an empty front is an error.
+pub fn read_front(path: &Path) -> Result<FrontFile> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let doc: FrontDoc = serde_json::from_str(&text).map_err(|e| Error::Parse {
+    let doc: FrontFile = serde_json::from_str(&text).map_err(|e| Error::Parse {
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
@@ -66,7 +71,7 @@ pub fn read_front(path: &Path) -> Result<Vec<FrontEntry>> {
             "the front is empty",
         ));
     }
-    Ok(doc.front)
+    Ok(doc)
 }
 
 /// Chooses an entry by `method` among the feasible ones (all of them when none is marked
@@ -141,8 +146,18 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let good = dir.join("front.json");
         std::fs::write(&good, r#"{"front":[{"times":[0,1,2],"objectives":[2,1,1],"ratios":{},"feasible":true}],"seed":1}"#).unwrap();
-        let e = read_front(&good).unwrap();
-        assert_eq!(e[0].times.as_deref(), Some(&[0.0, 1.0, 2.0][..]));
+        let f = read_front(&good).unwrap();
+        assert_eq!(f.front[0].times.as_deref(), Some(&[0.0, 1.0, 2.0][..]));
+        assert_eq!(f.scenario, None);
+        std::fs::write(
+            &good,
+            r#"{"scenario":"paper","front":[{"dt":[1],"objectives":[1,1,1]}]}"#,
+        )
+        .unwrap();
+        assert_eq!(
+            read_front(&good).unwrap().scenario.as_deref(),
+            Some("paper")
+        );
         let bad = dir.join("bad.json");
         std::fs::write(&bad, r#"{"front":[{"times":[0,1]}]}"#).unwrap();
         let err = read_front(&bad).unwrap_err().to_string();

@@ -215,6 +215,12 @@ fn draw_scene<DB: DrawingBackend>(
         .z_labels(5)
         .max_light_lines(1)
         .draw()?;
+    // The base: a post from the base origin down to the floor of the box, and a triangle.
+    let floor = [0.0, 0.0, cube.range(2).start];
+    chart.draw_series(LineSeries::new(
+        [to_plot(&[0.0; 3]), to_plot(&floor)],
+        RGBColor(90, 90, 90).stroke_width(7),
+    ))?;
     if path.len() > 1 {
         chart.draw_series(LineSeries::new(
             path.iter().map(to_plot),
@@ -238,12 +244,6 @@ fn draw_scene<DB: DrawingBackend>(
                 .map(|p| Circle::new(to_plot(p), 4, BLACK.filled())),
         )?;
     }
-    // The base: a post from the base origin down to the floor of the box, and a triangle.
-    let floor = [0.0, 0.0, cube.range(2).start];
-    chart.draw_series(LineSeries::new(
-        [to_plot(&[0.0; 3]), to_plot(&floor)],
-        RGBColor(90, 90, 90).stroke_width(7),
-    ))?;
     chart.draw_series([TriangleMarker::new(to_plot(&[0.0; 3]), 8, BLACK.filled())])?;
     let ranges = [cube.range(0), cube.range(2), (-yr.end)..(-yr.start)];
     title_3d_axes(&mut chart, ranges, ["x [m]", "z [m]", "y [m]"])?;

@@ -162,7 +162,7 @@ pub(crate) fn significant(v: f64, n: i32) -> String {
     if a < 1e-9 {
         return "0".into();
     }
-    let s = if a >= 1e4 || a < 1e-3 {
+    let s = if !(1e-3..1e4).contains(&a) {
         format!("{v:.1e}")
     } else {
         let digits = (n - 1 - a.log10().floor() as i32).clamp(0, 6) as usize;
@@ -174,6 +174,9 @@ pub(crate) fn significant(v: f64, n: i32) -> String {
         s
     }
 }
+
+/// Sort key of a 3-D box edge: (projected depth, vertical position on the picture).
+type EdgeKey = (i32, i32);
 
 /// Draws the three axis titles of a 3-D chart beside the edges on which plotters draws the tick
 /// labels (plotters draws no 3-D axis titles itself): the horizontal axes' titles beyond the
@@ -207,7 +210,7 @@ pub(crate) fn title_3d_axes<DB: DrawingBackend>(
     for (axis, title) in titles.iter().enumerate() {
         // Candidate edges along `axis` lying in the other two back panels; plotters takes the
         // one of least depth, then the highest on the picture (`draw_axis`).
-        let mut best: Option<((i32, i32), [f64; 3], [f64; 3])> = None;
+        let mut best: Option<(EdgeKey, [f64; 3], [f64; 3])> = None;
         for i in (0..3).filter(|&i| i != axis) {
             let j = 3 - axis - i;
             for v in [lo(j), hi(j)] {
@@ -332,7 +335,8 @@ mod tests {
                 point: p,
             }
         };
-        let figures: Vec<(&str, Box<dyn Fn(&Path) -> Result<()>>)> = vec![
+        type Draw<'a> = Box<dyn Fn(&Path) -> Result<()> + 'a>;
+        let figures: Vec<(&str, Draw)> = vec![
             (
                 "front",
                 Box::new(|p: &Path| {
