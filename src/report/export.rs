@@ -382,7 +382,10 @@ mod tests {
         assert_eq!(v["t"].as_array().unwrap().len(), tr.len());
         // serde_json's default parser may be 1 ulp off the shortest round-trip text it wrote.
         let (got, want) = (v["qddd"][3][2].as_f64().unwrap(), tr.qddd[3 * 6 + 2]);
-        assert!((got - want).abs() <= 2.0 * f64::EPSILON * want.abs(), "{got} vs {want}");
+        assert!(
+            (got - want).abs() <= 2.0 * f64::EPSILON * want.abs(),
+            "{got} vs {want}"
+        );
         assert_eq!(v["units"]["tau"], "N·m");
     }
 

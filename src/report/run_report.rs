@@ -382,7 +382,16 @@ pub fn report_markdown(
             );
         }
         let _ = writeln!(w, "\n### Where our front dominates the paper's B and C\n");
-        for (name, p) in TABLE4.iter().filter(|(n, _)| *n == "B" || *n == "C") {
+        // The paper's published B and C, and C's time series as we evaluate it (our S2 and S3
+        // run 0.65 % and 1.8 % above the paper's for the same trajectory, see Table 5 above).
+        let c_ours = problem.evaluate_times(&TIMES_C)?.objectives.as_array();
+        let targets: Vec<(String, [f64; 3])> = TABLE4
+            .iter()
+            .filter(|(n, _)| *n == "B" || *n == "C")
+            .map(|(n, p)| (n.to_string(), *p))
+            .chain([("C re-evaluated by us".to_string(), c_ours)])
+            .collect();
+        for (name, p) in &targets {
             let dom: Vec<&&Solution> = front
                 .iter()
                 .filter(|s| dominates(&s.objectives, p))
@@ -408,9 +417,31 @@ pub fn report_markdown(
                     );
                 }
                 None => {
+                    // The nearest miss: the least jerk among members at least as fast and as
+                    // smooth in acceleration as the paper's point.
+                    let within = front
+                        .iter()
+                        .filter(|s| s.objectives[0] <= p[0] && s.objectives[1] <= p[1])
+                        .min_by(|a, b| a.objectives[2].total_cmp(&b.objectives[2]));
+                    let miss = match within {
+                        Some(s) => format!(
+                            "; the least jerk among our members with S1 ≤ {:.4} s and S2 ≤ {:.4} is \
+                             S3 = {:.4} ({}), at T = {:.4} s, S2 = {:.4}",
+                            p[0],
+                            p[1],
+                            s.objectives[2],
+                            pct(s.objectives[2], p[2]),
+                            s.objectives[0],
+                            s.objectives[1]
+                        ),
+                        None => format!(
+                            "; none of our members has both S1 ≤ {:.4} s and S2 ≤ {:.4}",
+                            p[0], p[1]
+                        ),
+                    };
                     let _ = writeln!(
                         w,
-                        "* {name} ({:.4} s, {:.4}, {:.4}): no member of our front dominates it.",
+                        "* {name} ({:.4} s, {:.4}, {:.4}): no member of our front dominates it{miss}.",
                         p[0], p[1], p[2]
                     );
                 }

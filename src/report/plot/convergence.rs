@@ -28,6 +28,12 @@ pub struct ConvergencePlot {
     pub curves: Vec<HvCurve>,
 }
 
+/// The range widened downwards by a third, so that the legend (lower right) sits below rising
+/// curves instead of on them.
+fn legend_room(r: std::ops::Range<f64>) -> std::ops::Range<f64> {
+    (r.start - (r.end - r.start) / 3.0)..r.end
+}
+
 impl Figure for ConvergencePlot {
     fn size(&self) -> (u32, u32) {
         (900, 560)
@@ -47,7 +53,7 @@ impl Figure for ConvergencePlot {
             .caption(&self.title, ("sans-serif", CAPTION_PX))
             .x_label_area_size(50)
             .y_label_area_size(80)
-            .build_cartesian_2d(padded_range(xs), padded_range(ys))?;
+            .build_cartesian_2d(padded_range(xs), legend_room(padded_range(ys)))?;
         chart
             .configure_mesh()
             .x_desc(self.x_label.as_str())

@@ -130,6 +130,7 @@ impl Panel<'_> {
             .x_label_formatter(&tick)
             .y_label_formatter(&tick)
             .light_line_style(RGBColor(238, 238, 238))
+            .max_light_lines(2)
             .draw()?;
         for &t in self.via_times {
             chart.draw_series(LineSeries::new([(t, y0), (t, y1)], VIA_GREY.mix(0.7)))?;
