@@ -199,3 +199,102 @@ fn export_from_times_to_json_and_stdout() {
     assert!(!ok && err.contains(".csv or .json"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn plan_writes_every_picture_and_the_report() {
+    let dir = temp_dir("plan");
+    let d = dir.to_str().unwrap();
+    let small = [
+        "--population",
+        "24",
+        "--iterations",
+        "8",
+        "--archive",
+        "20",
+        "--backend",
+        "cpu",
+    ];
+    let mut args = vec![
+        "plan",
+        "--compare",
+        "--seeds",
+        "2",
+        "--report",
+        "--svg",
+        "--out",
+        d,
+    ];
+    args.extend(small);
+    let (ok, out, err) = run(&args);
+    assert!(ok, "{err}");
+    let pictures = [
+        "front",
+        "convergence",
+        "joints_knee",
+        "torques_knee",
+        "arm_knee",
+        "joint2_compare",
+    ];
+    let mut expected: Vec<String> = [
+        "front.json",
+        "front.csv",
+        "history.csv",
+        "arm_knee.gif",
+        "REPORT.md",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for p in pictures {
+        expected.push(format!("{p}.png"));
+        expected.push(format!("{p}.svg"));
+    }
+    for name in &expected {
+        let len = std::fs::metadata(dir.join(name))
+            .map(|m| m.len())
+            .unwrap_or(0);
+        assert!(len > 200, "{name}: {len} bytes");
+        assert!(
+            out.contains(name.as_str()),
+            "the summary names {name}: {out}"
+        );
+    }
+    let png = std::fs::read(dir.join("front.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert_eq!(
+        &std::fs::read(dir.join("arm_knee.gif")).unwrap()[..6],
+        b"GIF89a"
+    );
+    assert!(
+        std::fs::read_to_string(dir.join("front.svg"))
+            .unwrap()
+            .contains("<svg")
+    );
+    let md = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    for want in [
+        "| improved | 2 | 1, 2 |",
+        "| traditional | 2 | 1, 2 |",
+        "## Table 4",
+        "## Table 5",
+        "## Errata",
+    ] {
+        assert!(md.contains(want), "REPORT.md lacks {want:?}");
+    }
+
+    // Without pictures: only the three front files.
+    let bare = temp_dir("plan-bare");
+    let mut args = vec!["plan", "--no-plots", "--out", bare.to_str().unwrap()];
+    args.extend(small);
+    let (ok, _, err) = run(&args);
+    assert!(ok, "{err}");
+    let mut names: Vec<String> = std::fs::read_dir(&bare)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["front.csv", "front.json", "history.csv"]);
+    let (ok, _, err) = run(&["plan", "--problem", "zdt1", "--report"]);
+    assert!(!ok && err.contains("--report"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+    std::fs::remove_dir_all(&bare).unwrap();
+}

@@ -4,12 +4,16 @@
 //! `front.json`, `front.csv` and `history.csv` into DIR (default: the scenario's output folder,
 //! `./trajswarm-out`) and prints a summary.
 //!
+//! For a scenario it also draws the pictures of [`crate::report::run_report`] (unless
+//! `--no-plots` or `[output] plots = false`): `--compare` adds the other variant, `--seeds N`
+//! runs each variant on N seeds, `--report` writes REPORT.md, `--svg` SVG copies.
+//!
 //! Options given on the command line override the scenario's `[optimizer]` table. A progress
 //! bar is drawn on stderr only when it is a terminal. If the output cannot be written the
 //! summary is still printed, the error names the path, and the exit status is non-zero.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -28,6 +32,7 @@ use crate::problem::Problem;
 use crate::problem::dtlz::Dtlz2;
 use crate::problem::trajectory::{CATEGORIES, TrajectoryProblem};
 use crate::problem::zdt::{Zdt, ZdtKind};
+use crate::report::run_report::{ReportOptions, ReportRun, write_all};
 use crate::scenario::Scenario;
 
 /// Arguments of `trajswarm plan`.
@@ -59,18 +64,74 @@ pub struct PlanArgs {
     /// Output folder [default: the scenario's, ./trajswarm-out].
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Also run the other variant (improved vs traditional) and overlay it in the pictures.
+    #[arg(long, conflicts_with = "problem")]
+    compare: bool,
+    /// Runs per variant for the pictures and the report, seeds SEED, SEED+1, …
+    #[arg(long, default_value_t = 1, conflicts_with = "problem")]
+    seeds: u64,
+    /// Also write REPORT.md: the paper's tables against ours, variants over seeds, errata.
+    #[arg(long, conflicts_with = "problem")]
+    report: bool,
+    /// Also write every picture as SVG.
+    #[arg(long, conflicts_with = "problem")]
+    svg: bool,
+    /// Write no pictures (overrides the scenario's `[output] plots`).
+    #[arg(long, conflicts_with_all = ["problem", "report", "svg"])]
+    no_plots: bool,
+}
+
+/// What a trajectory run draws after its front files ([`crate::report::run_report`]).
+struct Pictures {
+    scenario: Scenario,
+    problem: TrajectoryProblem,
+    /// Runs besides the main one: (variant, seed, result, seconds).
+    extra: Vec<(Variant, u64, RunResult, f64)>,
+    opts: ReportOptions,
+}
+
+impl Pictures {
+    /// Writes the pictures (and REPORT.md) of the main run `outcome` and the extra runs.
+    fn write(&self, dir: &Path, outcome: &Outcome) -> Result<Vec<PathBuf>> {
+        let names: Vec<String> = self.extra.iter().map(|e| e.0.to_string()).collect();
+        let main = outcome.config.algorithm.to_string();
+        let runs: Vec<ReportRun> = std::iter::once(ReportRun {
+            variant: &main,
+            seed: outcome.config.seed,
+            result: &outcome.result,
+            seconds: outcome.seconds,
+        })
+        .chain(
+            self.extra
+                .iter()
+                .zip(&names)
+                .map(|((_, seed, r, t), name)| ReportRun {
+                    variant: name,
+                    seed: *seed,
+                    result: r,
+                    seconds: *t,
+                }),
+        )
+        .collect();
+        write_all(dir, &self.scenario, &self.problem, &runs, self.opts)
+    }
 }
 
 /// Runs `trajswarm plan`.
 pub fn run(args: &PlanArgs) -> ExitCode {
     let outcome = match &args.problem {
-        Some(name) => benchmark(name, args),
+        Some(name) => benchmark(name, args).map(|(o, d)| (o, d, None)),
         None => trajectory(args),
     };
     match outcome {
         Err(e) => fail(&e),
-        Ok((outcome, dir)) => {
-            let written = front_files::write(&dir, &outcome);
+        Ok((outcome, dir, pictures)) => {
+            let written = front_files::write(&dir, &outcome).and_then(|mut paths| {
+                if let Some(p) = &pictures {
+                    paths.extend(p.write(&dir, &outcome)?);
+                }
+                Ok(paths)
+            });
             print!("{}", front_files::summary(&outcome));
             match written {
                 Ok(paths) => {
@@ -144,7 +205,7 @@ fn optimise(
     Ok((result?, started.elapsed().as_secs_f64()))
 }
 
-fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf)> {
+fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     let scenario = Scenario::load(args.scenario.as_deref())?;
     let problem = scenario.problem()?;
     let mut config = config(Some(scenario.optimizer_table()), args)?;
@@ -172,7 +233,46 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf)> {
     outcome.decision_prefix = "dt_";
     outcome.setting("scenario", json!(scenario.name));
     fill_trajectory_entries(&mut outcome, &problem)?;
-    Ok((outcome, dir))
+    if args.no_plots || !(scenario.output.plots || args.report || args.svg) {
+        return Ok((outcome, dir, None));
+    }
+    // The other runs of the pictures and the report: each variant on `--seeds` seeds.
+    let main = (outcome.config.algorithm, outcome.config.seed);
+    let mut variants = vec![main.0];
+    if args.compare {
+        variants.push(match main.0 {
+            Variant::Improved => Variant::Traditional,
+            Variant::Traditional => Variant::Improved,
+        });
+    }
+    let mut extra = Vec::new();
+    for &variant in &variants {
+        for seed in (0..args.seeds.max(1)).map(|k| main.1.wrapping_add(k)) {
+            if (variant, seed) != main {
+                let cfg = MopsoConfig {
+                    algorithm: variant,
+                    seed,
+                    ..outcome.config.clone()
+                };
+                let lower = problem.lower_bounds();
+                let (result, seconds) =
+                    optimise(&cfg, evaluator.as_mut(), lower, problem.upper_bounds())?;
+                extra.push((variant, seed, result, seconds));
+            }
+        }
+    }
+    drop(evaluator); // it borrows `problem`, which moves into the pictures
+    let opts = ReportOptions {
+        svg: args.svg,
+        report: args.report,
+    };
+    let pictures = Pictures {
+        scenario,
+        problem,
+        extra,
+        opts,
+    };
+    Ok((outcome, dir, Some(pictures)))
 }
 
 /// The hypervolume reference point of a trajectory run when the scenario sets none, fixed by

@@ -73,8 +73,8 @@ pub fn knee(result: &RunResult) -> Result<&Solution> {
     Ok(pool[select(&rows, &Method::Knee)?.index])
 }
 
-/// Writes all pictures (and `REPORT.md` with `opts.report`) of `runs` into `dir` (which must
-/// exist); the first run is the primary one. Returns the paths written.
+/// Writes all pictures (and `REPORT.md` with `opts.report`) of `runs` into `dir` (created if
+/// missing); the first run is the primary one. Returns the paths written.
 pub fn write_all(
     dir: &Path,
     scenario: &Scenario,
@@ -88,6 +88,7 @@ pub fn write_all(
     if primary.result.front.is_empty() {
         return Err(Error::invalid("runs", "the first run's front is empty"));
     }
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let exts = extensions(opts.svg);
     let paper = is_paper_scenario(scenario);
     let mut written = Vec::new();
