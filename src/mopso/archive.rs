@@ -322,7 +322,7 @@ mod tests {
                     })
                     .collect();
                 let v: Vec<f64> = g.chunks(nc).map(violation).collect();
-                seen_feasible |= v.iter().any(|&vi| vi == 0.0);
+                seen_feasible |= v.contains(&0.0);
                 type Row = (Vec<f64>, Vec<f64>, Vec<f64>, f64);
                 let before: Vec<Row> = (0..a.len())
                     .map(|i| {

@@ -27,7 +27,7 @@ impl Grid {
     /// objective and expansion ratio `alpha = α >= 0` (eq. 51). `n_d^k` must fit in a `u64`
     /// (checked by the optimiser before a run).
     pub fn build(&mut self, objectives: &[f64], k: usize, divisions: usize, alpha: f64) {
-        let n = if k == 0 { 0 } else { objectives.len() / k };
+        let n = objectives.len().checked_div(k).unwrap_or(0);
         self.lower.clear();
         self.upper.clear();
         for i in 0..k {

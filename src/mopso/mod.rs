@@ -38,8 +38,12 @@
 //!
 //! ## Cost
 //! Besides the evaluations, an iteration costs `O(N n)` for the swarm update and
-//! `O(N log N)` for the archive (2 or 3 objectives; see [`archive`]); with `N = 100,000`
-//! particles the archive update takes a few milliseconds (`benches/archive.rs`).
+//! `O(N log N)` for the archive (2 or 3 objectives; see [`archive`]). Measured
+//! (`benches/archive.rs`, 3 objectives, cap 100, 2-core shared machine): 0.14 ms for a swarm of
+//! 200; 36 ms for 100,000 particles in a cube and 75 ms for 100,000 scattered about a simplex
+//! (56,000 of them mutually non-dominated, all merged and truncated by eq. 53). On the paper
+//! scenario (200 × 200) the whole optimiser, archive and output included, is under 1 % of the
+//! run; the evaluations are the rest.
 //!
 //! ## References
 //! Y. Wang et al., "A Novel Multi-Objective Trajectory Planning Method for Robots Based on the

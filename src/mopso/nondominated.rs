@@ -180,8 +180,8 @@ mod tests {
             .filter(|&i| ok(i))
             .filter(|&i| {
                 (0..n).filter(|&j| ok(j)).all(|j| {
-                    !constrained_dominates(row(j), v[j], row(i), v[i])
-                        && !(j < i && row(j) == row(i) && v[j] == v[i])
+                    let duplicate_before = j < i && row(j) == row(i) && v[j] == v[i];
+                    !(constrained_dominates(row(j), v[j], row(i), v[i]) || duplicate_before)
                 })
             })
             .collect();
