@@ -1,12 +1,15 @@
 //! The `trajswarm` command line: one module per subcommand (or family of subcommands).
 
 mod backend;
+mod bench;
 mod eval;
+mod export;
 mod front_files;
 mod jsonl;
 mod plan;
 mod robot_tools;
 mod scenario;
+mod select;
 
 use std::process::ExitCode;
 
@@ -34,9 +37,16 @@ enum Command {
     /// Optimise a scenario (default: the paper's) or a benchmark problem (--problem) with the
     /// MOPSO; writes front.json, front.csv and history.csv and prints a summary.
     Plan(plan::PlanArgs),
+    /// Evaluations per second of the CPU and GPU backends at several swarm sizes, and the
+    /// share of a generation spent in the archive update.
+    Bench(bench::BenchArgs),
     /// Scenario files: `scenario show` prints the paper scenario as a starting point.
     #[command(subcommand)]
     Scenario(scenario::ScenarioCommand),
+    /// Choose one solution of a front file: knee, weighted, ideal (TOPSIS) or constrained.
+    Select(select::SelectCmd),
+    /// Sample a trajectory at a control rate and write t, q, qd, qdd, qddd, tau (CSV or JSON).
+    Export(export::ExportCmd),
 }
 
 /// Parses the command line, runs the subcommand, and turns an error into a message on stderr
@@ -49,17 +59,25 @@ pub fn main() -> ExitCode {
         Command::Rne(args) => robot_tools::rne_tool(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Plan(args) => plan::run(&args),
+        Command::Bench(args) => bench::run(&args),
         Command::Scenario(cmd) => scenario::run(&cmd),
+        Command::Select(args) => select::run(&args),
+        Command::Export(args) => export::run(&args),
     }
 }
 
-/// Prints `err` (with its causes) on stderr as `trajswarm: ...` and returns exit status 1.
-#[allow(dead_code)]
+/// Prints `err` on stderr as `trajswarm: ...`, followed by those of its causes that its own
+/// message does not already include, and returns exit status 1.
 fn fail(err: &crate::Error) -> ExitCode {
-    eprintln!("trajswarm: {err}");
+    let mut text = err.to_string();
+    eprintln!("trajswarm: {text}");
     let mut source = std::error::Error::source(err);
     while let Some(s) = source {
-        eprintln!("  caused by: {s}");
+        let cause = s.to_string();
+        if !text.contains(&cause) {
+            eprintln!("  caused by: {cause}");
+            text.push_str(&cause);
+        }
         source = s.source();
     }
     ExitCode::FAILURE
