@@ -124,8 +124,11 @@ fn benchmark_problem_run_is_reproducible() {
 fn errors_are_clear() {
     let (ok, _, stderr) = plan(&["--problem", "zdt9"]);
     assert!(!ok && stderr.contains("zdt9"), "{stderr}");
-    let (ok, _, stderr) = plan(&["--backend", "gpu", "--iterations", "1"]);
-    assert!(!ok && stderr.to_lowercase().contains("gpu"), "{stderr}");
+    let (ok, _, stderr) = plan(&["--problem", "zdt1", "--backend", "gpu"]);
+    assert!(
+        !ok && stderr.contains("gpu evaluates trajectory problems only"),
+        "{stderr}"
+    );
     let (ok, _, stderr) = plan(&["--population", "0"]);
     assert!(!ok && stderr.contains("population"), "{stderr}");
     let (ok, _, stderr) = plan(&["/nonexistent/scenario.toml"]);
@@ -133,6 +136,39 @@ fn errors_are_clear() {
         !ok && stderr.contains("/nonexistent/scenario.toml"),
         "{stderr}"
     );
+}
+
+#[test]
+fn gpu_backend_runs_or_says_why_not() {
+    let dir = temp_dir("gpu");
+    let (ok, stdout, stderr) = plan(&[
+        "--population",
+        "20",
+        "--iterations",
+        "2",
+        "--backend",
+        "gpu",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    if ok {
+        let json: Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("front.json")).unwrap())
+                .unwrap();
+        assert!(
+            !json["backend"].as_str().unwrap().starts_with("cpu"),
+            "{stdout}"
+        );
+        assert!(
+            json["backend_choice"]
+                .as_str()
+                .unwrap()
+                .contains("--backend gpu")
+        );
+    } else {
+        assert!(stderr.contains("GPU"), "{stderr}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -23,7 +23,6 @@ use clap::Args;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
-use super::backend::Backend;
 use super::{fail, jsonl};
 use crate::error::{Error, Result};
 use crate::eval::{BackendKind, Evaluations, Selected, select_backend};

@@ -1,6 +1,5 @@
 //! The `trajswarm` command line: one module per subcommand (or family of subcommands).
 
-mod backend;
 mod bench;
 mod eval;
 mod export;

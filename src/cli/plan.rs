@@ -17,11 +17,10 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Map, json};
 
-use super::backend::{self, Backend};
 use super::fail;
 use super::front_files::{self, Outcome};
 use crate::error::{Error, Result};
-use crate::eval::Evaluator;
+use crate::eval::{BackendKind, CpuEvaluator, Evaluator, select_backend};
 use crate::indicators::igd;
 use crate::mopso::{Mopso, MopsoConfig, RunResult, Variant};
 use crate::problem::Problem;
@@ -54,8 +53,8 @@ pub struct PlanArgs {
     #[arg(long)]
     archive: Option<usize>,
     /// Evaluator backend.
-    #[arg(long, value_enum, default_value_t = Backend::Auto)]
-    backend: Backend,
+    #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
+    backend: BackendKind,
     /// Output folder [default: the scenario's, ./trajswarm-out].
     #[arg(long)]
     out: Option<PathBuf>,
@@ -155,10 +154,10 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf)> {
         .out
         .clone()
         .unwrap_or_else(|| scenario.output.dir.clone());
-    let mut evaluator = backend::trajectory_evaluator(args.backend, &problem)?;
+    let mut selected = select_backend(args.backend, &problem)?;
     let (result, seconds) = optimise(
         &config,
-        evaluator.as_mut(),
+        selected.evaluator.as_mut(),
         problem.lower_bounds(),
         problem.upper_bounds(),
     )?;
@@ -171,6 +170,7 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf)> {
     );
     outcome.decision_prefix = "dt_";
     outcome.setting("scenario", json!(scenario.name));
+    outcome.setting("backend_choice", json!(selected.reason));
     fill_trajectory_entries(&mut outcome, &problem)?;
     Ok((outcome, dir))
 }
@@ -255,10 +255,19 @@ fn run_benchmark<P: Problem>(
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("trajswarm-out"));
-    let mut evaluator = backend::benchmark_evaluator(args.backend, problem)?;
+    if args.backend == BackendKind::Gpu {
+        return Err(Error::invalid(
+            "--backend",
+            format!(
+                "gpu evaluates trajectory problems only, not {}",
+                problem.name()
+            ),
+        ));
+    }
+    let mut evaluator = CpuEvaluator::new(problem);
     let (result, seconds) = optimise(
         &config,
-        evaluator.as_mut(),
+        &mut evaluator,
         problem.lower_bounds(),
         problem.upper_bounds(),
     )?;
