@@ -21,11 +21,10 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Map, json};
 
-use super::backend::{self, Backend};
 use super::fail;
 use super::front_files::{self, Outcome};
 use crate::error::{Error, Result};
-use crate::eval::Evaluator;
+use crate::eval::{BackendKind, CpuEvaluator, Evaluator, select_backend};
 use crate::indicators::igd;
 use crate::mopso::{Mopso, MopsoConfig, RunResult, Variant};
 use crate::problem::Problem;
@@ -59,8 +58,8 @@ pub struct PlanArgs {
     #[arg(long)]
     archive: Option<usize>,
     /// Evaluator backend.
-    #[arg(long, value_enum, default_value_t = Backend::Auto)]
-    backend: Backend,
+    #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
+    backend: BackendKind,
     /// Output folder [default: the scenario's, ./trajswarm-out].
     #[arg(long)]
     out: Option<PathBuf>,
@@ -216,10 +215,10 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
         .out
         .clone()
         .unwrap_or_else(|| scenario.output.dir.clone());
-    let mut evaluator = backend::trajectory_evaluator(args.backend, &problem)?;
+    let mut selected = select_backend(args.backend, &problem)?;
     let (result, seconds) = optimise(
         &config,
-        evaluator.as_mut(),
+        selected.evaluator.as_mut(),
         problem.lower_bounds(),
         problem.upper_bounds(),
     )?;
@@ -232,6 +231,7 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     );
     outcome.decision_prefix = "dt_";
     outcome.setting("scenario", json!(scenario.name));
+    outcome.setting("backend_choice", json!(selected.reason));
     fill_trajectory_entries(&mut outcome, &problem)?;
     if args.no_plots || !(scenario.output.plots || args.report || args.svg) {
         return Ok((outcome, dir, None));
@@ -355,10 +355,19 @@ fn run_benchmark<P: Problem>(
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("trajswarm-out"));
-    let mut evaluator = backend::benchmark_evaluator(args.backend, problem)?;
+    if args.backend == BackendKind::Gpu {
+        return Err(Error::invalid(
+            "--backend",
+            format!(
+                "gpu evaluates trajectory problems only, not {}",
+                problem.name()
+            ),
+        ));
+    }
+    let mut evaluator = CpuEvaluator::new(problem);
     let (result, seconds) = optimise(
         &config,
-        evaluator.as_mut(),
+        &mut evaluator,
         problem.lower_bounds(),
         problem.upper_bounds(),
     )?;
