@@ -61,20 +61,19 @@ impl FromStr for Variant {
 /// | `sigma` | 2 (`σ`, eq. 53) | paper Section 4 |
 /// | `alpha` | 0.1 (`α`, eq. 51) | not given; Coello et al. 2004's grid inflation rate |
 /// | `h` | 0.3 (eq. 55) | not given; tuned (below) |
-/// | `w_max`, `w_min` | 0.9, 0.4 (eq. 58) | not given; Shi & Eberhart 1998 |
+/// | `w_max`, `w_min` | 0.7, 0.2 (eq. 58) | not given; tuned (below) |
 /// | `c1_start`, `c1_end` | 2.5, 0.5 (eq. 59) | not given; Ratnaweera et al. 2004 (TVAC) |
 /// | `c2_start`, `c2_end` | 0.5, 2.5 (eq. 59) | not given; Ratnaweera et al. 2004 (TVAC) |
 /// | `w`, `c1`, `c2` | 0.7298, 1.49618, 1.49618 (traditional) | Clerc & Kennedy 2002 constriction values (standard PSO) |
 /// | `velocity_clamp` | 0.25 | not given; `|v_d| <= 0.25 (x_max,d - x_min,d)`, tuned (below) |
 ///
-/// Tuning (numbers in BENCHMARKS.md): with Coello et al.'s `h = 0.1` (`pm = (1-t)^10`) and a
-/// clamp of 0.5 the improved MOPSO stalled on ZDT4's local fronts (median IGD ≈ 30 at 25,000
-/// evaluations); `h = 0.3` (mutation lasting about twice as long) and a clamp of 0.25 brought it
-/// to ≈ 8 with ZDT1-3, ZDT6 and DTLZ2 unchanged within noise. `w` 0.7 → 0.2 did better still on
-/// ZDT4 (≈ 3) but left the paper scenario's front 20 % short of the point reachable below the
-/// paper's C (against 7 % with 0.9 → 0.4), so Shi & Eberhart's range stays. The traditional
-/// variant with Coello et al. 2004's `w = 0.4`, `c = 1` collapsed to a point on every problem
-/// (IGD 0.5-1.9); the constriction values make it a fair baseline.
+/// Tuning (numbers in BENCHMARKS.md): with Coello et al.'s `h = 0.1` (`pm = (1-t)^10`), a clamp
+/// of 0.5 and Shi & Eberhart's `w` 0.9 → 0.4 the improved MOPSO stalled on ZDT4's local fronts
+/// (median IGD ≈ 30 at 25,000 evaluations, worse than the traditional variant's 5.7);
+/// `h = 0.3` (mutation lasting about twice as long) and a clamp of 0.25 brought it to ≈ 10, and
+/// `w` 0.7 → 0.2 to ≈ 3, with ZDT1-3, ZDT6, DTLZ2 and the paper scenario unchanged within the
+/// seed spread. The traditional variant with Coello et al. 2004's `w = 0.4`, `c = 1` collapsed
+/// to a point on every problem (IGD 0.5-1.9); the constriction values make it a fair baseline.
 ///
 /// References: C. A. Coello Coello, G. T. Pulido, M. S. Lechuga, "Handling multiple objectives
 /// with particle swarm optimization", *IEEE Trans. Evol. Comput.* 8 (2004) 256–279,
@@ -82,7 +81,7 @@ impl FromStr for Variant {
 /// "Self-organizing hierarchical particle swarm optimizer with time-varying acceleration
 /// coefficients", *IEEE Trans. Evol. Comput.* 8 (2004) 240–255, doi:10.1109/TEVC.2004.826071.
 /// Y. Shi, R. Eberhart, "A modified particle swarm optimizer", IEEE ICEC 1998,
-/// doi:10.1109/ICEC.1998.699146. M. Clerc, J. Kennedy, "The particle swarm — explosion,
+/// doi:10.1109/ICEC.1998.699146 (the 0.9 → 0.4 schedule tried first). M. Clerc, J. Kennedy, "The particle swarm — explosion,
 /// stability, and convergence in a multidimensional complex space", *IEEE Trans. Evol. Comput.*
 /// 6 (2002) 58–73, doi:10.1109/4235.985692.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
@@ -145,8 +144,8 @@ impl Default for MopsoConfig {
             beta: 2.0,
             sigma: 2.0,
             h: 0.3,
-            w_max: 0.9,
-            w_min: 0.4,
+            w_max: 0.7,
+            w_min: 0.2,
             c1_start: 2.5,
             c1_end: 0.5,
             c2_start: 0.5,
