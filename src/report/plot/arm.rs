@@ -258,3 +258,60 @@ fn draw_scene<DB: DrawingBackend>(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::{FkWorkspace, fk_end, fk_frames};
+
+    /// The polyline runs from the base through every link's `a` and `d` segments to the wrist
+    /// centre (the end frame's origin), then `flange` along the end frame's z axis; segment
+    /// lengths are the non-zero `|a_{i-1}|` and `|d_i|` of the Puma560.
+    #[test]
+    fn polyline_follows_the_links() {
+        let robot = RobotModel::puma560();
+        let q = [0.5821, -0.3805, -0.8168, 0.6283, -0.9390, 0.2531];
+        let mut ws = FkWorkspace::new(&robot);
+        let line = arm_polyline(&robot, fk_frames(&robot, &q, &mut ws), 0.06);
+        let end = fk_end(&robot, &q);
+        let wrist = line[line.len() - 2];
+        for k in 0..3 {
+            assert!((wrist[k] - end[(k, 3)]).abs() < 1e-12);
+            let tip = wrist[k] + 0.06 * end[(k, 2)];
+            assert!((line[line.len() - 1][k] - tip).abs() < 1e-12);
+        }
+        let lengths: Vec<f64> = line
+            .windows(2)
+            .map(|w| {
+                (0..3)
+                    .map(|k| (w[1][k] - w[0][k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .collect();
+        let mut expected: Vec<f64> = robot
+            .links
+            .iter()
+            .flat_map(|l| [l.a_prev.abs(), l.d.abs()])
+            .filter(|v| *v > 0.0)
+            .collect();
+        expected.push(0.06);
+        assert_eq!(lengths.len(), expected.len(), "{lengths:?}");
+        for (got, want) in lengths.iter().zip(&expected) {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+        assert_eq!(line[0], [0.0; 3]);
+    }
+
+    #[test]
+    fn palette_maps_greys_and_colours_exactly() {
+        let p = palette();
+        assert_eq!(p.len(), 256 * 3);
+        for (r, g, b) in [(255, 255, 255), (0, 0, 0), (255, 0, 0), (51, 102, 204)] {
+            let i = palette_index(r, g, b) as usize;
+            assert_eq!(&p[3 * i..3 * i + 3], &[r, g, b], "({r}, {g}, {b})");
+        }
+        let i = palette_index(128, 130, 127) as usize;
+        assert!((p[3 * i] as i32 - 128).abs() <= 4);
+    }
+}
