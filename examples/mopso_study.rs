@@ -1,4 +1,4 @@
-//! The optimiser studies of BENCHMARKS-mopso.md, reproducible.
+//! The optimiser studies of BENCHMARKS.md ("Optimiser"), reproducible.
 //!
 //! * `cargo run --release --example mopso_study -- zdt [SEEDS]`: improved vs traditional MOPSO on
 //!   ZDT1-4, ZDT6 and DTLZ2 at 25,000 evaluations (population 100, 249 iterations after the
