@@ -49,5 +49,11 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    // No plots: criterion's SVG plotting fails on this machine's fonts, and the figures are
+    // what matters.
+    config = Criterion::default().without_plots();
+    targets = bench
+}
 criterion_main!(benches);

@@ -140,7 +140,7 @@ impl GpuProblemData {
             ));
         }
         let rows = via.len() / n;
-        if via.len() % n != 0 || rows < 2 || rows > MAX_VIA {
+        if via.len() % n != 0 || !(2..=MAX_VIA).contains(&rows) {
             return Err(Error::invalid(
                 "via points",
                 format!(

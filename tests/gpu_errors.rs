@@ -1,0 +1,86 @@
+//! wgpu failures become `Error::Gpu` with a message (never a panic): a validation error, an
+//! impossible allocation and a bad shader, each captured by `GpuContext::scoped`; and problems
+//! beyond the documented maxima are refused before any GPU work.
+#![cfg(feature = "gpu")]
+
+mod gpu_support;
+
+use trajswarm::Error;
+use trajswarm::eval::gpu::{GpuProblemData, MAX_JOINTS, MAX_VIA};
+use trajswarm::robot::RobotModel;
+
+#[test]
+fn wgpu_errors_become_gpu_errors() {
+    let Some(ctx) = gpu_support::context("wgpu_errors_become_gpu_errors") else {
+        return;
+    };
+    let device = &ctx.device;
+    // MAP_READ cannot be combined with STORAGE: a validation error.
+    let err = ctx
+        .scoped("bad buffer", || {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: 256,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            })
+        })
+        .expect_err("invalid usage");
+    assert!(
+        matches!(err, Error::Gpu { .. }) && err.to_string().contains("bad buffer"),
+        "{err}"
+    );
+    // A buffer above max_buffer_size.
+    let too_big = ctx.limits().max_buffer_size.saturating_add(4);
+    let err = ctx
+        .scoped("huge buffer", || {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: too_big,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            })
+        })
+        .expect_err("too large");
+    assert!(err.to_string().contains("huge buffer"), "{err}");
+    // WGSL that does not compile.
+    let err = ctx
+        .scoped("bad shader", || {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: None,
+                source: wgpu::ShaderSource::Wgsl("fn main( {".into()),
+            })
+        })
+        .expect_err("parse error");
+    assert!(err.to_string().contains("bad shader"), "{err}");
+    // The context stays usable: the real pipelines still build.
+    ctx.pipelines().expect("pipelines after captured errors");
+}
+
+#[test]
+fn problems_beyond_the_maxima_are_refused() {
+    let robot = RobotModel::puma560();
+    let via = |count: usize| vec![vec![0.1; robot.dof()]; count];
+    let err = GpuProblemData::new(&robot, &via(MAX_VIA + 1), 40).expect_err("too many via");
+    assert!(err.to_string().contains(&MAX_VIA.to_string()), "{err}");
+    GpuProblemData::new(&robot, &via(MAX_VIA), 40).expect("MAX_VIA via points");
+    GpuProblemData::new(&robot, &via(1), 40).expect_err("one via point");
+    GpuProblemData::new(&robot, &via(3), 1).expect_err("one sample per span");
+    let mut big = robot.clone();
+    while big.dof() <= MAX_JOINTS {
+        big.links.push(robot.links[5].clone());
+        for l in [
+            &mut big.limits.angle,
+            &mut big.limits.velocity,
+            &mut big.limits.acceleration,
+            &mut big.limits.torque,
+        ] {
+            l.push(1.0);
+        }
+    }
+    let err = GpuProblemData::new(&big, &vec![vec![0.0; big.dof()]; 3], 40).expect_err("9 joints");
+    assert!(err.to_string().contains("joints"), "{err}");
+    let mut bad = via(3);
+    bad[1][2] = f64::NAN;
+    GpuProblemData::new(&robot, &bad, 40).expect_err("NaN via point");
+}
