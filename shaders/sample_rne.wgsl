@@ -5,7 +5,8 @@
 // maxima are refined by the vertex of the parabola through three consecutive samples wherever
 // that parabola is concave with its vertex inside the three samples (O((h/S)^3) error); torque
 // maxima by successive parabolic interpolation on the true torque from the best sample, as the
-// CPU does (REFINE_STEPS Newton-Euler calls per joint and span beyond the three that start it).
+// CPU does (REFINE_STEPS Newton-Euler calls per joint and span, plus three to start it when the
+// best sample is not the centre of a concave window).
 //
 // Every loop over joints runs to the constant MAX_JOINTS with an `if (j < n)` guard, and every
 // private array is indexed by the loop variable alone, so that compilers unroll the loops and
@@ -122,6 +123,9 @@ var<private> prev2: array<f32, 4u * MAX_JOINTS>;
 /// through it and its neighbours, or the sample) and the index of that sample.
 var<private> best_score: array<f32, MAX_JOINTS>;
 var<private> best_k: array<u32, MAX_JOINTS>;
+/// Per joint: |tau| at best_k - 1, best_k, best_k + 1 when the best score came from a window
+/// (w = 1), so the refinement need not recompute them.
+var<private> best_window: array<vec4<f32>, MAX_JOINTS>;
 
 /// Successive parabolic steps on the true |tau_j| after the sampling.
 const REFINE_STEPS: u32 = 3u;
@@ -209,6 +213,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             if (k == 0u || a > best_score[j]) {
                 best_score[j] = a;
                 best_k[j] = k;
+                best_window[j].w = 0.0;
             }
             if (k >= 2u) {
                 let a0 = prev2[qi];
@@ -219,6 +224,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                     if (score > best_score[j]) {
                         best_score[j] = score;
                         best_k[j] = k - 1u;
+                        best_window[j] = vec4<f32>(a0, a1, a, 1.0);
                     }
                 }
             }
@@ -234,11 +240,14 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     for (var jr = 0u; jr < n; jr++) {
         let kc = clamp(best_k[jr], 1u, ns - 1u);
         var x = vec3<f32>(f32(kc - 1u), f32(kc), f32(kc + 1u)) * inv_ns;
-        var f = vec3<f32>(
-            torque_at(base, n, x.x, ih, jr),
-            torque_at(base, n, x.y, ih, jr),
-            torque_at(base, n, x.z, ih, jr),
-        );
+        var f = best_window[jr].xyz;
+        if (best_window[jr].w == 0.0) {
+            f = vec3<f32>(
+                torque_at(base, n, x.x, ih, jr),
+                torque_at(base, n, x.y, ih, jr),
+                torque_at(base, n, x.z, ih, jr),
+            );
+        }
         for (var step = 0u; step < REFINE_STEPS; step++) {
             // Vertex of the parabola through the three points (x sorted ascending).
             let d10 = (f.y - f.x) / (x.y - x.x);
