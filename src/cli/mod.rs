@@ -2,9 +2,13 @@
 
 mod bench;
 mod eval;
+mod export;
+mod front_files;
 mod jsonl;
+mod plan;
 mod robot_tools;
 mod scenario;
+mod select;
 
 use std::process::ExitCode;
 
@@ -29,12 +33,19 @@ enum Command {
     /// Evaluate trajectories of a scenario, JSON Lines: {"times":[..]} or {"dt":[..]} (optional
     /// "via") -> {"objectives":[S1,S2,S3],"feasible":..,"ratios":{..}}; or one with --times/--dt.
     Eval(eval::EvalArgs),
+    /// Optimise a scenario (default: the paper's) or a benchmark problem (--problem) with the
+    /// MOPSO; writes front.json, front.csv and history.csv and prints a summary.
+    Plan(plan::PlanArgs),
     /// Evaluations per second of the CPU and GPU backends at several swarm sizes, and the
     /// share of a generation spent in the archive update.
     Bench(bench::BenchArgs),
     /// Scenario files: `scenario show` prints the paper scenario as a starting point.
     #[command(subcommand)]
     Scenario(scenario::ScenarioCommand),
+    /// Choose one solution of a front file: knee, weighted, ideal (TOPSIS) or constrained.
+    Select(select::SelectCmd),
+    /// Sample a trajectory at a control rate and write t, q, qd, qdd, qddd, tau (CSV or JSON).
+    Export(export::ExportCmd),
 }
 
 /// Parses the command line, runs the subcommand, and turns an error into a message on stderr
@@ -46,18 +57,26 @@ pub fn main() -> ExitCode {
         Command::Ik(args) => robot_tools::ik(&args),
         Command::Rne(args) => robot_tools::rne_tool(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Plan(args) => plan::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Scenario(cmd) => scenario::run(&cmd),
+        Command::Select(args) => select::run(&args),
+        Command::Export(args) => export::run(&args),
     }
 }
 
-/// Prints `err` (with its causes) on stderr as `trajswarm: ...` and returns exit status 1.
-#[allow(dead_code)]
+/// Prints `err` on stderr as `trajswarm: ...`, followed by those of its causes that its own
+/// message does not already include, and returns exit status 1.
 fn fail(err: &crate::Error) -> ExitCode {
-    eprintln!("trajswarm: {err}");
+    let mut text = err.to_string();
+    eprintln!("trajswarm: {text}");
     let mut source = std::error::Error::source(err);
     while let Some(s) = source {
-        eprintln!("  caused by: {s}");
+        let cause = s.to_string();
+        if !text.contains(&cause) {
+            eprintln!("  caused by: {cause}");
+            text.push_str(&cause);
+        }
         source = s.source();
     }
     ExitCode::FAILURE

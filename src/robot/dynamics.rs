@@ -13,6 +13,7 @@
 use nalgebra::DMatrix;
 
 use super::model::RobotModel;
+use super::trig::sin_cos;
 use super::vec3::{V3, add, cross, mat_vec, rot_to_next, rot_to_prev, scale};
 
 /// Per-link constants of the Newton–Euler recursion, precomputed from the model.
@@ -33,6 +34,8 @@ struct LinkConst {
     mpc: V3,
     /// Inertia about the COM, axes of {i}, as a symmetric matrix [kg·m²].
     inertia: [V3; 3],
+    /// Whether the products of inertia are all zero (then only the diagonal is used).
+    diagonal: bool,
     /// Link-side armature `G² Jm` [kg·m²] (0 unless the model includes motor inertia).
     armature: f64,
 }
@@ -73,6 +76,7 @@ impl RneWorkspace {
                     pc: l.com,
                     mpc: scale(l.mass, l.com),
                     inertia: [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]],
+                    diagonal: ixy == 0.0 && iyz == 0.0 && ixz == 0.0,
                     armature: if model.include_motor_inertia {
                         l.gear_ratio * l.gear_ratio * l.motor_inertia
                     } else {
@@ -118,8 +122,11 @@ fn newton_euler(
     with_gravity: bool,
     tau: &mut [f64],
 ) {
+    // Slices of length n let the compiler drop the bounds checks below.
     let n = ws.links.len();
-    let (links, cs, force, moment) = (&ws.links, &mut ws.cs, &mut ws.force, &mut ws.moment);
+    let (links, cs) = (&ws.links[..n], &mut ws.cs[..n]);
+    let (force, moment) = (&mut ws.force[..n], &mut ws.moment[..n]);
+    let (q, qd, qdd, tau) = (&q[..n], &qd[..n], &qdd[..n], &mut tau[..n]);
     // Outward iteration, i: 0 -> n-1 (eq. 24-29), in frame {i}.
     let mut w: V3 = [0.0; 3];
     let mut wd: V3 = [0.0; 3];
@@ -130,7 +137,7 @@ fn newton_euler(
     };
     for i in 0..n {
         let l = &links[i];
-        let (s, c) = (q[i] + l.offset).sin_cos();
+        let (s, c) = sin_cos(q[i] + l.offset);
         cs[i] = (c, s);
         let (qdi, qddi) = (qd[i], qdd[i]);
         // eq. 26: linear acceleration of origin i, computed in {i-1} then rotated.
@@ -146,7 +153,16 @@ fn newton_euler(
             add(cross(wd, l.mpc), cross(w, cross(w, l.mpc))),
             scale(l.m, vd),
         );
-        moment[i] = add(mat_vec(&l.inertia, wd), cross(w, mat_vec(&l.inertia, w)));
+        let (iwd, iw) = if l.diagonal {
+            let d = [l.inertia[0][0], l.inertia[1][1], l.inertia[2][2]];
+            (
+                [d[0] * wd[0], d[1] * wd[1], d[2] * wd[2]],
+                [d[0] * w[0], d[1] * w[1], d[2] * w[2]],
+            )
+        } else {
+            (mat_vec(&l.inertia, wd), mat_vec(&l.inertia, w))
+        };
+        moment[i] = add(iwd, cross(w, iw));
     }
     // Inward iteration, i: n-1 -> 0 (eq. 30-32), in frame {i}.
     let mut f: V3 = [0.0; 3];
@@ -218,12 +234,11 @@ pub fn mass_matrix(model: &RobotModel, ws: &mut RneWorkspace, q: &[f64]) -> DMat
     let mut m = DMatrix::zeros(n, n);
     let zeros = std::mem::take(&mut ws.zeros);
     let mut unit = std::mem::take(&mut ws.unit);
-    let mut col = vec![0.0; n];
-    for j in 0..n {
+    // Column-major storage: column j is the slice [j·n, (j+1)·n).
+    for (j, col) in m.as_mut_slice().chunks_exact_mut(n).enumerate() {
         unit[j] = 1.0;
-        newton_euler(ws, q, &zeros, &unit, false, &mut col);
+        newton_euler(ws, q, &zeros, &unit, false, col);
         unit[j] = 0.0;
-        m.column_mut(j).copy_from_slice(&col);
     }
     ws.zeros = zeros;
     ws.unit = unit;

@@ -110,9 +110,15 @@ fn quadratic_roots_in(a: f64, b: f64, c: f64, h: f64, out: &mut [f64; 2]) -> usi
 
 /// A root of `f` in `[a, b]` where `f(a)` and `f(b)` have opposite signs; `f` returns the value
 /// and the derivative. Newton steps, with bisection whenever a step leaves the bracket.
-fn bracketed_root(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64) -> f64 {
-    let tol = 1e-15 * (b - a).max(a.abs().max(b.abs()));
-    let mut x = 0.5 * (a + b);
+/// Stops when a step is below `1e-10` of the bracket: at a root of the derivative the value
+/// of the quantity itself is then exact to `~1e-20` relative.
+fn bracketed_root(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64, fb: f64) -> f64 {
+    let tol = 1e-10 * (b - a);
+    // Start from the secant (regula falsi) point.
+    let mut x = a - fa * (b - a) / (fb - fa);
+    if !(x > a && x < b) {
+        x = 0.5 * (a + b);
+    }
     for _ in 0..100 {
         let (fx, dfx) = f(x);
         if fx == 0.0 {
@@ -153,7 +159,7 @@ fn monotone_roots<const N: usize>(
                 out[n] = w[0];
                 n += 1;
             } else if (fa > 0.0) != (fb > 0.0) && fb != 0.0 {
-                out[n] = bracketed_root(f, w[0], w[1], fa);
+                out[n] = bracketed_root(f, w[0], w[1], fa, fb);
                 n += 1;
             }
         }
@@ -172,10 +178,9 @@ pub fn kinematic_maxima_into(spline: &QuinticBSpline, out: &mut KinematicMaxima)
     out.angle.reset(n);
     out.velocity.reset(n);
     out.acceleration.reset(n);
-    let times = spline.times();
-    for span in 0..spline.n_spans() {
+    let m = spline.n_spans();
+    for (span, &t0) in spline.times()[..m].iter().enumerate() {
         let h = spline.span_length(span);
-        let t0 = times[span];
         for j in 0..n {
             let c: &[f64; N_COEF] = spline.span_coefficients(span, j);
             let at = |s: f64| eval_poly(c, s);
@@ -276,12 +281,34 @@ pub struct TorqueScratch {
     qdd: Vec<f64>,
     tau: Vec<f64>,
     /// `|τ|` per sample, `n_samples × n`.
-    abs_tau: Vec<f64>,
+    pub(crate) abs_tau: Vec<f64>,
     /// Sample times [s].
-    t: Vec<f64>,
+    pub(crate) t: Vec<f64>,
 }
 
 impl TorqueScratch {
+    /// Starts a new trajectory: no samples, maxima reset to `n` joints.
+    pub(crate) fn begin(&mut self, n: usize, out: &mut JointMaxima) {
+        out.reset(n);
+        self.abs_tau.clear();
+        self.t.clear();
+    }
+
+    /// Records the torques `tau` [N·m] of the sample at time `t` [s] (and updates `out`).
+    #[inline]
+    pub(crate) fn push_sample(
+        &mut self,
+        t: f64,
+        tau: impl Iterator<Item = f64>,
+        out: &mut JointMaxima,
+    ) {
+        self.t.push(t);
+        for (j, v) in tau.enumerate() {
+            self.abs_tau.push(v.abs());
+            out.update(j, v, t);
+        }
+    }
+
     /// Scratch for `n` joints and up to `n_samples` samples.
     pub fn new(n: usize, n_samples: usize) -> Self {
         Self {
@@ -358,21 +385,32 @@ pub fn torque_maxima_into<F>(
 {
     let n = spline.n_joints();
     let n_samples = sampling.n_samples(spline.n_spans());
-    out.reset(n);
-    ws.abs_tau.clear();
-    ws.t.clear();
+    ws.begin(n, out);
     let times = spline.times();
     for k in 0..n_samples {
         let (span, s) = sampling.sample_point(spline, k);
         spline.kinematics_in_span(span, s, &mut ws.q, &mut ws.qd, &mut ws.qdd);
         dynamics(&ws.q, &ws.qd, &ws.qdd, &mut ws.tau);
-        let t = times[span] + s;
-        ws.t.push(t);
-        for (j, &v) in ws.tau.iter().enumerate() {
-            ws.abs_tau.push(v.abs());
-            out.update(j, v, t);
-        }
+        let tau = std::mem::take(&mut ws.tau);
+        ws.push_sample(times[span] + s, tau.iter().copied(), out);
+        ws.tau = tau;
     }
+    refine_torque_maxima(spline, sampling, ws, dynamics, out);
+}
+
+/// The refinement phase of [`torque_maxima_into`], on the samples already in `ws` (and their
+/// maxima in `out`): for each joint, parabolic steps around the best-scoring sampled peak.
+pub(crate) fn refine_torque_maxima<F>(
+    spline: &QuinticBSpline,
+    sampling: TorqueSampling,
+    ws: &mut TorqueScratch,
+    mut dynamics: F,
+    out: &mut JointMaxima,
+) where
+    F: FnMut(&[f64], &[f64], &[f64], &mut [f64]),
+{
+    let n = spline.n_joints();
+    let n_samples = ws.t.len();
     if sampling.refine_steps == 0 || n_samples < 3 {
         return;
     }
@@ -466,8 +504,7 @@ mod tests {
             .iter()
             .enumerate()
         {
-            for j in 0..2 {
-                let (exact, sampled) = (m.max_abs[j], scan[cat][j]);
+            for (j, (&exact, &sampled)) in m.max_abs.iter().zip(&scan[cat]).enumerate() {
                 assert!(
                     exact >= sampled - 1e-13,
                     "cat {cat} joint {j}: {exact} < {sampled}"

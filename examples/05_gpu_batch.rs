@@ -2,7 +2,7 @@
 //! adapter, the set-up times, the time per generation and the first rows next to the float64
 //! CPU evaluation of the same particles.
 //!
-//! `cargo run --release --example 03_gpu_batch -- [particles]` (default 1000)
+//! `cargo run --release --example 05_gpu_batch -- [particles]` (default 1000)
 
 use std::sync::Arc;
 use std::time::Instant;
