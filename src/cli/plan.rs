@@ -255,13 +255,17 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
                     ..outcome.config.clone()
                 };
                 let lower = problem.lower_bounds();
-                let (result, seconds) =
-                    optimise(&cfg, evaluator.as_mut(), lower, problem.upper_bounds())?;
+                let (result, seconds) = optimise(
+                    &cfg,
+                    selected.evaluator.as_mut(),
+                    lower,
+                    problem.upper_bounds(),
+                )?;
                 extra.push((variant, seed, result, seconds));
             }
         }
     }
-    drop(evaluator); // it borrows `problem`, which moves into the pictures
+    drop(selected); // it borrows `problem`, which moves into the pictures
     let opts = ReportOptions {
         svg: args.svg,
         report: args.report,
