@@ -57,18 +57,18 @@ fn oracle_splines_objectives_and_ratios() {
             .enumerate()
         {
             let want = floats(&feas[key]["ratio"]);
-            for j in 0..n {
+            assert_eq!(want.len(), n, "{name} {key}: joints");
+            for (j, &w) in want.iter().enumerate() {
                 let got = out.constraints[kind * n + j] + 1.0;
-                let e = (got - want[j]).abs();
+                let e = (got - w).abs();
                 worst_ratio = worst_ratio.max(e);
                 assert!(
                     e < 1e-3,
-                    "{name} {key} joint {}: ratio gpu {got} vs {}",
-                    j + 1,
-                    want[j]
+                    "{name} {key} joint {}: ratio gpu {got} vs {w}",
+                    j + 1
                 );
-                feasible &= want[j] <= 1.0;
-                near_boundary |= (want[j] - 1.0).abs() < 1e-3;
+                feasible &= w <= 1.0;
+                near_boundary |= (w - 1.0).abs() < 1e-3;
             }
         }
         assert_eq!(
