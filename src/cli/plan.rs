@@ -255,8 +255,12 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
                     ..outcome.config.clone()
                 };
                 let lower = problem.lower_bounds();
-                let (result, seconds) =
-                    optimise(&cfg, selected.evaluator.as_mut(), lower, problem.upper_bounds())?;
+                let (result, seconds) = optimise(
+                    &cfg,
+                    selected.evaluator.as_mut(),
+                    lower,
+                    problem.upper_bounds(),
+                )?;
                 extra.push((variant, seed, result, seconds));
             }
         }
