@@ -1,30 +1,13 @@
 //! `trajswarm eval` and `trajswarm scenario show`, run as the built binary, and bad scenario files.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
 
 use serde_json::Value;
 use trajswarm::Error;
 use trajswarm::scenario::{PAPER_TOML, Scenario};
 
-/// Runs `trajswarm <args>` with `input` on stdin; returns (success, stdout, stderr).
-fn run(args: &[&str], input: &str) -> (bool, String, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_trajswarm"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("binary starts");
-    let _ = child.stdin.take().unwrap().write_all(input.as_bytes());
-    let out = child.wait_with_output().unwrap();
-    (
-        out.status.success(),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
+mod cli_support;
+use cli_support::run;
 
 fn json_lines(s: &str) -> Vec<Value> {
     s.lines()

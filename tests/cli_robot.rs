@@ -1,32 +1,17 @@
 //! The `fk`, `ik` and `rne` JSON Lines tools, run as the built binary.
 
-use std::io::Write;
-use std::process::{Command, Stdio};
-
 use serde_json::Value;
+
+mod cli_support;
 
 /// Runs `trajswarm <args>` with `input` on stdin; returns (success, stdout lines, stderr).
 fn run(args: &[&str], input: &str) -> (bool, Vec<Value>, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_trajswarm"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("binary starts");
-    // The tool may exit before reading (a bad robot file): a broken pipe is fine.
-    let _ = child.stdin.take().unwrap().write_all(input.as_bytes());
-    let out = child.wait_with_output().unwrap();
-    let lines = String::from_utf8(out.stdout)
-        .unwrap()
+    let (ok, stdout, stderr) = cli_support::run(args, input);
+    let lines = stdout
         .lines()
         .map(|l| serde_json::from_str(l).expect("every output line is JSON"))
         .collect();
-    (
-        out.status.success(),
-        lines,
-        String::from_utf8(out.stderr).unwrap(),
-    )
+    (ok, lines, stderr)
 }
 
 fn nums(v: &Value) -> Vec<f64> {
