@@ -100,13 +100,7 @@ fn zdt(seeds: u64) {
         "| problem | improved IGD median (min–max) | spacing | front | traditional IGD median (min–max) | spacing | front |"
     );
     println!("|---|---|---|---|---|---|---|");
-    for kind in [
-        ZdtKind::Zdt1,
-        ZdtKind::Zdt2,
-        ZdtKind::Zdt3,
-        ZdtKind::Zdt4,
-        ZdtKind::Zdt6,
-    ] {
+    for kind in ZdtKind::ALL {
         let p = Zdt::new(kind);
         benchmark(&p, &p.true_front(1000), seeds);
     }

@@ -36,6 +36,17 @@ pub enum ZdtKind {
     Zdt6,
 }
 
+impl ZdtKind {
+    /// All five, in order.
+    pub const ALL: [ZdtKind; 5] = [
+        ZdtKind::Zdt1,
+        ZdtKind::Zdt2,
+        ZdtKind::Zdt3,
+        ZdtKind::Zdt4,
+        ZdtKind::Zdt6,
+    ];
+}
+
 /// A ZDT problem: 2 objectives, no constraints.
 #[derive(Clone, Debug)]
 pub struct Zdt {
@@ -223,13 +234,7 @@ mod tests {
 
     #[test]
     fn true_fronts_are_on_g_equals_one() {
-        for kind in [
-            ZdtKind::Zdt1,
-            ZdtKind::Zdt2,
-            ZdtKind::Zdt3,
-            ZdtKind::Zdt4,
-            ZdtKind::Zdt6,
-        ] {
+        for kind in ZdtKind::ALL {
             let p = Zdt::new(kind);
             let front = p.true_front(200);
             assert!(front.len() / 2 >= 150, "{kind:?}: {}", front.len() / 2);
