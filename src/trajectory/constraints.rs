@@ -12,7 +12,8 @@
 //! monotone, giving the roots of `q̇` the same way. The candidates (span ends and all the roots of
 //! the derivatives) include every local extremum, so the maxima are the continuous ones up to
 //! rounding; a root found to `δ` changes the value only by `O(δ²)` (the derivative vanishes
-//! there).
+//! there). Spans whose Bernstein bound shows that a quantity cannot exceed its maximum so far
+//! skip that search (same result, most spans skip most of it).
 //!
 //! ## Torque maxima: sampled and refined
 //!
@@ -172,61 +173,162 @@ fn monotone_roots<const N: usize>(
     n
 }
 
+/// Bound on `|p(s)|` over `s ∈ [0, h]` for `p(s) = Σ_k a_k s^k` (degree `a.len() - 1 <= 5`):
+/// the largest Bernstein coefficient on `[0, h]` (the polynomial lies in their convex hull),
+/// plus `1e-12 Σ_k |a_k| h^k`, far above the rounding of either the bound or a Horner value.
+fn bernstein_bound(a: &[f64], h: f64) -> f64 {
+    const BINOM: [[f64; N_COEF]; N_COEF] = [
+        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+        [1.0, 2.0, 1.0, 0.0, 0.0, 0.0],
+        [1.0, 3.0, 3.0, 1.0, 0.0, 0.0],
+        [1.0, 4.0, 6.0, 4.0, 1.0, 0.0],
+        [1.0, 5.0, 10.0, 10.0, 5.0, 1.0],
+    ];
+    let d = a.len() - 1;
+    let mut w = [0.0; N_COEF];
+    let (mut hk, mut abs_sum) = (1.0, 0.0);
+    for k in 0..=d {
+        let t = a[k] * hk;
+        abs_sum += t.abs();
+        w[k] = t / BINOM[d][k];
+        hk *= h;
+    }
+    // b_i = Σ_k C(i, k) w_k, by repeated neighbour sums.
+    for j in 0..d {
+        for i in (j + 1..=d).rev() {
+            w[i] += w[i - 1];
+        }
+    }
+    w[..=d].iter().fold(0.0f64, |m, b| m.max(b.abs())) + 1e-12 * abs_sum
+}
+
 /// Exact maxima of `|q|`, `|q̇|`, `|q̈|` of every joint of `spline` into `out`.
+///
+/// The span ends are taken first; then, per joint, the span with the largest
+/// [`bernstein_bound`] of each quantity, then the others. Root isolation is skipped for a
+/// quantity in a span whose bound does not exceed the maximum found so far: no candidate
+/// there could raise it (maxima are replaced only by strictly larger values), so the result
+/// is the one the full search gives.
 pub fn kinematic_maxima_into(spline: &QuinticBSpline, out: &mut KinematicMaxima) {
     let n = spline.n_joints();
     out.angle.reset(n);
     out.velocity.reset(n);
     out.acceleration.reset(n);
     let m = spline.n_spans();
-    for (span, &t0) in spline.times()[..m].iter().enumerate() {
+    let times = spline.times();
+    for span in 0..m {
         let h = spline.span_length(span);
         for j in 0..n {
-            let c: &[f64; N_COEF] = spline.span_coefficients(span, j);
-            let at = |s: f64| eval_poly(c, s);
-            // Critical points of q̈: roots of q⃛ (quadratic).
-            let mut r3 = [0.0; 2];
-            let n3 = quadratic_roots_in(60.0 * c[5], 24.0 * c[4], 6.0 * c[3], h, &mut r3);
-            // Roots of q̈, isolated by the roots of q⃛.
-            let mut breaks = [0.0; 6];
-            breaks[1..=n3].copy_from_slice(&r3[..n3]);
-            breaks[n3 + 1] = h;
-            let mut r2 = [0.0; 3];
-            let n2 = monotone_roots(
-                |s| {
-                    let d = at(s);
-                    (d[2], d[3])
-                },
-                &breaks[..n3 + 2],
-                &mut r2,
-            );
-            // Roots of q̇, isolated by the roots of q̈.
-            breaks[1..=n2].copy_from_slice(&r2[..n2]);
-            breaks[n2 + 1] = h;
-            let mut r1 = [0.0; 4];
-            let n1 = monotone_roots(
-                |s| {
-                    let d = at(s);
-                    (d[1], d[2])
-                },
-                &breaks[..n2 + 2],
-                &mut r1,
-            );
-            // Candidates: span ends and the roots of all derivatives (a superset of the
-            // critical points of each quantity, so a near-tangent root missed by rounding
-            // still leaves its neighbourhood represented).
-            for &s in [0.0, h]
-                .iter()
-                .chain(&r3[..n3])
-                .chain(&r2[..n2])
-                .chain(&r1[..n1])
-            {
-                let d = at(s);
-                out.angle.update(j, d[0], t0 + s);
-                out.velocity.update(j, d[1], t0 + s);
-                out.acceleration.update(j, d[2], t0 + s);
+            let c = spline.span_coefficients(span, j);
+            for s in [0.0, h] {
+                out.update_all(j, eval_poly(c, s), times[span] + s);
             }
         }
+    }
+    for j in 0..n {
+        let bounds = |span: usize| {
+            let c = spline.span_coefficients(span, j);
+            let h = spline.span_length(span);
+            let vel = [c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4], 5.0 * c[5]];
+            let acc = [2.0 * c[2], 6.0 * c[3], 12.0 * c[4], 20.0 * c[5]];
+            [
+                bernstein_bound(c, h),
+                bernstein_bound(&vel, h),
+                bernstein_bound(&acc, h),
+            ]
+        };
+        // The likeliest span of each quantity's maximum first.
+        let mut first = [(0usize, f64::NEG_INFINITY); 3];
+        for span in 0..m {
+            for (f, b) in first.iter_mut().zip(bounds(span)) {
+                if b > f.1 {
+                    *f = (span, b);
+                }
+            }
+        }
+        let order = first.iter().map(|f| f.0).chain(0..m);
+        for (i, span) in order.enumerate() {
+            if first[..i.min(3)].iter().any(|f| f.0 == span) {
+                continue; // already searched
+            }
+            let [ba, bv, bacc] = bounds(span);
+            let need = [
+                ba > out.angle.max_abs[j],
+                bv > out.velocity.max_abs[j],
+                bacc > out.acceleration.max_abs[j],
+            ];
+            if need.contains(&true) {
+                span_extrema(spline, span, j, need[0], need[0] || need[1], out);
+            }
+        }
+    }
+}
+
+/// Root isolation on one span of joint `j` (see the module docs): the roots of `q⃛`, then of
+/// `q̈` when `roots2` (or `roots1`), then of `q̇` when `roots1`; every root found is a
+/// candidate for all three maxima.
+fn span_extrema(
+    spline: &QuinticBSpline,
+    span: usize,
+    j: usize,
+    roots1: bool,
+    roots2: bool,
+    out: &mut KinematicMaxima,
+) {
+    let t0 = spline.times()[span];
+    let h = spline.span_length(span);
+    let c: &[f64; N_COEF] = spline.span_coefficients(span, j);
+    let at = |s: f64| eval_poly(c, s);
+    // Critical points of q̈: roots of q⃛ (quadratic).
+    let mut r3 = [0.0; 2];
+    let n3 = quadratic_roots_in(60.0 * c[5], 24.0 * c[4], 6.0 * c[3], h, &mut r3);
+    let mut breaks = [0.0; 6];
+    let mut r2 = [0.0; 3];
+    let mut n2 = 0;
+    if roots2 || roots1 {
+        // Roots of q̈, isolated by the roots of q⃛.
+        breaks[1..=n3].copy_from_slice(&r3[..n3]);
+        breaks[n3 + 1] = h;
+        n2 = monotone_roots(
+            |s| {
+                let d = at(s);
+                (d[2], d[3])
+            },
+            &breaks[..n3 + 2],
+            &mut r2,
+        );
+    }
+    let mut r1 = [0.0; 4];
+    let mut n1 = 0;
+    if roots1 {
+        // Roots of q̇, isolated by the roots of q̈.
+        breaks[1..=n2].copy_from_slice(&r2[..n2]);
+        breaks[n2 + 1] = h;
+        n1 = monotone_roots(
+            |s| {
+                let d = at(s);
+                (d[1], d[2])
+            },
+            &breaks[..n2 + 2],
+            &mut r1,
+        );
+    }
+    // Candidates: the roots of all derivatives (a superset of the critical points of each
+    // quantity, so a near-tangent root missed by rounding still leaves its neighbourhood
+    // represented); the span ends were taken already.
+    for &s in r3[..n3].iter().chain(&r2[..n2]).chain(&r1[..n1]) {
+        out.update_all(j, at(s), t0 + s);
+    }
+}
+
+impl KinematicMaxima {
+    /// Offers `d = [q, q̇, q̈, _]` at time `t` [s] to joint `j`'s three maxima.
+    #[inline]
+    fn update_all(&mut self, j: usize, d: [f64; 4], t: f64) {
+        self.angle.update(j, d[0], t);
+        self.velocity.update(j, d[1], t);
+        self.acceleration.update(j, d[2], t);
     }
 }
 

@@ -3,9 +3,11 @@
 //! Every lane evaluates the same sample index of the same span (the layout of
 //! [`TorqueSampling`]) on its own trajectory: its own span lengths and polynomial coefficients.
 //! The spline evaluation and the Newton–Euler recursion are written as plain loops over
-//! `[f64; LANES]` arrays, which the compiler turns into SIMD instructions (compiled with AVX2 and
-//! FMA when the CPU has them, selected at run time; the arithmetic is the same IEEE operations
-//! in the same order either way, so the results do not depend on the CPU).
+//! `[f64; LANES]` arrays, which the compiler turns into SIMD instructions (compiled for
+//! AVX-512F or AVX2, each with FMA, when the CPU has them, selected at run time). Products
+//! followed by a sum are fused (`f64::mul_add`: one rounding, an FMA instruction there, a
+//! correctly rounded library call elsewhere), so the results are the same IEEE operations in
+//! the same order on every CPU and do not depend on which path ran.
 //!
 //! [`LaneDynamics`] is the Newton–Euler recursion of [`crate::robot::rne`] (paper eq. 24-32, the
 //! same steps in the same order) on lanes, with a polynomial `sin/cos`
@@ -18,6 +20,9 @@ use crate::robot::RobotModel;
 
 /// Trajectories evaluated together.
 pub const LANES: usize = 8;
+
+/// Lane coefficients per span and joint: `q` (6), `q̇` (5), `q̈` (4).
+const STRIDE: usize = N_COEF + 5 + 4;
 
 /// One `f64` per lane.
 pub type Lanes = [f64; LANES];
@@ -36,10 +41,6 @@ fn add(a: Lanes, b: Lanes) -> Lanes {
     zip(a, b, |x, y| x + y)
 }
 #[inline(always)]
-fn sub(a: Lanes, b: Lanes) -> Lanes {
-    zip(a, b, |x, y| x - y)
-}
-#[inline(always)]
 fn mul(a: Lanes, b: Lanes) -> Lanes {
     zip(a, b, |x, y| x * y)
 }
@@ -47,67 +48,86 @@ fn mul(a: Lanes, b: Lanes) -> Lanes {
 fn mulc(k: f64, a: Lanes) -> Lanes {
     a.map(|x| k * x)
 }
+/// `a · b + c`, fused (one rounding: `f64::mul_add`, an FMA instruction in the AVX2/AVX-512
+/// builds, which enable `fma`).
+#[inline(always)]
+fn fma(a: Lanes, b: Lanes, c: Lanes) -> Lanes {
+    std::array::from_fn(|l| a[l].mul_add(b[l], c[l]))
+}
+/// `a · b - c`, fused.
+#[inline(always)]
+fn fms(a: Lanes, b: Lanes, c: Lanes) -> Lanes {
+    std::array::from_fn(|l| a[l].mul_add(b[l], -c[l]))
+}
+/// `c - a · b`, fused.
+#[inline(always)]
+fn fnma(a: Lanes, b: Lanes, c: Lanes) -> Lanes {
+    std::array::from_fn(|l| (-a[l]).mul_add(b[l], c[l]))
+}
+/// `k · a + c` for a constant `k`, fused.
+#[inline(always)]
+fn fmac(k: f64, a: Lanes, c: Lanes) -> Lanes {
+    std::array::from_fn(|l| k.mul_add(a[l], c[l]))
+}
+/// `k · a - c` for a constant `k`, fused.
+#[inline(always)]
+fn fmsc(k: f64, a: Lanes, c: Lanes) -> Lanes {
+    std::array::from_fn(|l| k.mul_add(a[l], -c[l]))
+}
 #[inline(always)]
 fn add3(a: L3, b: L3) -> L3 {
     [add(a[0], b[0]), add(a[1], b[1]), add(a[2], b[2])]
 }
+/// `k · a + c` per component.
 #[inline(always)]
-fn scale3(k: Lanes, a: L3) -> L3 {
-    [mul(k, a[0]), mul(k, a[1]), mul(k, a[2])]
+fn fma3(k: Lanes, a: L3, c: L3) -> L3 {
+    [fma(k, a[0], c[0]), fma(k, a[1], c[1]), fma(k, a[2], c[2])]
 }
 #[inline(always)]
 fn cross3(a: L3, b: L3) -> L3 {
     [
-        sub(mul(a[1], b[2]), mul(a[2], b[1])),
-        sub(mul(a[2], b[0]), mul(a[0], b[2])),
-        sub(mul(a[0], b[1]), mul(a[1], b[0])),
+        fms(a[1], b[2], mul(a[2], b[1])),
+        fms(a[2], b[0], mul(a[0], b[2])),
+        fms(a[0], b[1], mul(a[1], b[0])),
     ]
 }
 /// `a × c` for a constant vector `c`.
 #[inline(always)]
 fn cross3c(a: L3, c: [f64; 3]) -> L3 {
     [
-        sub(mulc(c[2], a[1]), mulc(c[1], a[2])),
-        sub(mulc(c[0], a[2]), mulc(c[2], a[0])),
-        sub(mulc(c[1], a[0]), mulc(c[0], a[1])),
+        fmsc(c[2], a[1], mulc(c[1], a[2])),
+        fmsc(c[0], a[2], mulc(c[2], a[0])),
+        fmsc(c[1], a[0], mulc(c[0], a[1])),
     ]
 }
 /// `c × a` for a constant vector `c`.
 #[inline(always)]
 fn ccross3(c: [f64; 3], a: L3) -> L3 {
     [
-        sub(mulc(c[1], a[2]), mulc(c[2], a[1])),
-        sub(mulc(c[2], a[0]), mulc(c[0], a[2])),
-        sub(mulc(c[0], a[1]), mulc(c[1], a[0])),
+        fmsc(c[1], a[2], mulc(c[2], a[1])),
+        fmsc(c[2], a[0], mulc(c[0], a[2])),
+        fmsc(c[0], a[1], mulc(c[1], a[0])),
     ]
 }
 /// `M · v` for a constant 3×3 matrix (rows).
 #[inline(always)]
 fn mat_vec3(m: &[[f64; 3]; 3], v: L3) -> L3 {
-    let row = |r: &[f64; 3]| add(add(mulc(r[0], v[0]), mulc(r[1], v[1])), mulc(r[2], v[2]));
+    let row = |r: &[f64; 3]| fmac(r[2], v[2], fmac(r[1], v[1], mulc(r[0], v[0])));
     [row(&m[0]), row(&m[1]), row(&m[2])]
 }
 /// `RotZ(θ)ᵀ · RotX(α)ᵀ · v`: frame {i-1} to frame {i} (as `robot::vec3::rot_to_next`).
 #[inline(always)]
 fn rot_to_next(ca: f64, sa: f64, c: Lanes, s: Lanes, v: L3) -> L3 {
-    let u = add(mulc(ca, v[1]), mulc(sa, v[2]));
-    let z = add(mulc(-sa, v[1]), mulc(ca, v[2]));
-    [
-        add(mul(c, v[0]), mul(s, u)),
-        add(mul(zip(s, s, |x, _| -x), v[0]), mul(c, u)),
-        z,
-    ]
+    let u = fmac(ca, v[1], mulc(sa, v[2]));
+    let z = fmsc(ca, v[2], mulc(sa, v[1]));
+    [fma(c, v[0], mul(s, u)), fms(c, u, mul(s, v[0])), z]
 }
 /// `RotX(α) · RotZ(θ) · v`: frame {i} to frame {i-1} (as `robot::vec3::rot_to_prev`).
 #[inline(always)]
 fn rot_to_prev(ca: f64, sa: f64, c: Lanes, s: Lanes, v: L3) -> L3 {
-    let x = sub(mul(c, v[0]), mul(s, v[1]));
-    let y = add(mul(s, v[0]), mul(c, v[1]));
-    [
-        x,
-        sub(mulc(ca, y), mulc(sa, v[2])),
-        add(mulc(sa, y), mulc(ca, v[2])),
-    ]
+    let x = fms(c, v[0], mul(s, v[1]));
+    let y = fma(s, v[0], mul(c, v[1]));
+    [x, fmsc(ca, y, mulc(sa, v[2])), fmac(sa, y, mulc(ca, v[2]))]
 }
 
 /// `(sin x, cos x)` per lane: Cody–Waite reduction by π/2 (exact for `|x| < 2^20`), then the
@@ -139,10 +159,10 @@ pub fn sin_cos_lanes(x: Lanes) -> (Lanes, Lanes) {
         let q = (x[l] * std::f64::consts::FRAC_2_PI).round();
         let r = (x[l] - q * PIO2_HI) - q * PIO2_LO;
         let z = r * r;
-        let ps = ((((S[0] * z + S[1]) * z + S[2]) * z + S[3]) * z + S[4]) * z + S[5];
-        let pc = ((((C[0] * z + C[1]) * z + C[2]) * z + C[3]) * z + C[4]) * z + C[5];
-        let s = r + r * z * ps;
-        let c = 1.0 - 0.5 * z + z * z * pc;
+        let horner = |p: &[f64; 6]| p[1..].iter().fold(p[0], |acc, &k| acc.mul_add(z, k));
+        let (ps, pc) = (horner(&S), horner(&C));
+        let s = (r * z).mul_add(ps, r);
+        let c = (z * z).mul_add(pc, (-0.5f64).mul_add(z, 1.0));
         // Quadrant 0..3 of q (as f64, branch-free selects).
         let quad = q - 4.0 * (q * 0.25).floor();
         let odd = quad == 1.0 || quad == 3.0;
@@ -235,13 +255,14 @@ impl LaneDynamics {
             let rwd = rot_to_next(l.ca, l.sa, c, s, wd);
             w = [rw[0], rw[1], add(rw[2], qd[i])];
             wd = [
-                add(rwd[0], mul(rw[1], qd[i])),
-                sub(rwd[1], mul(rw[0], qd[i])),
+                fma(rw[1], qd[i], rwd[0]),
+                fnma(rw[0], qd[i], rwd[1]),
                 add(rwd[2], qdd[i]),
             ];
-            force[i] = add3(
+            force[i] = fma3(
+                splat(l.m),
+                vd,
                 add3(cross3c(wd, l.mpc), cross3(w, cross3c(w, l.mpc))),
-                scale3(splat(l.m), vd),
             );
             moment[i] = add3(mat_vec3(&l.inertia, wd), cross3(w, mat_vec3(&l.inertia, w)));
         }
@@ -265,7 +286,7 @@ impl LaneDynamics {
                 add3(add3(moment[i], rn), ccross3(l.pc, force[i])),
                 ccross3(p_next, rf),
             );
-            tau[i] = add(nm[2], mulc(l.armature, qdd[i]));
+            tau[i] = fmac(l.armature, qdd[i], nm[2]);
         }
     }
 }
@@ -273,7 +294,8 @@ impl LaneDynamics {
 /// Scratch for [`sample_torques_lanes`]: transposed span coefficients and lane states.
 #[derive(Clone, Debug, Default)]
 pub struct LaneScratch {
-    /// `coef[(span·n + joint)·N_COEF + k][lane]`.
+    /// `coef[(span·n + joint)·STRIDE + k][lane]`: the [`N_COEF`] coefficients of `q`, then
+    /// those of `q̇` (5) and `q̈` (4), in the local time of the span.
     coef: Vec<Lanes>,
     h: Vec<Lanes>,
     t0: Vec<Lanes>,
@@ -299,12 +321,13 @@ pub(crate) fn sample_torques_lanes(
 ) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F (just detected).
+        let fma = std::arch::is_x86_feature_detected!("fma");
+        if fma && std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F and FMA (just detected).
             return unsafe { sample_avx512(splines, sampling, dynamics, ls, scratch, out) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (just detected).
+        if fma && std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 and FMA (just detected).
             return unsafe { sample_avx2(splines, sampling, dynamics, ls, scratch, out) };
         }
     }
@@ -312,7 +335,7 @@ pub(crate) fn sample_torques_lanes(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,fma")]
 fn sample_avx512(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
@@ -325,7 +348,7 @@ fn sample_avx512(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn sample_avx2(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
@@ -348,7 +371,7 @@ fn sample_generic(
 ) {
     let (n, m) = (splines[0].n_joints(), splines[0].n_spans());
     ls.coef.clear();
-    ls.coef.resize(m * n * N_COEF, splat(0.0));
+    ls.coef.resize(m * n * STRIDE, splat(0.0));
     ls.h.clear();
     ls.h.resize(m, splat(0.0));
     ls.t0.clear();
@@ -358,8 +381,21 @@ fn sample_generic(
             ls.h[span][lane] = sp.span_length(span);
             ls.t0[span][lane] = sp.times()[span];
             for j in 0..n {
-                for (k, &c) in sp.span_coefficients(span, j).iter().enumerate() {
-                    ls.coef[(span * n + j) * N_COEF + k][lane] = c;
+                let c = sp.span_coefficients(span, j);
+                let derived = [
+                    c[1],
+                    2.0 * c[2],
+                    3.0 * c[3],
+                    4.0 * c[4],
+                    5.0 * c[5],
+                    2.0 * c[2],
+                    6.0 * c[3],
+                    12.0 * c[4],
+                    20.0 * c[5],
+                ];
+                let dst = &mut ls.coef[(span * n + j) * STRIDE..][..STRIDE];
+                for (d, &v) in dst.iter_mut().zip(c.iter().chain(&derived)) {
+                    d[lane] = v;
                 }
             }
         }
@@ -390,33 +426,17 @@ fn sample_generic(
             (span, ls.h[span].map(|h| h * i / k_per as f64))
         };
         for j in 0..n {
-            let c = &ls.coef[(span * n + j) * N_COEF..][..N_COEF];
-            let (c0, c1, c2, c3, c4, c5) = (c[0], c[1], c[2], c[3], c[4], c[5]);
-            let horner = |a: [Lanes; 6]| {
-                let mut acc = a[5];
-                for coef in a[..5].iter().rev() {
-                    acc = add(mul(acc, s), *coef);
-                }
-                acc
+            let c = &ls.coef[(span * n + j) * STRIDE..][..STRIDE];
+            // Horner from the highest coefficient.
+            let horner = |a: &[Lanes]| {
+                a[..a.len() - 1]
+                    .iter()
+                    .rev()
+                    .fold(a[a.len() - 1], |acc, k| fma(acc, s, *k))
             };
-            ls.q[j] = horner([c0, c1, c2, c3, c4, c5]);
-            let z = splat(0.0);
-            ls.qd[j] = horner([
-                c1,
-                mulc(2.0, c2),
-                mulc(3.0, c3),
-                mulc(4.0, c4),
-                mulc(5.0, c5),
-                z,
-            ]);
-            ls.qdd[j] = horner([
-                mulc(2.0, c2),
-                mulc(6.0, c3),
-                mulc(12.0, c4),
-                mulc(20.0, c5),
-                z,
-                z,
-            ]);
+            ls.q[j] = horner(&c[..N_COEF]);
+            ls.qd[j] = horner(&c[N_COEF..N_COEF + 5]);
+            ls.qdd[j] = horner(&c[N_COEF + 5..]);
         }
         dynamics.torques(&ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
         let t = add(ls.t0[span], s);
