@@ -19,7 +19,6 @@
 use crate::error::{Error, Result};
 use crate::problem::Problem;
 use crate::robot::{JointLimits, RneWorkspace, RobotModel, rne};
-use crate::trajectory::constraints::refine_torque_maxima;
 use crate::trajectory::lanes::{LANES, LaneDynamics, LaneScratch, sample_torques_lanes};
 use crate::trajectory::{
     BoundaryConditions, JointMaxima, KinematicMaxima, Objectives, QuinticBSpline, TorqueSampling,
@@ -442,8 +441,8 @@ impl Problem for TrajectoryProblem {
     }
 
     /// The batched path: groups of [`LANES`] trajectories share the structure-of-arrays torque
-    /// sampling ([`crate::trajectory::lanes`]); fits, objectives, kinematic maxima and the
-    /// torque refinement run per trajectory. Each row's result is independent of the batch
+    /// sampling and refinement ([`crate::trajectory::lanes`]); fits, objectives and kinematic
+    /// maxima run per trajectory. Each row's result is independent of the batch
     /// (the lanes never mix), and agrees with [`Problem::evaluate`] to rounding (the lane
     /// `sin/cos` and Newton–Euler are tested against the scalar ones at 1e-12).
     fn evaluate_batch(
@@ -494,14 +493,6 @@ impl Problem for TrajectoryProblem {
                     continue;
                 }
                 let spline = &b.splines[lane];
-                let (robot, rne_ws) = (&self.robot, &mut ws.rne);
-                refine_torque_maxima(
-                    spline,
-                    self.sampling,
-                    &mut b.scratch[lane],
-                    |q, qd, qdd, tau| rne(robot, rne_ws, q, qd, qdd, tau),
-                    &mut b.torque[lane],
-                );
                 objectives_into(spline, &mut ws.objectives);
                 kinematic_maxima_into(spline, &mut ws.kinematic);
                 obj.copy_from_slice(&ws.objectives.as_array());

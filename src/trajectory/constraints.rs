@@ -56,7 +56,7 @@ impl JointMaxima {
     }
 
     #[inline]
-    fn update(&mut self, j: usize, value: f64, t: f64) {
+    pub(crate) fn update(&mut self, j: usize, value: f64, t: f64) {
         let v = value.abs();
         if v > self.max_abs[j] {
             self.max_abs[j] = v;
@@ -217,12 +217,12 @@ pub fn kinematic_maxima_into(spline: &QuinticBSpline, out: &mut KinematicMaxima)
     out.acceleration.reset(n);
     let m = spline.n_spans();
     let times = spline.times();
-    for span in 0..m {
+    for (span, &t0) in times[..m].iter().enumerate() {
         let h = spline.span_length(span);
         for j in 0..n {
             let c = spline.span_coefficients(span, j);
             for s in [0.0, h] {
-                out.update_all(j, eval_poly(c, s), times[span] + s);
+                out.update_all(j, eval_poly(c, s), t0 + s);
             }
         }
     }
@@ -512,15 +512,37 @@ pub(crate) fn refine_torque_maxima<F>(
     F: FnMut(&[f64], &[f64], &[f64], &mut [f64]),
 {
     let n = spline.n_joints();
-    let n_samples = ws.t.len();
-    if sampling.refine_steps == 0 || n_samples < 3 {
+    if sampling.refine_steps == 0 || ws.t.len() < 3 {
         return;
     }
     for joint in 0..n {
-        // The sampled local maximum with the best parabolic score (interior samples only: a
-        // peak on an end sample is the end point itself, already exact).
+        let Some(mut bracket) = Bracket::around_best_peak(ws, n, joint) else {
+            continue;
+        };
+        for _ in 0..sampling.refine_steps {
+            let Some(xv) = bracket.vertex() else { break };
+            let fv = torque_at(spline, xv, ws, &mut dynamics, out, joint);
+            bracket.step(xv, fv);
+        }
+    }
+}
+
+/// Three times `x0 < x1 < x2` [s] around a peak of `|τ_j|`, with their values (`f1` the
+/// largest): the state of the parabolic refinement of one joint.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Bracket {
+    x: [f64; 3],
+    f: [f64; 3],
+}
+
+impl Bracket {
+    /// The sampled local maximum of `|τ_joint|` in `ws` (`n` joints) with the best parabolic
+    /// score, and its neighbours (interior samples only: a peak on an end sample is the end
+    /// point itself, already exact); `None` when there is none.
+    pub(crate) fn around_best_peak(ws: &TorqueScratch, n: usize, joint: usize) -> Option<Self> {
+        let n_samples = ws.t.len();
         let mut best: Option<(usize, f64)> = None;
-        for k in 1..n_samples - 1 {
+        for k in 1..n_samples.saturating_sub(1) {
             let (fa, fb, fc) = (
                 ws.abs_tau[(k - 1) * n + joint],
                 ws.abs_tau[k * n + joint],
@@ -533,34 +555,39 @@ pub(crate) fn refine_torque_maxima<F>(
                 }
             }
         }
-        let Some((k, _)) = best else { continue };
-        let (mut x0, mut x1, mut x2) = (ws.t[k - 1], ws.t[k], ws.t[k + 1]);
-        let (mut f0, mut f1, mut f2) = (
-            ws.abs_tau[(k - 1) * n + joint],
-            ws.abs_tau[k * n + joint],
-            ws.abs_tau[(k + 1) * n + joint],
-        );
-        for _ in 0..sampling.refine_steps {
-            let Some(xv) = parabola_vertex(x0, f0, x1, f1, x2, f2) else {
-                break;
-            };
-            if xv <= x0 || xv >= x2 || xv == x1 {
-                break;
-            }
-            let fv = torque_at(spline, xv, ws, &mut dynamics, out, joint);
-            // Keep a bracket (x0 < x1 < x2, f1 the largest) around the peak.
-            if xv < x1 {
-                if fv >= f1 {
-                    (x2, f2, x1, f1) = (x1, f1, xv, fv);
-                } else {
-                    (x0, f0) = (xv, fv);
-                }
-            } else if fv >= f1 {
-                (x0, f0, x1, f1) = (x1, f1, xv, fv);
+        let (k, _) = best?;
+        Some(Self {
+            x: [ws.t[k - 1], ws.t[k], ws.t[k + 1]],
+            f: [
+                ws.abs_tau[(k - 1) * n + joint],
+                ws.abs_tau[k * n + joint],
+                ws.abs_tau[(k + 1) * n + joint],
+            ],
+        })
+    }
+
+    /// The next point to evaluate [s]: the vertex of the parabola, or `None` when it is not
+    /// strictly inside the bracket (or is `x1`): refinement stops.
+    pub(crate) fn vertex(&self) -> Option<f64> {
+        let ([x0, x1, x2], [f0, f1, f2]) = (self.x, self.f);
+        let xv = parabola_vertex(x0, f0, x1, f1, x2, f2)?;
+        (xv > x0 && xv < x2 && xv != x1).then_some(xv)
+    }
+
+    /// Takes the value `fv = |τ_j(xv)|`, keeping a bracket around the peak.
+    pub(crate) fn step(&mut self, xv: f64, fv: f64) {
+        let ([x0, x1, x2], [f0, f1, f2]) = (self.x, self.f);
+        (self.x, self.f) = if xv < x1 {
+            if fv >= f1 {
+                ([x0, xv, x1], [f0, fv, f1])
             } else {
-                (x2, f2) = (xv, fv);
+                ([xv, x1, x2], [fv, f1, f2])
             }
-        }
+        } else if fv >= f1 {
+            ([x1, xv, x2], [f1, fv, f2])
+        } else {
+            ([x0, x1, xv], [f0, f1, fv])
+        };
     }
 }
 

@@ -12,10 +12,11 @@
 //! [`LaneDynamics`] is the Newton–Euler recursion of [`crate::robot::rne`] (paper eq. 24-32, the
 //! same steps in the same order) on lanes, with a polynomial `sin/cos`
 //! ([`sin_cos_lanes`]); tests hold it to [`crate::robot::rne`] at 1e-12 relative. The
-//! refinement of the maxima stays scalar ([`crate::trajectory::constraints`]).
+//! refinement of the maxima ([`crate::trajectory::constraints`]) runs in lanes as well.
 
+use super::bspline::eval_poly;
 use super::bspline::{N_COEF, QuinticBSpline};
-use super::constraints::{JointMaxima, TorqueSampling, TorqueScratch};
+use super::constraints::{Bracket, JointMaxima, TorqueSampling, TorqueScratch};
 use crate::robot::RobotModel;
 
 /// Trajectories evaluated together.
@@ -309,8 +310,8 @@ pub struct LaneScratch {
 
 /// Samples the torques of `LANES` trajectories (same joint and span counts) at the layout of
 /// `sampling`, into each lane's `scratch` and maxima `out` (reset first), as the sampling phase
-/// of [`crate::trajectory::torque_maxima_into`] does for one. The refinement is then run per
-/// lane. Uses AVX-512 or AVX2 code when the CPU has it (same results).
+/// of [`crate::trajectory::torque_maxima_into`] does for one, then refines the maxima in
+/// lanes too. Uses AVX-512 or AVX2 code when the CPU has it (same results).
 pub(crate) fn sample_torques_lanes(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
@@ -461,6 +462,56 @@ fn sample_generic(
         for j in 0..n {
             o.max_abs[j] = ls.max_abs[j][lane];
             o.t_at[j] = ls.t_at[j][lane];
+        }
+    }
+    refine_lanes(splines, sampling, dynamics, ls, scratch, out);
+}
+
+/// The refinement of [`crate::trajectory::constraints`] (same brackets, same steps) with one
+/// lane Newton–Euler call per joint and step for all lanes, instead of one scalar call per
+/// lane. A lane whose refinement of a joint has stopped rides along (its result unused).
+#[inline(always)]
+fn refine_lanes(
+    splines: [&QuinticBSpline; LANES],
+    sampling: TorqueSampling,
+    dynamics: &mut LaneDynamics,
+    ls: &mut LaneScratch,
+    scratch: &[TorqueScratch],
+    out: &mut [JointMaxima],
+) {
+    let n = splines[0].n_joints();
+    if sampling.refine_steps == 0 || scratch[0].t.len() < 3 {
+        return;
+    }
+    for joint in 0..n {
+        let mut brackets: [Option<Bracket>; LANES] =
+            std::array::from_fn(|l| Bracket::around_best_peak(&scratch[l], n, joint));
+        for _ in 0..sampling.refine_steps {
+            let xv: [Option<f64>; LANES] = std::array::from_fn(|l| brackets[l]?.vertex());
+            if xv.iter().all(Option::is_none) {
+                break;
+            }
+            for (lane, sp) in splines.iter().enumerate() {
+                // A stopped lane evaluates its start (any valid point).
+                let t = xv[lane].unwrap_or(sp.start_time());
+                let span = sp.span_of(t);
+                let s = t - sp.times()[span];
+                for j in 0..n {
+                    let [p, v, a, _] = eval_poly(sp.span_coefficients(span, j), s);
+                    (ls.q[j][lane], ls.qd[j][lane], ls.qdd[j][lane]) = (p, v, a);
+                }
+            }
+            dynamics.torques(&ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
+            for lane in 0..LANES {
+                let (Some(t), Some(b)) = (xv[lane], brackets[lane].as_mut()) else {
+                    brackets[lane] = None;
+                    continue;
+                };
+                for j in 0..n {
+                    out[lane].update(j, ls.tau[j][lane], t);
+                }
+                b.step(t, ls.tau[joint][lane].abs());
+            }
         }
     }
 }
