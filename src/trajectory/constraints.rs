@@ -540,20 +540,18 @@ impl Bracket {
     /// score, and its neighbours (interior samples only: a peak on an end sample is the end
     /// point itself, already exact); `None` when there is none.
     pub(crate) fn around_best_peak(ws: &TorqueScratch, n: usize, joint: usize) -> Option<Self> {
-        let n_samples = ws.t.len();
         let mut best: Option<(usize, f64)> = None;
-        for k in 1..n_samples.saturating_sub(1) {
-            let (fa, fb, fc) = (
-                ws.abs_tau[(k - 1) * n + joint],
-                ws.abs_tau[k * n + joint],
-                ws.abs_tau[(k + 1) * n + joint],
-            );
+        // The joint's column of `abs_tau`, as a sliding triple (k - 1, k, k + 1).
+        let mut col = ws.abs_tau[joint..].iter().step_by(n).copied();
+        let (mut fa, mut fb) = (col.next()?, col.next()?);
+        for (k, fc) in (1..).zip(col) {
             if fb >= fa && fb >= fc && (fb > fa || fb > fc) {
                 let score = parabola_peak(ws.t[k - 1], fa, ws.t[k], fb, ws.t[k + 1], fc);
                 if best.is_none_or(|(_, s)| score > s) {
                     best = Some((k, score));
                 }
             }
+            (fa, fb) = (fb, fc);
         }
         let (k, _) = best?;
         Some(Self {
