@@ -16,28 +16,59 @@ use super::model::RobotModel;
 use super::trig::sin_cos;
 use super::vec3::{V3, add, cross, mat_vec, rot_to_next, rot_to_prev, scale};
 
-/// Per-link constants of the Newton–Euler recursion, precomputed from the model.
+/// Per-link constants of the Newton–Euler recursion, precomputed from the model (shared with
+/// the lane version in `crate::trajectory::lanes`).
 #[derive(Clone, Debug)]
-struct LinkConst {
+pub(crate) struct LinkConst {
     /// `cos/sin(alpha_{i-1})`.
-    ca: f64,
-    sa: f64,
+    pub(crate) ca: f64,
+    pub(crate) sa: f64,
     /// Origin of {i} in {i-1}: `(a_{i-1}, -sin(alpha_{i-1}) d_i, cos(alpha_{i-1}) d_i)` [m] (eq. 1).
-    p: V3,
+    pub(crate) p: V3,
     /// `theta_offset_i` [rad].
-    offset: f64,
+    pub(crate) offset: f64,
     /// Mass [kg].
-    m: f64,
+    pub(crate) m: f64,
     /// Centre of mass in {i} [m].
-    pc: V3,
+    pub(crate) pc: V3,
     /// `m · p_c` [kg·m].
-    mpc: V3,
+    pub(crate) mpc: V3,
     /// Inertia about the COM, axes of {i}, as a symmetric matrix [kg·m²].
-    inertia: [V3; 3],
+    pub(crate) inertia: [V3; 3],
     /// Whether the products of inertia are all zero (then only the diagonal is used).
-    diagonal: bool,
+    pub(crate) diagonal: bool,
     /// Link-side armature `G² Jm` [kg·m²] (0 unless the model includes motor inertia).
-    armature: f64,
+    pub(crate) armature: f64,
+}
+
+impl LinkConst {
+    /// The constants of every link of `model`, base to tip.
+    pub(crate) fn of_model(model: &RobotModel) -> Vec<LinkConst> {
+        model
+            .links
+            .iter()
+            .map(|l| {
+                let (sa, ca) = l.alpha_prev.sin_cos();
+                let [ixx, iyy, izz, ixy, iyz, ixz] = l.inertia;
+                LinkConst {
+                    ca,
+                    sa,
+                    p: [l.a_prev, -sa * l.d, ca * l.d],
+                    offset: l.theta_offset,
+                    m: l.mass,
+                    pc: l.com,
+                    mpc: scale(l.mass, l.com),
+                    inertia: [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]],
+                    diagonal: ixy == 0.0 && iyz == 0.0 && ixz == 0.0,
+                    armature: if model.include_motor_inertia {
+                        l.gear_ratio * l.gear_ratio * l.motor_inertia
+                    } else {
+                        0.0
+                    },
+                }
+            })
+            .collect()
+    }
 }
 
 /// Scratch space and precomputed constants for [`rne`], [`gravity_torque`], [`mass_matrix`].
@@ -61,30 +92,7 @@ impl RneWorkspace {
     /// Precomputes the constants of `model`.
     pub fn new(model: &RobotModel) -> Self {
         let n = model.dof();
-        let links = model
-            .links
-            .iter()
-            .map(|l| {
-                let (sa, ca) = l.alpha_prev.sin_cos();
-                let [ixx, iyy, izz, ixy, iyz, ixz] = l.inertia;
-                LinkConst {
-                    ca,
-                    sa,
-                    p: [l.a_prev, -sa * l.d, ca * l.d],
-                    offset: l.theta_offset,
-                    m: l.mass,
-                    pc: l.com,
-                    mpc: scale(l.mass, l.com),
-                    inertia: [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]],
-                    diagonal: ixy == 0.0 && iyz == 0.0 && ixz == 0.0,
-                    armature: if model.include_motor_inertia {
-                        l.gear_ratio * l.gear_ratio * l.motor_inertia
-                    } else {
-                        0.0
-                    },
-                }
-            })
-            .collect();
+        let links = LinkConst::of_model(model);
         RneWorkspace {
             links,
             gravity: model.gravity,

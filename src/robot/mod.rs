@@ -8,6 +8,7 @@ mod model;
 mod trig;
 mod vec3;
 
+pub(crate) use dynamics::LinkConst;
 pub use dynamics::{RneWorkspace, gravity_torque, mass_matrix, rne};
 pub use ik::{IkSolution, ik_all, ik_closest, wrap_angle};
 pub use kinematics::{FkWorkspace, fk_end, fk_frames};

@@ -17,7 +17,7 @@
 use super::bspline::eval_poly;
 use super::bspline::{N_COEF, QuinticBSpline};
 use super::constraints::{Bracket, JointMaxima, TorqueSampling, TorqueScratch};
-use crate::robot::RobotModel;
+use crate::robot::{LinkConst, RobotModel};
 
 /// Trajectories evaluated together.
 pub const LANES: usize = 8;
@@ -174,19 +174,6 @@ pub fn sin_cos_lanes(x: Lanes) -> (Lanes, Lanes) {
     (sin, cos)
 }
 
-#[derive(Clone, Debug)]
-struct LinkConst {
-    ca: f64,
-    sa: f64,
-    p: [f64; 3],
-    offset: f64,
-    m: f64,
-    pc: [f64; 3],
-    mpc: [f64; 3],
-    inertia: [[f64; 3]; 3],
-    armature: f64,
-}
-
 /// Newton–Euler inverse dynamics of [`LANES`] states at once (see the module docs), with its
 /// scratch. Built from the same model as the scalar [`crate::robot::rne`] it mirrors.
 #[derive(Clone, Debug)]
@@ -202,29 +189,7 @@ impl LaneDynamics {
     /// Precomputes the link constants of `model` (as [`crate::robot::RneWorkspace::new`]).
     pub fn new(model: &RobotModel) -> Self {
         let n = model.dof();
-        let links = model
-            .links
-            .iter()
-            .map(|l| {
-                let (sa, ca) = l.alpha_prev.sin_cos();
-                let [ixx, iyy, izz, ixy, iyz, ixz] = l.inertia;
-                LinkConst {
-                    ca,
-                    sa,
-                    p: [l.a_prev, -sa * l.d, ca * l.d],
-                    offset: l.theta_offset,
-                    m: l.mass,
-                    pc: l.com,
-                    mpc: [l.mass * l.com[0], l.mass * l.com[1], l.mass * l.com[2]],
-                    inertia: [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]],
-                    armature: if model.include_motor_inertia {
-                        l.gear_ratio * l.gear_ratio * l.motor_inertia
-                    } else {
-                        0.0
-                    },
-                }
-            })
-            .collect();
+        let links = LinkConst::of_model(model);
         Self {
             links,
             gravity: model.gravity,
