@@ -19,8 +19,17 @@ impl<'p, P: Problem> CpuEvaluator<'p, P> {
     }
 }
 
-/// Particles handed to one rayon task (amortises workspace creation).
-const CHUNK: usize = 64;
+/// Most particles handed to one rayon task (amortises workspace creation).
+const MAX_CHUNK: usize = 64;
+
+/// Particles per rayon task for a swarm of `n`: about four tasks per thread so that the threads
+/// finish together (a swarm of 200 in chunks of 64 leaves one of two threads idle a third of
+/// the time), a multiple of 8 (the SIMD lane group of the trajectory problem), at most
+/// [`MAX_CHUNK`]. A particle's result does not depend on its chunk, so neither does the output.
+fn chunk_len(n: usize) -> usize {
+    let tasks = 4 * rayon::current_num_threads();
+    n.div_ceil(tasks).next_multiple_of(8).clamp(8, MAX_CHUNK)
+}
 
 impl<P: Problem> Evaluator for CpuEvaluator<'_, P> {
     fn dims(&self) -> Dims {
@@ -55,14 +64,15 @@ impl<P: Problem> Evaluator for CpuEvaluator<'_, P> {
             let mut ws = problem.workspace();
             problem.evaluate_batch(xs, &mut ws, objs, cons);
         };
+        let chunk = chunk_len(n);
         let chunks = x
-            .par_chunks(nv * CHUNK)
-            .zip(out.objectives.par_chunks_mut(k * CHUNK));
+            .par_chunks(nv * chunk)
+            .zip(out.objectives.par_chunks_mut(k * chunk));
         if c == 0 {
             chunks.for_each(|(xs, objs)| run(xs, objs, &mut []));
         } else {
             chunks
-                .zip(out.constraints.par_chunks_mut(c * CHUNK))
+                .zip(out.constraints.par_chunks_mut(c * chunk))
                 .for_each(|((xs, objs), cons)| run(xs, objs, cons));
         }
         Ok(())
