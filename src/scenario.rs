@@ -31,6 +31,10 @@
 //! angle = […]                          # [rad]; also velocity, acceleration, torque
 //! [evaluation]
 //! torque_samples = 200                 # torque samples per trajectory (default 200)
+//! [objectives]                         # optional upper bounds (caps) on the objectives, as
+//! max_s1 = 5.0                         #   constraints (crate::eval::Capped): total time [s],
+//! # max_s2 = 1.0                       #   Σ RMS acceleration [rad/s²],
+//! # max_s3 = 1.0                       #   Σ RMS jerk [rad/s³]
 //! [optimizer]                          # kept as a raw table, read by crate::mopso
 //! [output]
 //! dir = "trajswarm-out"                # relative to the working directory
@@ -48,6 +52,7 @@ use nalgebra::Matrix4;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::eval::ObjectiveCaps;
 use crate::problem::trajectory::{DEFAULT_TORQUE_SAMPLES, PAPER_DT_BOUNDS, TrajectoryProblem};
 use crate::robot::{JointLimits, RobotModel, ik_closest};
 use crate::trajectory::{BoundaryConditions, check_finite};
@@ -114,6 +119,8 @@ pub struct Scenario {
     pub limits: JointLimits,
     /// Torque samples per trajectory.
     pub torque_samples: usize,
+    /// Upper bounds on `[S1, S2, S3]` (`[objectives] max_s1`, …), none by default.
+    pub caps: ObjectiveCaps,
     /// Output settings.
     pub output: OutputSettings,
     optimizer: toml::Table,
@@ -136,6 +143,8 @@ struct RawScenario {
     limits: RawLimits,
     #[serde(default)]
     evaluation: RawEvaluation,
+    #[serde(default, skip_serializing_if = "RawObjectives::is_empty")]
+    objectives: RawObjectives,
     #[serde(default)]
     optimizer: toml::Table,
     #[serde(default)]
@@ -210,6 +219,34 @@ struct RawEvaluation {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     torque_samples: Option<usize>,
 }
+
+#[derive(Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObjectives {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    max_s1: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    max_s2: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    max_s3: Option<f64>,
+}
+
+impl RawObjectives {
+    fn is_empty(&self) -> bool {
+        self.caps().iter().all(Option::is_none)
+    }
+
+    fn caps(&self) -> Vec<Option<f64>> {
+        vec![self.max_s1, self.max_s2, self.max_s3]
+    }
+}
+
+/// The scenario keys of the caps on `[S1, S2, S3]`.
+const CAP_KEYS: [&str; 3] = [
+    "objectives.max_s1",
+    "objectives.max_s2",
+    "objectives.max_s3",
+];
 
 impl Scenario {
     /// The paper's scenario (embedded `scenarios/paper.toml`).
@@ -296,6 +333,11 @@ impl Scenario {
             },
             evaluation: RawEvaluation {
                 torque_samples: Some(self.torque_samples),
+            },
+            objectives: RawObjectives {
+                max_s1: self.caps.caps()[0],
+                max_s2: self.caps.caps()[1],
+                max_s3: self.caps.caps()[2],
             },
             optimizer: self.optimizer.clone(),
             output: self.output.clone(),
@@ -427,6 +469,7 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
         boundary,
         limits,
         torque_samples,
+        caps: ObjectiveCaps::new(raw.objectives.caps(), &CAP_KEYS)?,
         output: raw.output,
         optimizer: raw.optimizer,
     };
@@ -561,6 +604,12 @@ mod tests {
     #[test]
     fn resolved_toml_round_trips() {
         let s = Scenario::paper();
+        assert!(s.caps.is_empty());
+        let back = Scenario::from_toml_str(&s.to_toml(), "round-trip", Path::new(".")).unwrap();
+        assert_eq!(back, s);
+        let capped = PAPER_TOML.replace("[optimizer]", "[objectives]\nmax_s2 = 1.5\n[optimizer]");
+        let s = Scenario::from_toml_str(&capped, "capped", Path::new(".")).unwrap();
+        assert_eq!(s.caps.caps(), [None, Some(1.5), None]);
         let back = Scenario::from_toml_str(&s.to_toml(), "round-trip", Path::new(".")).unwrap();
         assert_eq!(back, s);
     }

@@ -322,6 +322,16 @@ fn bad_scenario_files_name_the_key() {
             PAPER_TOML.replace("rate = 1000.0", "rate = -1.0"),
             "output.rate",
         ),
+        (
+            "zero cap",
+            PAPER_TOML.replace("[optimizer]", "[objectives]\nmax_s1 = 0.0\n[optimizer]"),
+            "objectives.max_s1",
+        ),
+        (
+            "unknown cap",
+            PAPER_TOML.replace("[optimizer]", "[objectives]\nmax_s4 = 1.0\n[optimizer]"),
+            "max_s4",
+        ),
         ("not toml", "[robot\npreset=".to_string(), "bad.toml"),
         (
             "unreachable pose",

@@ -131,6 +131,12 @@ fn errors_are_clear() {
     );
     let (ok, _, stderr) = plan(&["--population", "0"]);
     assert!(!ok && stderr.contains("population"), "{stderr}");
+    let (ok, _, stderr) = plan(&["--max-s2", "-1"]);
+    assert!(!ok && stderr.contains("--max-s2"), "{stderr}");
+    let (ok, _, stderr) = plan(&["--max-s1", "NaN"]);
+    assert!(!ok && stderr.contains("--max-s1"), "{stderr}");
+    let (ok, _, stderr) = plan(&["--problem", "zdt1", "--max-s1", "1"]);
+    assert!(!ok && stderr.contains("--max-s1"), "{stderr}");
     let (ok, _, stderr) = plan(&["/nonexistent/scenario.toml"]);
     assert!(
         !ok && stderr.contains("/nonexistent/scenario.toml"),
@@ -194,4 +200,36 @@ fn unwritable_output_still_prints_the_front() {
     assert!(stderr.contains(blocker.to_str().unwrap()), "{stderr}");
     assert!(stderr.contains("not saved"), "{stderr}");
     let _ = std::fs::remove_file(blocker);
+}
+
+#[test]
+fn objective_caps_bound_the_front() {
+    let dir = temp_dir("caps");
+    let (ok, stdout, stderr) = plan(&[
+        "--population",
+        "40",
+        "--iterations",
+        "15",
+        "--archive",
+        "20",
+        "--max-s1",
+        "8",
+        "--max-s3",
+        "2.5",
+        "--no-plots",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("front.json")).unwrap()).unwrap();
+    assert_eq!(json["objective_caps"], serde_json::json!([8.0, null, 2.5]));
+    let front = json["front"].as_array().unwrap();
+    assert!(!front.is_empty(), "{stdout}");
+    for e in front {
+        let obj: Vec<f64> = serde_json::from_value(e["objectives"].clone()).unwrap();
+        assert_eq!(e["feasible"], Value::Bool(true), "{e}");
+        assert!(obj[0] <= 8.0 && obj[2] <= 2.5, "{obj:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -24,7 +24,7 @@ use serde_json::{Map, json};
 use super::fail;
 use super::front_files::{self, Outcome};
 use crate::error::{Error, Result};
-use crate::eval::{BackendKind, CpuEvaluator, Evaluator, select_backend};
+use crate::eval::{BackendKind, Capped, CpuEvaluator, Evaluator, ObjectiveCaps, select_backend};
 use crate::indicators::igd;
 use crate::mopso::{Mopso, MopsoConfig, RunResult, Variant};
 use crate::problem::Problem;
@@ -78,6 +78,31 @@ pub struct PlanArgs {
     /// Write no pictures (overrides the scenario's `[output] plots`).
     #[arg(long, conflicts_with_all = ["problem", "report", "svg"])]
     no_plots: bool,
+    /// Only trajectories of total time S1 <= this [s] count as feasible (overrides the
+    /// scenario's `[objectives] max_s1`).
+    #[arg(
+        long,
+        value_name = "S",
+        allow_negative_numbers = true,
+        conflicts_with = "problem"
+    )]
+    max_s1: Option<f64>,
+    /// Upper bound on S2, the sum of the joints' RMS accelerations [rad/s²].
+    #[arg(
+        long,
+        value_name = "S2",
+        allow_negative_numbers = true,
+        conflicts_with = "problem"
+    )]
+    max_s2: Option<f64>,
+    /// Upper bound on S3, the sum of the joints' RMS jerks [rad/s³].
+    #[arg(
+        long,
+        value_name = "S3",
+        allow_negative_numbers = true,
+        conflicts_with = "problem"
+    )]
+    max_s3: Option<f64>,
 }
 
 /// What a trajectory run draws after its front files ([`crate::report::run_report`]).
@@ -215,10 +240,12 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
         .out
         .clone()
         .unwrap_or_else(|| scenario.output.dir.clone());
+    let caps = caps(&scenario, args)?;
     let mut selected = select_backend(args.backend, &problem)?;
+    let mut evaluator = Capped::new(selected.evaluator.as_mut(), caps.clone())?;
     let (result, seconds) = optimise(
         &config,
-        selected.evaluator.as_mut(),
+        &mut evaluator,
         problem.lower_bounds(),
         problem.upper_bounds(),
     )?;
@@ -232,7 +259,10 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     outcome.decision_prefix = "dt_";
     outcome.setting("scenario", json!(scenario.name));
     outcome.setting("backend_choice", json!(selected.reason));
-    fill_trajectory_entries(&mut outcome, &problem)?;
+    if !caps.is_empty() {
+        outcome.setting("objective_caps", json!(caps.caps()));
+    }
+    fill_trajectory_entries(&mut outcome, &problem, &caps)?;
     if args.no_plots || !(scenario.output.plots || args.report || args.svg) {
         return Ok((outcome, dir, None));
     }
@@ -255,16 +285,13 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
                     ..outcome.config.clone()
                 };
                 let lower = problem.lower_bounds();
-                let (result, seconds) = optimise(
-                    &cfg,
-                    selected.evaluator.as_mut(),
-                    lower,
-                    problem.upper_bounds(),
-                )?;
+                let (result, seconds) =
+                    optimise(&cfg, &mut evaluator, lower, problem.upper_bounds())?;
                 extra.push((variant, seed, result, seconds));
             }
         }
     }
+    drop(evaluator);
     drop(selected); // its evaluator borrows `problem`, which moves into the pictures
     let opts = ReportOptions {
         svg: args.svg,
@@ -289,9 +316,24 @@ pub fn trajectory_reference(problem: &TrajectoryProblem) -> Result<Vec<f64>> {
     Ok(vec![t_max, 1.1 * fastest.s2, 1.1 * fastest.s3])
 }
 
+/// The scenario's objective caps with the command line's `--max-s1` … over them.
+fn caps(scenario: &Scenario, args: &PlanArgs) -> Result<ObjectiveCaps> {
+    let caps = [args.max_s1, args.max_s2, args.max_s3]
+        .iter()
+        .zip(scenario.caps.caps())
+        .map(|(cli, file)| cli.or(*file))
+        .collect();
+    ObjectiveCaps::new(caps, &["--max-s1", "--max-s2", "--max-s3"])
+}
+
 /// Per front member: intervals, via times, objectives, constraint ratios and feasibility from
-/// the problem's detailed evaluation (the same computation as the optimiser's).
-fn fill_trajectory_entries(outcome: &mut Outcome, problem: &TrajectoryProblem) -> Result<()> {
+/// the problem's detailed evaluation (the same computation as the optimiser's); a member
+/// outside the objective caps is not feasible.
+fn fill_trajectory_entries(
+    outcome: &mut Outcome,
+    problem: &TrajectoryProblem,
+    caps: &ObjectiveCaps,
+) -> Result<()> {
     for s in &outcome.result.front {
         let d = problem.evaluate_details(&s.x)?;
         let mut ratios = Map::new();
@@ -303,7 +345,7 @@ fn fill_trajectory_entries(outcome: &mut Outcome, problem: &TrajectoryProblem) -
             "times": d.times,
             "objectives": s.objectives,
             "ratios": ratios,
-            "feasible": d.feasible,
+            "feasible": d.feasible && caps.admits(&s.objectives),
         }));
     }
     Ok(())

@@ -5,11 +5,13 @@
 //! constraint values in an [`Evaluations`]. Nothing in the optimiser knows which backend ran.
 
 mod backend;
+mod capped;
 mod cpu;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 
 pub use backend::{BackendKind, Selected, select_backend};
+pub use capped::{Capped, ObjectiveCaps};
 pub use cpu::CpuEvaluator;
 
 use crate::error::Result;
@@ -54,4 +56,18 @@ pub trait Evaluator {
     /// Evaluates `x` (`n × n_vars`, row-major; `n = x.len() / n_vars`) into `out`, which is
     /// resized as needed. Deterministic: the same `x` gives the same `out`.
     fn evaluate(&mut self, x: &[f64], out: &mut Evaluations) -> Result<()>;
+}
+
+impl<E: Evaluator + ?Sized> Evaluator for &mut E {
+    fn dims(&self) -> Dims {
+        (**self).dims()
+    }
+
+    fn backend(&self) -> String {
+        (**self).backend()
+    }
+
+    fn evaluate(&mut self, x: &[f64], out: &mut Evaluations) -> Result<()> {
+        (**self).evaluate(x, out)
+    }
 }

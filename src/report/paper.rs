@@ -13,6 +13,14 @@ pub const TABLE4: [(&str, [f64; 3]); 4] = [
     ("D", [39.5825, 0.0286, 0.0069]),
 ];
 
+/// Points below the paper's B and C that the independent reference implementation reaches
+/// (`shared/reference/README.md`): the same `S1` and `S2`, all constraints met, and the `S3`
+/// given here (paper: 3.0157 and 0.4656).
+pub const REACHABLE: [(&str, [f64; 3]); 2] = [
+    ("B", [4.8760, 1.6688, 2.770]),
+    ("C", [9.0883, 0.4932, 0.4216]),
+];
+
 /// Table 5: solution C after optimisation and E before.
 pub const TABLE5: [(&str, [f64; 3]); 2] = [
     ("C", [9.0883, 0.4932, 0.4656]),

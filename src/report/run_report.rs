@@ -22,7 +22,7 @@ use crate::problem::trajectory::{CATEGORIES, TrajectoryProblem};
 use crate::report::figures::{
     extensions, write_convergence, write_front, write_joint_comparison, write_solution_figures,
 };
-use crate::report::paper::{ERRATA, TABLE4, TABLE5, TIMES_C, TIMES_E};
+use crate::report::paper::{ERRATA, REACHABLE, TABLE4, TABLE5, TIMES_C, TIMES_E};
 use crate::report::plot::{FrontMark, FrontSeries, HvCurve};
 use crate::report::select::{Method, select};
 use crate::scenario::Scenario;
@@ -448,10 +448,13 @@ pub fn report_markdown(
                 }
             }
         }
+        let [(_, b), (_, c)] = REACHABLE;
         let _ = writeln!(
             w,
-            "\n(The reference implementation shows that at the same T and S2, S3 ≈ 2.770 (B) and \
-             ≈ 0.4216 (C) are reachable with all constraints met.)\n"
+            "\n(The reference implementation shows that at the same T and S2, S3 ≈ {} (B) and \
+             ≈ {} (C) are reachable with all constraints met; `plan --max-s1 T --max-s2 S2` \
+             searches there.)\n",
+            b[2], c[2]
         );
     }
 
