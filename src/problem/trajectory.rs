@@ -173,8 +173,8 @@ pub struct TrajectoryWorkspace {
     batch: BatchWorkspace,
 }
 
-/// The part of [`TrajectoryWorkspace`] for [`Problem::evaluate_batch`]: one spline, torque
-/// scratch and maxima per lane, and the lane dynamics.
+/// The part of [`TrajectoryWorkspace`] for [`Problem::evaluate_batch`]: one spline and torque
+/// maxima per lane, and the lane dynamics and scratch.
 #[derive(Clone, Debug)]
 struct BatchWorkspace {
     times: Vec<f64>,
@@ -182,7 +182,6 @@ struct BatchWorkspace {
     valid: [bool; LANES],
     dynamics: LaneDynamics,
     lanes: LaneScratch,
-    scratch: Vec<TorqueScratch>,
     torque: Vec<JointMaxima>,
 }
 
@@ -385,7 +384,6 @@ impl Problem for TrajectoryProblem {
     }
 
     fn workspace(&self) -> TrajectoryWorkspace {
-        let n_samples = self.sampling.n_samples(self.m);
         let mut times = Vec::with_capacity(self.m + 1);
         fill_times(&self.lower, &mut times);
         let mut spline = QuinticBSpline::with_joints(self.n);
@@ -398,7 +396,7 @@ impl Problem for TrajectoryProblem {
             objectives: Objectives::default(),
             kinematic: KinematicMaxima::default(),
             torque: JointMaxima::default(),
-            scratch: TorqueScratch::new(self.n, n_samples),
+            scratch: TorqueScratch::new(self.n),
             rne: RneWorkspace::new(&self.robot),
             batch: BatchWorkspace {
                 times: Vec::with_capacity(self.m + 1),
@@ -406,7 +404,6 @@ impl Problem for TrajectoryProblem {
                 valid: [false; LANES],
                 dynamics: LaneDynamics::new(&self.robot),
                 lanes: LaneScratch::default(),
-                scratch: vec![TorqueScratch::new(self.n, n_samples); LANES],
                 torque: vec![JointMaxima::default(); LANES],
             },
             spline,
@@ -478,7 +475,6 @@ impl Problem for TrajectoryProblem {
                 self.sampling,
                 &mut b.dynamics,
                 &mut b.lanes,
-                &mut b.scratch,
                 &mut b.torque,
             );
             for lane in 0..rows {

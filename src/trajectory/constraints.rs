@@ -375,51 +375,59 @@ impl TorqueSampling {
     }
 }
 
-/// Scratch memory for [`torque_maxima_into`], sized for `n` joints and `n_samples` samples.
+/// Scratch memory for [`torque_maxima_into`], sized for `n` joints: the state of one sample and
+/// the running choice of each joint's peak to refine (the samples themselves are not kept).
 #[derive(Clone, Debug, Default)]
 pub struct TorqueScratch {
     q: Vec<f64>,
     qd: Vec<f64>,
     qdd: Vec<f64>,
     tau: Vec<f64>,
-    /// `|τ|` per sample, `n_samples × n`.
-    pub(crate) abs_tau: Vec<f64>,
-    /// Sample times [s].
-    pub(crate) t: Vec<f64>,
+    /// Times [s] of the last two samples, oldest first.
+    last_t: [f64; 2],
+    /// `|τ_j|` [N·m] of the last two samples per joint, oldest first.
+    last_abs: Vec<[f64; 2]>,
+    /// Samples taken since [`TorqueScratch::begin`].
+    count: usize,
+    /// Per joint: the best-scoring sampled peak so far.
+    peaks: Vec<PeakChoice>,
 }
 
 impl TorqueScratch {
     /// Starts a new trajectory: no samples, maxima reset to `n` joints.
-    pub(crate) fn begin(&mut self, n: usize, out: &mut JointMaxima) {
+    fn begin(&mut self, n: usize, out: &mut JointMaxima) {
         out.reset(n);
-        self.abs_tau.clear();
-        self.t.clear();
+        self.count = 0;
+        self.last_abs.clear();
+        self.last_abs.resize(n, [0.0; 2]);
+        self.peaks.clear();
+        self.peaks.resize(n, PeakChoice::default());
     }
 
-    /// Records the torques `tau` [N·m] of the sample at time `t` [s] (and updates `out`).
-    #[inline]
-    pub(crate) fn push_sample(
-        &mut self,
-        t: f64,
-        tau: impl Iterator<Item = f64>,
-        out: &mut JointMaxima,
-    ) {
-        self.t.push(t);
-        for (j, v) in tau.enumerate() {
-            self.abs_tau.push(v.abs());
+    /// Takes the torques (in `self.tau`, [N·m]) of the sample at time `t` [s]: updates `out`
+    /// and, once three samples are known, offers each joint's last triple to its peak choice.
+    fn push_sample(&mut self, t: f64, out: &mut JointMaxima) {
+        for (j, &v) in self.tau.iter().enumerate() {
             out.update(j, v, t);
+            let fc = v.abs();
+            let [fa, fb] = self.last_abs[j];
+            if self.count >= 2 && is_peak(fa, fb, fc) {
+                self.peaks[j].offer([self.last_t[0], self.last_t[1], t], [fa, fb, fc]);
+            }
+            self.last_abs[j] = [fb, fc];
         }
+        self.last_t = [self.last_t[1], t];
+        self.count += 1;
     }
 
-    /// Scratch for `n` joints and up to `n_samples` samples.
-    pub fn new(n: usize, n_samples: usize) -> Self {
+    /// Scratch for `n` joints.
+    pub fn new(n: usize) -> Self {
         Self {
             q: vec![0.0; n],
             qd: vec![0.0; n],
             qdd: vec![0.0; n],
             tau: vec![0.0; n],
-            abs_tau: Vec::with_capacity(n_samples * n),
-            t: Vec::with_capacity(n_samples),
+            ..Self::default()
         }
     }
 }
@@ -493,30 +501,14 @@ pub fn torque_maxima_into<F>(
         let (span, s) = sampling.sample_point(spline, k);
         spline.kinematics_in_span(span, s, &mut ws.q, &mut ws.qd, &mut ws.qdd);
         dynamics(&ws.q, &ws.qd, &ws.qdd, &mut ws.tau);
-        let tau = std::mem::take(&mut ws.tau);
-        ws.push_sample(times[span] + s, tau.iter().copied(), out);
-        ws.tau = tau;
+        ws.push_sample(times[span] + s, out);
     }
-    refine_torque_maxima(spline, sampling, ws, dynamics, out);
-}
-
-/// The refinement phase of [`torque_maxima_into`], on the samples already in `ws` (and their
-/// maxima in `out`): for each joint, parabolic steps around the best-scoring sampled peak.
-pub(crate) fn refine_torque_maxima<F>(
-    spline: &QuinticBSpline,
-    sampling: TorqueSampling,
-    ws: &mut TorqueScratch,
-    mut dynamics: F,
-    out: &mut JointMaxima,
-) where
-    F: FnMut(&[f64], &[f64], &[f64], &mut [f64]),
-{
-    let n = spline.n_joints();
-    if sampling.refine_steps == 0 || ws.t.len() < 3 {
+    if sampling.refine_steps == 0 {
         return;
     }
+    // Refinement: for each joint, parabolic steps around the best-scoring sampled peak.
     for joint in 0..n {
-        let Some(mut bracket) = Bracket::around_best_peak(ws, n, joint) else {
+        let Some(mut bracket) = ws.peaks[joint].bracket() else {
             continue;
         };
         for _ in 0..sampling.refine_steps {
@@ -524,6 +516,39 @@ pub(crate) fn refine_torque_maxima<F>(
             let fv = torque_at(spline, xv, ws, &mut dynamics, out, joint);
             bracket.step(xv, fv);
         }
+    }
+}
+
+/// Whether the middle one of three consecutive samples `fa, fb, fc` of `|τ_j|` is a sampled
+/// peak: not below either neighbour and above at least one. (Non-short-circuit `&`, `|`: no
+/// branches, so that the lane version compiles to vector compares.)
+#[inline(always)]
+pub(crate) fn is_peak(fa: f64, fb: f64, fc: f64) -> bool {
+    (fb >= fa) & (fb >= fc) & ((fb > fa) | (fb > fc))
+}
+
+/// Of the sampled peaks of one joint's `|τ|` offered so far (in sample order), the one with
+/// the best parabolic score (the first of equal scores): where its refinement starts. Only
+/// interior samples can be peaks: a maximum on an end sample is the end point itself, exact.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct PeakChoice {
+    /// The peak's bracket and its score [N·m].
+    best: Option<(Bracket, f64)>,
+}
+
+impl PeakChoice {
+    /// Offers three consecutive samples, times `x` [s] and values `f = |τ_j|` [N·m], whose
+    /// middle one [`is_peak`].
+    pub(crate) fn offer(&mut self, x: [f64; 3], f: [f64; 3]) {
+        let score = parabola_peak(x[0], f[0], x[1], f[1], x[2], f[2]);
+        if self.best.is_none_or(|(_, s)| score > s) {
+            self.best = Some((Bracket { x, f }, score));
+        }
+    }
+
+    /// The bracket of the chosen peak; `None` when no peak was offered.
+    pub(crate) fn bracket(&self) -> Option<Bracket> {
+        self.best.map(|(b, _)| b)
     }
 }
 
@@ -536,34 +561,6 @@ pub(crate) struct Bracket {
 }
 
 impl Bracket {
-    /// The sampled local maximum of `|τ_joint|` in `ws` (`n` joints) with the best parabolic
-    /// score, and its neighbours (interior samples only: a peak on an end sample is the end
-    /// point itself, already exact); `None` when there is none.
-    pub(crate) fn around_best_peak(ws: &TorqueScratch, n: usize, joint: usize) -> Option<Self> {
-        let mut best: Option<(usize, f64)> = None;
-        // The joint's column of `abs_tau`, as a sliding triple (k - 1, k, k + 1).
-        let mut col = ws.abs_tau[joint..].iter().step_by(n).copied();
-        let (mut fa, mut fb) = (col.next()?, col.next()?);
-        for (k, fc) in (1..).zip(col) {
-            if fb >= fa && fb >= fc && (fb > fa || fb > fc) {
-                let score = parabola_peak(ws.t[k - 1], fa, ws.t[k], fb, ws.t[k + 1], fc);
-                if best.is_none_or(|(_, s)| score > s) {
-                    best = Some((k, score));
-                }
-            }
-            (fa, fb) = (fb, fc);
-        }
-        let (k, _) = best?;
-        Some(Self {
-            x: [ws.t[k - 1], ws.t[k], ws.t[k + 1]],
-            f: [
-                ws.abs_tau[(k - 1) * n + joint],
-                ws.abs_tau[k * n + joint],
-                ws.abs_tau[(k + 1) * n + joint],
-            ],
-        })
-    }
-
     /// The next point to evaluate [s]: the vertex of the parabola, or `None` when it is not
     /// strictly inside the bracket (or is `x1`): refinement stops.
     pub(crate) fn vertex(&self) -> Option<f64> {
@@ -605,6 +602,27 @@ mod tests {
         assert!((r[0] - 0.5).abs() < 1e-15);
         assert_eq!(quadratic_roots_in(0.0, 0.0, 1.0, 1.0, &mut r), 0);
         assert_eq!(quadratic_roots_in(1.0, 0.0, 1.0, 1.0, &mut r), 0);
+    }
+
+    /// The streamed peak choice: the best parabolic score, the first of equal ones.
+    #[test]
+    fn peak_choice_keeps_the_first_best_score() {
+        let mut choice = PeakChoice::default();
+        assert!(choice.bracket().is_none());
+        assert!(is_peak(1.0, 2.0, 2.0) && !is_peak(2.0, 2.0, 2.0) && !is_peak(1.0, 2.0, 3.0));
+        // Equal triples (equal scores) at different times, then a lower one.
+        for (t, f) in [(1.0, 2.0), (3.0, 2.0), (5.0, 1.5)] {
+            choice.offer([t - 0.5, t, t + 0.5], [1.0, f, 1.0]);
+        }
+        let b = choice.bracket().unwrap();
+        assert_eq!(
+            b.vertex(),
+            None,
+            "a symmetric peak's vertex is its middle sample"
+        );
+        assert_eq!((b.x, b.f), ([0.5, 1.0, 1.5], [1.0, 2.0, 1.0]));
+        choice.offer([6.0, 6.5, 7.0], [1.0, 2.5, 1.0]);
+        assert_eq!(choice.bracket().unwrap().x, [6.0, 6.5, 7.0]);
     }
 
     /// Kinematic maxima against a dense scan (which can only be lower, and close).
@@ -670,7 +688,7 @@ mod tests {
         let mut km = KinematicMaxima::default();
         kinematic_maxima_into(&s, &mut km);
         let exact = [km.velocity.max_abs[0], km.acceleration.max_abs[0]];
-        let mut ws = TorqueScratch::new(2, 32);
+        let mut ws = TorqueScratch::new(2);
         let mut out = JointMaxima::default();
         let coarse = TorqueSampling {
             per_span: 5,

@@ -16,7 +16,7 @@
 
 use super::bspline::eval_poly;
 use super::bspline::{N_COEF, QuinticBSpline};
-use super::constraints::{Bracket, JointMaxima, TorqueSampling, TorqueScratch};
+use super::constraints::{Bracket, JointMaxima, PeakChoice, TorqueSampling, is_peak};
 use crate::robot::{LinkConst, RobotModel};
 
 /// Trajectories evaluated together.
@@ -257,7 +257,8 @@ impl LaneDynamics {
     }
 }
 
-/// Scratch for [`sample_torques_lanes`]: transposed span coefficients and lane states.
+/// Scratch for [`sample_torques_lanes`]: transposed span coefficients, lane states and the
+/// running torque maxima and peak choices.
 #[derive(Clone, Debug, Default)]
 pub struct LaneScratch {
     /// `coef[(span·n + joint)·STRIDE + k][lane]`: the [`N_COEF`] coefficients of `q`, then
@@ -269,20 +270,24 @@ pub struct LaneScratch {
     qd: Vec<Lanes>,
     qdd: Vec<Lanes>,
     tau: Vec<Lanes>,
+    /// Running maximum of `|τ_j|` [N·m] per joint, and its time [s].
     max_abs: Vec<Lanes>,
     t_at: Vec<Lanes>,
+    /// `|τ_j|` [N·m] of the last two samples per joint, oldest first.
+    last_abs: Vec<[Lanes; 2]>,
+    /// `peaks[joint·LANES + lane]`: the peak of `|τ_joint|` to refine in that lane.
+    peaks: Vec<PeakChoice>,
 }
 
 /// Samples the torques of `LANES` trajectories (same joint and span counts) at the layout of
-/// `sampling`, into each lane's `scratch` and maxima `out` (reset first), as the sampling phase
-/// of [`crate::trajectory::torque_maxima_into`] does for one, then refines the maxima in
-/// lanes too. Uses AVX-512 or AVX2 code when the CPU has it (same results).
+/// `sampling` and refines them, into each lane's maxima `out` (reset first): what
+/// [`crate::trajectory::torque_maxima_into`] does for one (same samples, same peak choice,
+/// same steps). Uses AVX-512 or AVX2 code when the CPU has it (same results).
 pub(crate) fn sample_torques_lanes(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
     dynamics: &mut LaneDynamics,
     ls: &mut LaneScratch,
-    scratch: &mut [TorqueScratch],
     out: &mut [JointMaxima],
 ) {
     #[cfg(target_arch = "x86_64")]
@@ -290,14 +295,14 @@ pub(crate) fn sample_torques_lanes(
         let fma = std::arch::is_x86_feature_detected!("fma");
         if fma && std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU has AVX-512F and FMA (just detected).
-            return unsafe { sample_avx512(splines, sampling, dynamics, ls, scratch, out) };
+            return unsafe { sample_avx512(splines, sampling, dynamics, ls, out) };
         }
         if fma && std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2 and FMA (just detected).
-            return unsafe { sample_avx2(splines, sampling, dynamics, ls, scratch, out) };
+            return unsafe { sample_avx2(splines, sampling, dynamics, ls, out) };
         }
     }
-    sample_generic(splines, sampling, dynamics, ls, scratch, out)
+    sample_generic::<Portable>(splines, sampling, dynamics, ls, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -307,10 +312,9 @@ fn sample_avx512(
     sampling: TorqueSampling,
     dynamics: &mut LaneDynamics,
     ls: &mut LaneScratch,
-    scratch: &mut [TorqueScratch],
     out: &mut [JointMaxima],
 ) {
-    sample_generic(splines, sampling, dynamics, ls, scratch, out)
+    sample_generic::<Avx2>(splines, sampling, dynamics, ls, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -320,19 +324,76 @@ fn sample_avx2(
     sampling: TorqueSampling,
     dynamics: &mut LaneDynamics,
     ls: &mut LaneScratch,
-    scratch: &mut [TorqueScratch],
     out: &mut [JointMaxima],
 ) {
-    sample_generic(splines, sampling, dynamics, ls, scratch, out)
+    sample_generic::<Avx2>(splines, sampling, dynamics, ls, out)
+}
+
+/// The lane operation the compiler does not vectorise by itself (it splits the comparisons
+/// and the packing of their results into scalar pieces), per instruction set.
+trait PeakMask {
+    /// Bit `l` set where lane `l` of three consecutive samples is a sampled peak
+    /// ([`is_peak`]`(fa[l], fb[l], fc[l])`).
+    ///
+    /// # Safety
+    /// The CPU must have the instruction set of the implementation.
+    unsafe fn peak_mask(fa: &Lanes, fb: &Lanes, fc: &Lanes) -> u32;
+}
+
+/// Any CPU: one lane at a time.
+struct Portable;
+
+impl PeakMask for Portable {
+    #[inline(always)]
+    unsafe fn peak_mask(fa: &Lanes, fb: &Lanes, fc: &Lanes) -> u32 {
+        let mut bits = 0;
+        for l in 0..LANES {
+            bits |= u32::from(is_peak(fa[l], fb[l], fc[l])) << l;
+        }
+        bits
+    }
+}
+
+/// AVX2 (and the AVX-512 build, which implies it): each condition compared for 4 lanes at
+/// once, the results packed by `movemask`.
+#[cfg(target_arch = "x86_64")]
+struct Avx2;
+
+#[cfg(target_arch = "x86_64")]
+impl PeakMask for Avx2 {
+    #[inline(always)]
+    unsafe fn peak_mask(fa: &Lanes, fb: &Lanes, fc: &Lanes) -> u32 {
+        use std::arch::x86_64::*;
+        let mut bits = 0;
+        for o in [0, 4] {
+            // SAFETY: the caller guarantees AVX2; the loads read 4 f64 at offset 0 or 4.
+            unsafe {
+                let (a, b, c) = (
+                    _mm256_loadu_pd(fa[o..].as_ptr()),
+                    _mm256_loadu_pd(fb[o..].as_ptr()),
+                    _mm256_loadu_pd(fc[o..].as_ptr()),
+                );
+                let ge = _mm256_and_pd(
+                    _mm256_cmp_pd::<_CMP_GE_OQ>(b, a),
+                    _mm256_cmp_pd::<_CMP_GE_OQ>(b, c),
+                );
+                let gt = _mm256_or_pd(
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(b, a),
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(b, c),
+                );
+                bits |= (_mm256_movemask_pd(_mm256_and_pd(ge, gt)) as u32) << o;
+            }
+        }
+        bits
+    }
 }
 
 #[inline(always)]
-fn sample_generic(
+fn sample_generic<I: PeakMask>(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
     dynamics: &mut LaneDynamics,
     ls: &mut LaneScratch,
-    scratch: &mut [TorqueScratch],
     out: &mut [JointMaxima],
 ) {
     let (n, m) = (splines[0].n_joints(), splines[0].n_spans());
@@ -370,20 +431,17 @@ fn sample_generic(
         v.clear();
         v.resize(n, splat(0.0));
     }
-    let n_samples = sampling.n_samples(m);
-    for sc in scratch.iter_mut().take(LANES) {
-        sc.abs_tau.clear();
-        sc.abs_tau.resize(n_samples * n, 0.0);
-        sc.t.clear();
-        sc.t.resize(n_samples, 0.0);
-    }
-    // Running maxima per joint, across lanes.
     ls.max_abs.clear();
     ls.max_abs.resize(n, splat(f64::NEG_INFINITY));
     ls.t_at.clear();
     ls.t_at.resize(n, splat(0.0));
+    ls.last_abs.clear();
+    ls.last_abs.resize(n, [splat(0.0); 2]);
+    ls.peaks.clear();
+    ls.peaks.resize(n * LANES, PeakChoice::default());
+    let mut last_t = [splat(0.0); 2];
     let k_per = sampling.per_span;
-    for k in 0..n_samples {
+    for k in 0..sampling.n_samples(m) {
         // Same local time as TorqueSampling::sample_point: h · i / K (and h at the end).
         let (span, s): (usize, Lanes) = if k >= m * k_per {
             (m - 1, ls.h[m - 1])
@@ -407,20 +465,27 @@ fn sample_generic(
         dynamics.torques(&ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
         let t = add(ls.t0[span], s);
         for j in 0..n {
-            let a = ls.tau[j].map(f64::abs);
-            for l in 0..LANES {
-                if a[l] > ls.max_abs[j][l] {
-                    ls.max_abs[j][l] = a[l];
-                    ls.t_at[j][l] = t[l];
+            // As TorqueScratch::push_sample, lane-wise: running maximum (strictly larger
+            // values replace it), then the triple ending here offered when it is a peak.
+            let fc = ls.tau[j].map(f64::abs);
+            let (mx, at) = (ls.max_abs[j], ls.t_at[j]);
+            ls.max_abs[j] = std::array::from_fn(|l| if fc[l] > mx[l] { fc[l] } else { mx[l] });
+            ls.t_at[j] = std::array::from_fn(|l| if fc[l] > mx[l] { t[l] } else { at[l] });
+            let [fa, fb] = ls.last_abs[j];
+            if k >= 2 {
+                // SAFETY: `I` is the instruction set this copy of the function was compiled
+                // for, detected at run time by sample_torques_lanes.
+                let mut peaks = unsafe { I::peak_mask(&fa, &fb, &fc) };
+                while peaks != 0 {
+                    let l = peaks.trailing_zeros() as usize;
+                    ls.peaks[j * LANES + l]
+                        .offer([last_t[0][l], last_t[1][l], t[l]], [fa[l], fb[l], fc[l]]);
+                    peaks &= peaks - 1;
                 }
             }
+            ls.last_abs[j] = [fb, fc];
         }
-        for (lane, sc) in scratch.iter_mut().enumerate().take(LANES) {
-            sc.t[k] = t[lane];
-            for (j, tj) in ls.tau.iter().enumerate() {
-                sc.abs_tau[k * n + j] = tj[lane].abs();
-            }
-        }
+        last_t = [last_t[1], t];
     }
     for (lane, o) in out.iter_mut().enumerate().take(LANES) {
         o.reset(n);
@@ -429,7 +494,7 @@ fn sample_generic(
             o.t_at[j] = ls.t_at[j][lane];
         }
     }
-    refine_lanes(splines, sampling, dynamics, ls, scratch, out);
+    refine_lanes(splines, sampling, dynamics, ls, out);
 }
 
 /// The refinement of [`crate::trajectory::constraints`] (same brackets, same steps) with one
@@ -441,16 +506,15 @@ fn refine_lanes(
     sampling: TorqueSampling,
     dynamics: &mut LaneDynamics,
     ls: &mut LaneScratch,
-    scratch: &[TorqueScratch],
     out: &mut [JointMaxima],
 ) {
     let n = splines[0].n_joints();
-    if sampling.refine_steps == 0 || scratch[0].t.len() < 3 {
+    if sampling.refine_steps == 0 {
         return;
     }
     for joint in 0..n {
         let mut brackets: [Option<Bracket>; LANES] =
-            std::array::from_fn(|l| Bracket::around_best_peak(&scratch[l], n, joint));
+            std::array::from_fn(|l| ls.peaks[joint * LANES + l].bracket());
         for _ in 0..sampling.refine_steps {
             let xv: [Option<f64>; LANES] = std::array::from_fn(|l| brackets[l]?.vertex());
             if xv.iter().all(Option::is_none) {
@@ -522,6 +586,28 @@ mod tests {
         }
         let (s, c) = sin_cos_lanes(splat(0.0));
         assert_eq!((s[0], c[0]), (0.0, 1.0));
+    }
+
+    /// Every implementation of the peak mask against `is_peak` lane by lane, on values with
+    /// many ties (and NaN, which is never a peak).
+    #[test]
+    fn peak_masks_match_is_peak() {
+        let mut rng = Pcg64::seed_from_u64(9);
+        let values = [0.0, 1.0, 2.0, f64::NAN];
+        for _ in 0..sweep() {
+            let mut draw = || -> Lanes { std::array::from_fn(|_| values[rng.random_range(0..4)]) };
+            let (fa, fb, fc) = (draw(), draw(), draw());
+            let want = (0..LANES)
+                .filter(|&l| is_peak(fa[l], fb[l], fc[l]))
+                .fold(0u32, |bits, l| bits | 1 << l);
+            // SAFETY: the portable version needs nothing.
+            assert_eq!(unsafe { Portable::peak_mask(&fa, &fb, &fc) }, want);
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2 (just detected).
+                assert_eq!(unsafe { Avx2::peak_mask(&fa, &fb, &fc) }, want);
+            }
+        }
     }
 
     /// The lane recursion against `crate::robot::rne`, for the rigid body and with armature.
