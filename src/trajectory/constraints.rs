@@ -12,8 +12,10 @@
 //! monotone, giving the roots of `q̇` the same way. The candidates (span ends and all the roots of
 //! the derivatives) include every local extremum, so the maxima are the continuous ones up to
 //! rounding; a root found to `δ` changes the value only by `O(δ²)` (the derivative vanishes
-//! there). Spans whose Bernstein bound shows that a quantity cannot exceed its maximum so far
-//! skip that search (same result, most spans skip most of it).
+//! there). A derivative within rounding of zero at an interval end (the rest conditions at the
+//! trajectory ends) counts as a root there, without a search of the noise's sign change. Spans
+//! whose Bernstein bound shows that a quantity cannot exceed its maximum so far skip that
+//! search (same result, most spans skip most of it).
 //!
 //! ## Torque maxima: sampled and refined
 //!
@@ -146,9 +148,18 @@ fn bracketed_root(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64
 
 /// Roots of `f` (value, derivative) in `[0, h]`, where `f` is monotone between consecutive
 /// `breaks` (ascending, from `0` to `h`); appended to `out[count..]`, returns the new count.
+///
+/// A break where `|f| <= zero` (the rounding level of `f`, see [`rounding_level`]) is taken
+/// as the root of both intervals it bounds, without a search: `f` is monotone there, so a root
+/// of `f` within them lies where `|f|` stays below `zero`, and the quantity whose derivative
+/// `f` is differs there from its value at the break by at most `zero · h`, below rounding.
+/// (Such breaks are the rest conditions `q̇ = q̈ = 0` at the trajectory ends, where the fitted
+/// `f` is rounding noise of either sign: searching its spurious sign change near a multiple
+/// root took ~30 Newton or bisection steps.)
 fn monotone_roots<const N: usize>(
     f: impl Fn(f64) -> (f64, f64) + Copy,
     breaks: &[f64],
+    zero: f64,
     out: &mut [f64; N],
 ) -> usize {
     let mut n = 0;
@@ -156,21 +167,27 @@ fn monotone_roots<const N: usize>(
     for w in breaks.windows(2) {
         let fb = f(w[1]).0;
         if n < N {
-            if fa == 0.0 {
+            if fa.abs() <= zero {
                 out[n] = w[0];
                 n += 1;
-            } else if (fa > 0.0) != (fb > 0.0) && fb != 0.0 {
+            } else if (fa > 0.0) != (fb > 0.0) && fb.abs() > zero {
                 out[n] = bracketed_root(f, w[0], w[1], fa, fb);
                 n += 1;
             }
         }
         fa = fb;
     }
-    if n < N && fa == 0.0 {
+    if n < N && fa.abs() <= zero {
         out[n] = breaks[breaks.len() - 1];
         n += 1;
     }
     n
+}
+
+/// Rounding level of `p(s) = Σ_k a_k s^k` on `[0, h]`: `16 ε Σ_k |a_k| h^k`, above the
+/// rounding error of a Horner value and the noise of fitted coefficients that vanish exactly.
+fn rounding_level(a: &[f64], h: f64) -> f64 {
+    16.0 * f64::EPSILON * a.iter().rev().fold(0.0, |acc, v| acc * h + v.abs())
 }
 
 /// Bound on `|p(s)|` over `s ∈ [0, h]` for `p(s) = Σ_k a_k s^k` (degree `a.len() - 1 <= 5`):
@@ -290,12 +307,14 @@ fn span_extrema(
         // Roots of q̈, isolated by the roots of q⃛.
         breaks[1..=n3].copy_from_slice(&r3[..n3]);
         breaks[n3 + 1] = h;
+        let acc = [2.0 * c[2], 6.0 * c[3], 12.0 * c[4], 20.0 * c[5]];
         n2 = monotone_roots(
             |s| {
                 let d = at(s);
                 (d[2], d[3])
             },
             &breaks[..n3 + 2],
+            rounding_level(&acc, h),
             &mut r2,
         );
     }
@@ -305,12 +324,14 @@ fn span_extrema(
         // Roots of q̇, isolated by the roots of q̈.
         breaks[1..=n2].copy_from_slice(&r2[..n2]);
         breaks[n2 + 1] = h;
+        let vel = [c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4], 5.0 * c[5]];
         n1 = monotone_roots(
             |s| {
                 let d = at(s);
                 (d[1], d[2])
             },
             &breaks[..n2 + 2],
+            rounding_level(&vel, h),
             &mut r1,
         );
     }
@@ -658,6 +679,68 @@ mod tests {
                     exact - sampled < 1e-8 * exact,
                     "cat {cat} joint {j}: {exact} vs {sampled}"
                 );
+            }
+        }
+    }
+
+    /// Kinematic maxima of random rest-to-rest trajectories (where the end derivatives are
+    /// rounding noise) against a brute-force search: every sign change of each derivative on
+    /// a fine grid, bisected to the last bit.
+    #[test]
+    fn kinematic_maxima_match_a_brute_force_search() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(17);
+        let (n, m) = (3, 5);
+        for _ in 0..50 {
+            let mut times = vec![0.0];
+            for _ in 0..m {
+                times.push(times.last().unwrap() + rng.random_range(0.3..4.0));
+            }
+            let via: Vec<f64> = (0..(m + 1) * n)
+                .map(|_| rng.random_range(-2.0..2.0))
+                .collect();
+            let s = QuinticBSpline::new(&times, &via, n, &BoundaryConditions::zero(n)).unwrap();
+            let mut km = KinematicMaxima::default();
+            kinematic_maxima_into(&s, &mut km);
+            for j in 0..n {
+                let mut want = [0.0f64; 3];
+                for span in 0..m {
+                    let c = s.span_coefficients(span, j);
+                    let h = s.span_length(span);
+                    for (order, w) in want.iter_mut().enumerate() {
+                        let x = |t: f64| eval_poly(c, t)[order];
+                        let dx = |t: f64| eval_poly(c, t)[order + 1];
+                        *w = w.max(x(0.0).abs()).max(x(h).abs());
+                        let grid = 4000;
+                        for i in 0..grid {
+                            let (mut a, mut b) =
+                                (h * i as f64 / grid as f64, h * (i + 1) as f64 / grid as f64);
+                            if (dx(a) > 0.0) == (dx(b) > 0.0) {
+                                continue;
+                            }
+                            for _ in 0..200 {
+                                let mid = 0.5 * (a + b);
+                                if (dx(mid) > 0.0) == (dx(a) > 0.0) {
+                                    a = mid;
+                                } else {
+                                    b = mid;
+                                }
+                            }
+                            *w = w.max(x(a).abs());
+                        }
+                    }
+                }
+                let got = [
+                    km.angle.max_abs[j],
+                    km.velocity.max_abs[j],
+                    km.acceleration.max_abs[j],
+                ];
+                for (q, (g, w)) in got.iter().zip(want).enumerate() {
+                    assert!(
+                        (g - w).abs() <= 1e-13 * w.max(1.0),
+                        "joint {j} quantity {q}: {g} vs brute force {w}"
+                    );
+                }
             }
         }
     }
