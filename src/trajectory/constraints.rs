@@ -12,8 +12,10 @@
 //! monotone, giving the roots of `q̇` the same way. The candidates (span ends and all the roots of
 //! the derivatives) include every local extremum, so the maxima are the continuous ones up to
 //! rounding; a root found to `δ` changes the value only by `O(δ²)` (the derivative vanishes
-//! there). Spans whose Bernstein bound shows that a quantity cannot exceed its maximum so far
-//! skip that search (same result, most spans skip most of it).
+//! there). A derivative within rounding of zero at an interval end (the rest conditions at the
+//! trajectory ends) counts as a root there, without a search of the noise's sign change. Spans
+//! whose Bernstein bound shows that a quantity cannot exceed its maximum so far skip that
+//! search (same result, most spans skip most of it).
 //!
 //! ## Torque maxima: sampled and refined
 //!
@@ -146,9 +148,18 @@ fn bracketed_root(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64
 
 /// Roots of `f` (value, derivative) in `[0, h]`, where `f` is monotone between consecutive
 /// `breaks` (ascending, from `0` to `h`); appended to `out[count..]`, returns the new count.
+///
+/// A break where `|f| <= zero` (the rounding level of `f`, see [`rounding_level`]) is taken
+/// as the root of both intervals it bounds, without a search: `f` is monotone there, so a root
+/// of `f` within them lies where `|f|` stays below `zero`, and the quantity whose derivative
+/// `f` is differs there from its value at the break by at most `zero · h`, below rounding.
+/// (Such breaks are the rest conditions `q̇ = q̈ = 0` at the trajectory ends, where the fitted
+/// `f` is rounding noise of either sign: searching its spurious sign change near a multiple
+/// root took ~30 Newton or bisection steps.)
 fn monotone_roots<const N: usize>(
     f: impl Fn(f64) -> (f64, f64) + Copy,
     breaks: &[f64],
+    zero: f64,
     out: &mut [f64; N],
 ) -> usize {
     let mut n = 0;
@@ -156,21 +167,27 @@ fn monotone_roots<const N: usize>(
     for w in breaks.windows(2) {
         let fb = f(w[1]).0;
         if n < N {
-            if fa == 0.0 {
+            if fa.abs() <= zero {
                 out[n] = w[0];
                 n += 1;
-            } else if (fa > 0.0) != (fb > 0.0) && fb != 0.0 {
+            } else if (fa > 0.0) != (fb > 0.0) && fb.abs() > zero {
                 out[n] = bracketed_root(f, w[0], w[1], fa, fb);
                 n += 1;
             }
         }
         fa = fb;
     }
-    if n < N && fa == 0.0 {
+    if n < N && fa.abs() <= zero {
         out[n] = breaks[breaks.len() - 1];
         n += 1;
     }
     n
+}
+
+/// Rounding level of `p(s) = Σ_k a_k s^k` on `[0, h]`: `16 ε Σ_k |a_k| h^k`, above the
+/// rounding error of a Horner value and the noise of fitted coefficients that vanish exactly.
+fn rounding_level(a: &[f64], h: f64) -> f64 {
+    16.0 * f64::EPSILON * a.iter().rev().fold(0.0, |acc, v| acc * h + v.abs())
 }
 
 /// Bound on `|p(s)|` over `s ∈ [0, h]` for `p(s) = Σ_k a_k s^k` (degree `a.len() - 1 <= 5`):
@@ -290,12 +307,14 @@ fn span_extrema(
         // Roots of q̈, isolated by the roots of q⃛.
         breaks[1..=n3].copy_from_slice(&r3[..n3]);
         breaks[n3 + 1] = h;
+        let acc = [2.0 * c[2], 6.0 * c[3], 12.0 * c[4], 20.0 * c[5]];
         n2 = monotone_roots(
             |s| {
                 let d = at(s);
                 (d[2], d[3])
             },
             &breaks[..n3 + 2],
+            rounding_level(&acc, h),
             &mut r2,
         );
     }
@@ -305,12 +324,14 @@ fn span_extrema(
         // Roots of q̇, isolated by the roots of q̈.
         breaks[1..=n2].copy_from_slice(&r2[..n2]);
         breaks[n2 + 1] = h;
+        let vel = [c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4], 5.0 * c[5]];
         n1 = monotone_roots(
             |s| {
                 let d = at(s);
                 (d[1], d[2])
             },
             &breaks[..n2 + 2],
+            rounding_level(&vel, h),
             &mut r1,
         );
     }
@@ -375,51 +396,59 @@ impl TorqueSampling {
     }
 }
 
-/// Scratch memory for [`torque_maxima_into`], sized for `n` joints and `n_samples` samples.
+/// Scratch memory for [`torque_maxima_into`], sized for `n` joints: the state of one sample and
+/// the running choice of each joint's peak to refine (the samples themselves are not kept).
 #[derive(Clone, Debug, Default)]
 pub struct TorqueScratch {
     q: Vec<f64>,
     qd: Vec<f64>,
     qdd: Vec<f64>,
     tau: Vec<f64>,
-    /// `|τ|` per sample, `n_samples × n`.
-    pub(crate) abs_tau: Vec<f64>,
-    /// Sample times [s].
-    pub(crate) t: Vec<f64>,
+    /// Times [s] of the last two samples, oldest first.
+    last_t: [f64; 2],
+    /// `|τ_j|` [N·m] of the last two samples per joint, oldest first.
+    last_abs: Vec<[f64; 2]>,
+    /// Samples taken since [`TorqueScratch::begin`].
+    count: usize,
+    /// Per joint: the best-scoring sampled peak so far.
+    peaks: Vec<PeakChoice>,
 }
 
 impl TorqueScratch {
     /// Starts a new trajectory: no samples, maxima reset to `n` joints.
-    pub(crate) fn begin(&mut self, n: usize, out: &mut JointMaxima) {
+    fn begin(&mut self, n: usize, out: &mut JointMaxima) {
         out.reset(n);
-        self.abs_tau.clear();
-        self.t.clear();
+        self.count = 0;
+        self.last_abs.clear();
+        self.last_abs.resize(n, [0.0; 2]);
+        self.peaks.clear();
+        self.peaks.resize(n, PeakChoice::default());
     }
 
-    /// Records the torques `tau` [N·m] of the sample at time `t` [s] (and updates `out`).
-    #[inline]
-    pub(crate) fn push_sample(
-        &mut self,
-        t: f64,
-        tau: impl Iterator<Item = f64>,
-        out: &mut JointMaxima,
-    ) {
-        self.t.push(t);
-        for (j, v) in tau.enumerate() {
-            self.abs_tau.push(v.abs());
+    /// Takes the torques (in `self.tau`, [N·m]) of the sample at time `t` [s]: updates `out`
+    /// and, once three samples are known, offers each joint's last triple to its peak choice.
+    fn push_sample(&mut self, t: f64, out: &mut JointMaxima) {
+        for (j, &v) in self.tau.iter().enumerate() {
             out.update(j, v, t);
+            let fc = v.abs();
+            let [fa, fb] = self.last_abs[j];
+            if self.count >= 2 && is_peak(fa, fb, fc) {
+                self.peaks[j].offer([self.last_t[0], self.last_t[1], t], [fa, fb, fc]);
+            }
+            self.last_abs[j] = [fb, fc];
         }
+        self.last_t = [self.last_t[1], t];
+        self.count += 1;
     }
 
-    /// Scratch for `n` joints and up to `n_samples` samples.
-    pub fn new(n: usize, n_samples: usize) -> Self {
+    /// Scratch for `n` joints.
+    pub fn new(n: usize) -> Self {
         Self {
             q: vec![0.0; n],
             qd: vec![0.0; n],
             qdd: vec![0.0; n],
             tau: vec![0.0; n],
-            abs_tau: Vec::with_capacity(n_samples * n),
-            t: Vec::with_capacity(n_samples),
+            ..Self::default()
         }
     }
 }
@@ -493,30 +522,14 @@ pub fn torque_maxima_into<F>(
         let (span, s) = sampling.sample_point(spline, k);
         spline.kinematics_in_span(span, s, &mut ws.q, &mut ws.qd, &mut ws.qdd);
         dynamics(&ws.q, &ws.qd, &ws.qdd, &mut ws.tau);
-        let tau = std::mem::take(&mut ws.tau);
-        ws.push_sample(times[span] + s, tau.iter().copied(), out);
-        ws.tau = tau;
+        ws.push_sample(times[span] + s, out);
     }
-    refine_torque_maxima(spline, sampling, ws, dynamics, out);
-}
-
-/// The refinement phase of [`torque_maxima_into`], on the samples already in `ws` (and their
-/// maxima in `out`): for each joint, parabolic steps around the best-scoring sampled peak.
-pub(crate) fn refine_torque_maxima<F>(
-    spline: &QuinticBSpline,
-    sampling: TorqueSampling,
-    ws: &mut TorqueScratch,
-    mut dynamics: F,
-    out: &mut JointMaxima,
-) where
-    F: FnMut(&[f64], &[f64], &[f64], &mut [f64]),
-{
-    let n = spline.n_joints();
-    if sampling.refine_steps == 0 || ws.t.len() < 3 {
+    if sampling.refine_steps == 0 {
         return;
     }
+    // Refinement: for each joint, parabolic steps around the best-scoring sampled peak.
     for joint in 0..n {
-        let Some(mut bracket) = Bracket::around_best_peak(ws, n, joint) else {
+        let Some(mut bracket) = ws.peaks[joint].bracket() else {
             continue;
         };
         for _ in 0..sampling.refine_steps {
@@ -524,6 +537,39 @@ pub(crate) fn refine_torque_maxima<F>(
             let fv = torque_at(spline, xv, ws, &mut dynamics, out, joint);
             bracket.step(xv, fv);
         }
+    }
+}
+
+/// Whether the middle one of three consecutive samples `fa, fb, fc` of `|τ_j|` is a sampled
+/// peak: not below either neighbour and above at least one. (Non-short-circuit `&`, `|`: no
+/// branches, so that the lane version compiles to vector compares.)
+#[inline(always)]
+pub(crate) fn is_peak(fa: f64, fb: f64, fc: f64) -> bool {
+    (fb >= fa) & (fb >= fc) & ((fb > fa) | (fb > fc))
+}
+
+/// Of the sampled peaks of one joint's `|τ|` offered so far (in sample order), the one with
+/// the best parabolic score (the first of equal scores): where its refinement starts. Only
+/// interior samples can be peaks: a maximum on an end sample is the end point itself, exact.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct PeakChoice {
+    /// The peak's bracket and its score [N·m].
+    best: Option<(Bracket, f64)>,
+}
+
+impl PeakChoice {
+    /// Offers three consecutive samples, times `x` [s] and values `f = |τ_j|` [N·m], whose
+    /// middle one [`is_peak`].
+    pub(crate) fn offer(&mut self, x: [f64; 3], f: [f64; 3]) {
+        let score = parabola_peak(x[0], f[0], x[1], f[1], x[2], f[2]);
+        if self.best.is_none_or(|(_, s)| score > s) {
+            self.best = Some((Bracket { x, f }, score));
+        }
+    }
+
+    /// The bracket of the chosen peak; `None` when no peak was offered.
+    pub(crate) fn bracket(&self) -> Option<Bracket> {
+        self.best.map(|(b, _)| b)
     }
 }
 
@@ -536,34 +582,6 @@ pub(crate) struct Bracket {
 }
 
 impl Bracket {
-    /// The sampled local maximum of `|τ_joint|` in `ws` (`n` joints) with the best parabolic
-    /// score, and its neighbours (interior samples only: a peak on an end sample is the end
-    /// point itself, already exact); `None` when there is none.
-    pub(crate) fn around_best_peak(ws: &TorqueScratch, n: usize, joint: usize) -> Option<Self> {
-        let mut best: Option<(usize, f64)> = None;
-        // The joint's column of `abs_tau`, as a sliding triple (k - 1, k, k + 1).
-        let mut col = ws.abs_tau[joint..].iter().step_by(n).copied();
-        let (mut fa, mut fb) = (col.next()?, col.next()?);
-        for (k, fc) in (1..).zip(col) {
-            if fb >= fa && fb >= fc && (fb > fa || fb > fc) {
-                let score = parabola_peak(ws.t[k - 1], fa, ws.t[k], fb, ws.t[k + 1], fc);
-                if best.is_none_or(|(_, s)| score > s) {
-                    best = Some((k, score));
-                }
-            }
-            (fa, fb) = (fb, fc);
-        }
-        let (k, _) = best?;
-        Some(Self {
-            x: [ws.t[k - 1], ws.t[k], ws.t[k + 1]],
-            f: [
-                ws.abs_tau[(k - 1) * n + joint],
-                ws.abs_tau[k * n + joint],
-                ws.abs_tau[(k + 1) * n + joint],
-            ],
-        })
-    }
-
     /// The next point to evaluate [s]: the vertex of the parabola, or `None` when it is not
     /// strictly inside the bracket (or is `x1`): refinement stops.
     pub(crate) fn vertex(&self) -> Option<f64> {
@@ -607,6 +625,27 @@ mod tests {
         assert_eq!(quadratic_roots_in(1.0, 0.0, 1.0, 1.0, &mut r), 0);
     }
 
+    /// The streamed peak choice: the best parabolic score, the first of equal ones.
+    #[test]
+    fn peak_choice_keeps_the_first_best_score() {
+        let mut choice = PeakChoice::default();
+        assert!(choice.bracket().is_none());
+        assert!(is_peak(1.0, 2.0, 2.0) && !is_peak(2.0, 2.0, 2.0) && !is_peak(1.0, 2.0, 3.0));
+        // Equal triples (equal scores) at different times, then a lower one.
+        for (t, f) in [(1.0, 2.0), (3.0, 2.0), (5.0, 1.5)] {
+            choice.offer([t - 0.5, t, t + 0.5], [1.0, f, 1.0]);
+        }
+        let b = choice.bracket().unwrap();
+        assert_eq!(
+            b.vertex(),
+            None,
+            "a symmetric peak's vertex is its middle sample"
+        );
+        assert_eq!((b.x, b.f), ([0.5, 1.0, 1.5], [1.0, 2.0, 1.0]));
+        choice.offer([6.0, 6.5, 7.0], [1.0, 2.5, 1.0]);
+        assert_eq!(choice.bracket().unwrap().x, [6.0, 6.5, 7.0]);
+    }
+
     /// Kinematic maxima against a dense scan (which can only be lower, and close).
     #[test]
     fn kinematic_maxima_bound_a_dense_scan() {
@@ -644,6 +683,68 @@ mod tests {
         }
     }
 
+    /// Kinematic maxima of random rest-to-rest trajectories (where the end derivatives are
+    /// rounding noise) against a brute-force search: every sign change of each derivative on
+    /// a fine grid, bisected to the last bit.
+    #[test]
+    fn kinematic_maxima_match_a_brute_force_search() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(17);
+        let (n, m) = (3, 5);
+        for _ in 0..50 {
+            let mut times = vec![0.0];
+            for _ in 0..m {
+                times.push(times.last().unwrap() + rng.random_range(0.3..4.0));
+            }
+            let via: Vec<f64> = (0..(m + 1) * n)
+                .map(|_| rng.random_range(-2.0..2.0))
+                .collect();
+            let s = QuinticBSpline::new(&times, &via, n, &BoundaryConditions::zero(n)).unwrap();
+            let mut km = KinematicMaxima::default();
+            kinematic_maxima_into(&s, &mut km);
+            for j in 0..n {
+                let mut want = [0.0f64; 3];
+                for span in 0..m {
+                    let c = s.span_coefficients(span, j);
+                    let h = s.span_length(span);
+                    for (order, w) in want.iter_mut().enumerate() {
+                        let x = |t: f64| eval_poly(c, t)[order];
+                        let dx = |t: f64| eval_poly(c, t)[order + 1];
+                        *w = w.max(x(0.0).abs()).max(x(h).abs());
+                        let grid = 4000;
+                        for i in 0..grid {
+                            let (mut a, mut b) =
+                                (h * i as f64 / grid as f64, h * (i + 1) as f64 / grid as f64);
+                            if (dx(a) > 0.0) == (dx(b) > 0.0) {
+                                continue;
+                            }
+                            for _ in 0..200 {
+                                let mid = 0.5 * (a + b);
+                                if (dx(mid) > 0.0) == (dx(a) > 0.0) {
+                                    a = mid;
+                                } else {
+                                    b = mid;
+                                }
+                            }
+                            *w = w.max(x(a).abs());
+                        }
+                    }
+                }
+                let got = [
+                    km.angle.max_abs[j],
+                    km.velocity.max_abs[j],
+                    km.acceleration.max_abs[j],
+                ];
+                for (q, (g, w)) in got.iter().zip(want).enumerate() {
+                    assert!(
+                        (g - w).abs() <= 1e-13 * w.max(1.0),
+                        "joint {j} quantity {q}: {g} vs brute force {w}"
+                    );
+                }
+            }
+        }
+    }
+
     /// Refinement with a synthetic "torque" `τ = (q̇, q̈)`, whose continuous maxima the exact
     /// kinematic maxima give independently.
     #[test]
@@ -670,7 +771,7 @@ mod tests {
         let mut km = KinematicMaxima::default();
         kinematic_maxima_into(&s, &mut km);
         let exact = [km.velocity.max_abs[0], km.acceleration.max_abs[0]];
-        let mut ws = TorqueScratch::new(2, 32);
+        let mut ws = TorqueScratch::new(2);
         let mut out = JointMaxima::default();
         let coarse = TorqueSampling {
             per_span: 5,
