@@ -73,7 +73,7 @@ pub struct OutputSettings {
     /// Whether plots are written.
     #[serde(default = "default_true")]
     pub plots: bool,
-    /// Sample rate of exported trajectories [Hz].
+    /// Sample rate of exported trajectories \[Hz\].
     #[serde(default = "default_rate")]
     pub rate: f64,
 }
@@ -109,9 +109,9 @@ pub struct Scenario {
     pub robot: RobotModel,
     /// Where the robot came from: the preset name or the robot file's path.
     pub robot_source: String,
-    /// Via points, one row of joint angles [rad] per point (IK already applied to poses).
+    /// Via points, one row of joint angles \[rad\] per point (IK already applied to poses).
     pub via: Vec<Vec<f64>>,
-    /// Bounds on every time interval `[min, max]` [s].
+    /// Bounds on every time interval `[min, max]` \[s\].
     pub dt_bounds: (f64, f64),
     /// Start/end velocities [rad/s] and accelerations [rad/s²].
     pub boundary: BoundaryConditions,

@@ -2,8 +2,8 @@
 //! trajectories of a scenario (default: the paper's).
 //!
 //! JSON Lines on stdin (see [`super::jsonl`] for the error handling), one answer per line:
-//! in `{"times":[t_0,…,t_m]}` or `{"dt":[Δt_1,…,Δt_m]}` [s], optionally with
-//! `"via":[[q per joint],…]` (`m + 1` rows [rad]) replacing the scenario's via points; out
+//! in `{"times":[t_0,…,t_m]}` or `{"dt":[Δt_1,…,Δt_m]}` \[s\], optionally with
+//! `"via":[[q per joint],…]` (`m + 1` rows \[rad\]) replacing the scenario's via points; out
 //! `{"objectives":[S1,S2,S3],"feasible":bool,"ratios":{"angle":[…],"velocity":[…],
 //! "acceleration":[…],"torque":[…]}}` (ratio = max |x| / limit per joint).
 //!
@@ -37,7 +37,7 @@ pub struct EvalArgs {
     /// Evaluator backend.
     #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
     backend: BackendKind,
-    /// Via times t_0,…,t_m [s] of one trajectory (instead of reading stdin).
+    /// Via times t_0,…,t_m \[s\] of one trajectory (instead of reading stdin).
     #[arg(
         long,
         value_delimiter = ',',
@@ -45,7 +45,7 @@ pub struct EvalArgs {
         conflicts_with = "dt"
     )]
     times: Option<Vec<f64>>,
-    /// Time intervals Δt_1,…,Δt_m [s] of one trajectory (instead of reading stdin).
+    /// Time intervals Δt_1,…,Δt_m \[s\] of one trajectory (instead of reading stdin).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     dt: Option<Vec<f64>>,
     /// Print the trajectory given by --times/--dt as a readable table.

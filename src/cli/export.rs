@@ -30,13 +30,13 @@ pub struct ExportCmd {
     index: Option<usize>,
     #[command(flatten)]
     how: SelectArgs,
-    /// Via times t_0,…,t_m [s] (instead of a front file).
+    /// Via times t_0,…,t_m \[s\] (instead of a front file).
     #[arg(long, value_delimiter = ',', conflicts_with_all = ["front", "dt"])]
     times: Option<Vec<f64>>,
-    /// Time intervals Δt_1,…,Δt_m [s] (instead of a front file).
+    /// Time intervals Δt_1,…,Δt_m \[s\] (instead of a front file).
     #[arg(long, value_delimiter = ',', conflicts_with = "front")]
     dt: Option<Vec<f64>>,
-    /// Sample rate [Hz]; default: the scenario's `[output] rate` (1000 for the paper).
+    /// Sample rate \[Hz\]; default: the scenario's `[output] rate` (1000 for the paper).
     #[arg(long)]
     rate: Option<f64>,
     /// Output file, .csv or .json; default: CSV on stdout.

@@ -31,7 +31,7 @@ pub struct Outcome {
     pub config: MopsoConfig,
     /// The optimiser's result.
     pub result: RunResult,
-    /// Wall time of the optimisation [s].
+    /// Wall time of the optimisation \[s\].
     pub seconds: f64,
     /// `front.json` entries, one per front member, in front order.
     pub entries: Vec<Value>,

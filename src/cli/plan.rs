@@ -78,7 +78,7 @@ pub struct PlanArgs {
     /// Write no pictures (overrides the scenario's `[output] plots`).
     #[arg(long, conflicts_with_all = ["problem", "report", "svg"])]
     no_plots: bool,
-    /// Only trajectories of total time S1 <= this [s] count as feasible (overrides the
+    /// Only trajectories of total time S1 <= this \[s\] count as feasible (overrides the
     /// scenario's `[objectives] max_s1`).
     #[arg(
         long,
@@ -198,7 +198,7 @@ fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<MopsoConfig> {
     Ok(c)
 }
 
-/// Runs the optimiser with a progress bar on a terminal; returns the result and its wall time [s].
+/// Runs the optimiser with a progress bar on a terminal; returns the result and its wall time \[s\].
 fn optimise(
     config: &MopsoConfig,
     evaluator: &mut dyn Evaluator,

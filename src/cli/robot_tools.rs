@@ -1,9 +1,9 @@
 //! `trajswarm fk | ik | rne`: the robot model as JSON Lines tools, one answer per input line
 //! (see [`super::jsonl`] for the error handling).
 //!
-//! * `fk`:  `{"q":[...]}` → `{"T":[[r11,r12,r13,px],[..],[..],[0,0,0,1]]}` (frame {n} in the base, rows, [m])
+//! * `fk`:  `{"q":[...]}` → `{"T":[[r11,r12,r13,px],[..],[..],[0,0,0,1]]}` (frame {n} in the base, rows, \[m\])
 //! * `ik`:  `{"T":[[...] x4]}` → `{"solutions":[[q1..q6],...],"within_limits":[true,...]}`
-//!   (angles [rad] wrapped to (-pi, pi], sorted; `[]` if unreachable)
+//!   (angles \[rad\] wrapped to (-pi, pi], sorted; `[]` if unreachable)
 //! * `rne`: `{"q":[...],"qd":[...],"qdd":[...]}` → `{"tau":[...]}` ([N·m]; rigid body unless the
 //!   robot file sets `include_motor_inertia = true`)
 

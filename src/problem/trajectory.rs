@@ -1,8 +1,8 @@
 //! [`TrajectoryProblem`]: the paper's multi-objective trajectory problem (Section 3.2).
 //!
-//! Decision vector: the `m` time intervals `Δt_j = t_j - t_{j-1}` [s] between the `m + 1` via
+//! Decision vector: the `m` time intervals `Δt_j = t_j - t_{j-1}` \[s\] between the `m + 1` via
 //! points (`t_0 = 0`), bounded (paper Section 4: `[0.75, 7]` s). Objectives `[S1, S2, S3]`
-//! (eq. 45-47, [`crate::trajectory::objectives`]). Constraints (eq. 48), `4 n` values
+//! (eq. 45-47, [`crate::trajectory::objectives()`]). Constraints (eq. 48), `4 n` values
 //! `g = ratio - 1 <= 0`, ordered `[angle j1..jn, velocity j1..jn, acceleration j1..jn,
 //! torque j1..jn]`, where `ratio_j = max_{t ∈ [0, T]} |x_j(t)| / limit_j`
 //! ([`crate::trajectory::constraints`]: exact kinematic maxima, sampled and refined torque
@@ -25,7 +25,7 @@ use crate::trajectory::{
     TorqueScratch, check_finite, kinematic_maxima_into, objectives_into, torque_maxima_into,
 };
 
-/// The paper's bounds on each time interval [s] (Section 4).
+/// The paper's bounds on each time interval \[s\] (Section 4).
 pub const PAPER_DT_BOUNDS: (f64, f64) = (0.75, 7.0);
 /// Default number of torque samples per trajectory (spread over the spans).
 pub const DEFAULT_TORQUE_SAMPLES: usize = 200;
@@ -68,7 +68,7 @@ impl TrajectoryBuilder {
         self
     }
 
-    /// Bounds `[min, max]` on every time interval [s] (default [`PAPER_DT_BOUNDS`]).
+    /// Bounds `[min, max]` on every time interval \[s\] (default [`PAPER_DT_BOUNDS`]).
     pub fn dt_bounds(mut self, min: f64, max: f64) -> Self {
         self.dt_bounds = (min, max);
         self
@@ -188,11 +188,11 @@ struct BatchWorkspace {
 /// Everything about one evaluated trajectory (see [`TrajectoryProblem::evaluate_details`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrajectoryDetails {
-    /// Via times `t_0 = 0, …, t_m` [s].
+    /// Via times `t_0 = 0, …, t_m` \[s\].
     pub times: Vec<f64>,
     /// Objectives with per-joint terms.
     pub objectives: Objectives,
-    /// Maxima of `|q|` [rad], `|q̇|` [rad/s], `|q̈|` [rad/s²] and where they occur.
+    /// Maxima of `|q|` \[rad\], `|q̇|` [rad/s], `|q̈|` [rad/s²] and where they occur.
     pub kinematic: KinematicMaxima,
     /// Maxima of `|τ|` [N·m] and where they occur.
     pub torque: JointMaxima,
@@ -207,7 +207,7 @@ pub struct TrajectoryDetails {
 }
 
 impl TrajectoryProblem {
-    /// A builder for the problem of moving `robot` through `via` (rows of joint angles [rad],
+    /// A builder for the problem of moving `robot` through `via` (rows of joint angles \[rad\],
     /// one row per via point, at least 2), with the paper's defaults for everything else.
     pub fn builder(robot: RobotModel, via: Vec<Vec<f64>>) -> TrajectoryBuilder {
         TrajectoryBuilder {
@@ -243,7 +243,7 @@ impl TrajectoryProblem {
     pub fn n_intervals(&self) -> usize {
         self.m
     }
-    /// Via points, `(m + 1) × n` row-major [rad].
+    /// Via points, `(m + 1) × n` row-major \[rad\].
     pub fn via(&self) -> &[f64] {
         &self.via
     }
@@ -264,7 +264,7 @@ impl TrajectoryProblem {
         self.sampling
     }
 
-    /// Via times `[0, Δt_1, Δt_1 + Δt_2, …]` [s] from the intervals `dt` (length `m`, each
+    /// Via times `[0, Δt_1, Δt_1 + Δt_2, …]` \[s\] from the intervals `dt` (length `m`, each
     /// positive and finite; the decision bounds are not enforced here).
     pub fn times_from_dt(&self, dt: &[f64]) -> Result<Vec<f64>> {
         check_finite("dt", dt, self.m)?;
@@ -279,7 +279,7 @@ impl TrajectoryProblem {
         Ok(times)
     }
 
-    /// Evaluates the trajectory with intervals `dt` [s] in full: objectives, maxima and where
+    /// Evaluates the trajectory with intervals `dt` \[s\] in full: objectives, maxima and where
     /// they occur, ratios, constraint values, violations and feasibility.
     pub fn evaluate_details(&self, dt: &[f64]) -> Result<TrajectoryDetails> {
         let times = self.times_from_dt(dt)?;
@@ -410,7 +410,7 @@ impl Problem for TrajectoryProblem {
         }
     }
 
-    /// Evaluates the intervals `x` (length `m`, [s]). Intervals that are not positive and
+    /// Evaluates the intervals `x` (length `m`, \[s\]). Intervals that are not positive and
     /// finite cannot be a trajectory: all objectives and constraints are then `+inf`
     /// (infeasible, dominated by everything).
     fn evaluate(

@@ -5,11 +5,11 @@
 //!
 //! | problem | n | bounds | `f1` | `g` | `h` |
 //! |---|---|---|---|---|---|
-//! | ZDT1 | 30 | [0,1] | `x1` | `1 + 9 Σ_{i≥2} x_i / (n-1)` | `1 - sqrt(f1/g)` |
-//! | ZDT2 | 30 | [0,1] | `x1` | as ZDT1 | `1 - (f1/g)²` |
-//! | ZDT3 | 30 | [0,1] | `x1` | as ZDT1 | `1 - sqrt(f1/g) - (f1/g) sin(10π f1)` |
-//! | ZDT4 | 10 | x1 ∈ [0,1], x_i ∈ [-5,5] | `x1` | `1 + 10(n-1) + Σ_{i≥2} (x_i² - 10 cos(4π x_i))` | as ZDT1 |
-//! | ZDT6 | 10 | [0,1] | `1 - exp(-4x1) sin⁶(6π x1)` | `1 + 9 (Σ_{i≥2} x_i / (n-1))^0.25` | as ZDT2 |
+//! | ZDT1 | 30 | \[0,1\] | `x1` | `1 + 9 Σ_{i≥2} x_i / (n-1)` | `1 - sqrt(f1/g)` |
+//! | ZDT2 | 30 | \[0,1\] | `x1` | as ZDT1 | `1 - (f1/g)²` |
+//! | ZDT3 | 30 | \[0,1\] | `x1` | as ZDT1 | `1 - sqrt(f1/g) - (f1/g) sin(10π f1)` |
+//! | ZDT4 | 10 | x1 ∈ \[0,1\], x_i ∈ [-5,5] | `x1` | `1 + 10(n-1) + Σ_{i≥2} (x_i² - 10 cos(4π x_i))` | as ZDT1 |
+//! | ZDT6 | 10 | \[0,1\] | `1 - exp(-4x1) sin⁶(6π x1)` | `1 + 9 (Σ_{i≥2} x_i / (n-1))^0.25` | as ZDT2 |
 //!
 //! ## References
 //! E. Zitzler, K. Deb, L. Thiele, "Comparison of multiobjective evolutionary algorithms:

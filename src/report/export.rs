@@ -21,11 +21,11 @@ use crate::trajectory::{QuinticBSpline, Samples};
 /// Most samples one export may hold (10 million rows: about 1.5 GB of CSV for 6 joints).
 pub const MAX_SAMPLES: usize = 10_000_000;
 
-/// Two times closer than this [s] are the same sample (a grid point that lands on `T`).
+/// Two times closer than this \[s\] are the same sample (a grid point that lands on `T`).
 const SAME_TIME: f64 = 1e-9;
 
 /// Samples the trajectory of `problem` through its via points at via times `times` (`m + 1`,
-/// strictly increasing [s]) at `rate` [Hz] from `t_0` to `T = t_m` inclusive; see the module
+/// strictly increasing \[s\]) at `rate` \[Hz\] from `t_0` to `T = t_m` inclusive; see the module
 /// documentation for the grid.
 pub fn sample_at_rate(
     problem: &TrajectoryProblem,
@@ -143,7 +143,7 @@ const COLUMNS: [Quantity; 5] = [
 ];
 
 /// Writes `traj` to `path`: CSV for `*.csv`, JSON for `*.json` (see [`write_csv`],
-/// [`write_json`]). `via_times` [s] and `rate` [Hz] go into the JSON header.
+/// [`write_json`]). `via_times` \[s\] and `rate` \[Hz\] go into the JSON header.
 pub fn write_trajectory(
     path: &Path,
     traj: &SampledTrajectory,
@@ -175,7 +175,7 @@ pub fn write_trajectory(
 }
 
 /// CSV: header `t,q1..qn,qd1..qdn,qdd1..qddn,qddd1..qdddn,tau1..taun`, one row per sample,
-/// units [s], [rad], [rad/s], [rad/s²], [rad/s³], [N·m]; numbers in shortest round-trip form
+/// units \[s\], \[rad\], [rad/s], [rad/s²], [rad/s³], [N·m]; numbers in shortest round-trip form
 /// (exponent notation below 1e-5, e.g. round-off `4.440892098500626e-16`).
 pub fn write_csv(w: &mut impl Write, traj: &SampledTrajectory) -> std::io::Result<()> {
     let n = traj.dof;

@@ -18,7 +18,7 @@ const CURVE_SAMPLES: usize = 601;
 /// Frames of the arm animation, and the delay between them [ms] (about 4 s in all).
 const GIF_FRAMES: usize = 60;
 const GIF_DELAY_MS: u32 = 70;
-/// Length of the flange stub drawn along `z_n` [m].
+/// Length of the flange stub drawn along `z_n` \[m\].
 const FLANGE: f64 = 0.06;
 
 /// The picture file extensions written for each figure: `png` always, `svg` when asked.
@@ -68,7 +68,7 @@ fn arm_lines(
         .collect()
 }
 
-/// Pictures of one solution with via times `times` [s], named `*_{name}`: joint curves (Fig. 6),
+/// Pictures of one solution with via times `times` \[s\], named `*_{name}`: joint curves (Fig. 6),
 /// torques, the arm at start/middle/end (Fig. 8) and an animated GIF of the motion. Returns the
 /// paths written.
 pub fn write_solution_figures(

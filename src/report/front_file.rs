@@ -2,7 +2,7 @@
 //! its entries.
 //!
 //! Format: `{"front": [{"dt": [..], "times": [..], "objectives": [S1, S2, S3], "feasible": bool,
-//! ...}, ...], ...}`; each entry needs `objectives` and `times` or `dt` [s]; other keys are
+//! ...}, ...], ...}`; each entry needs `objectives` and `times` or `dt` \[s\]; other keys are
 //! ignored, so the file may carry more (ratios, run settings).
 
 use std::path::Path;
@@ -15,10 +15,10 @@ use crate::report::select::{Choice, Method, select};
 /// One solution of a front file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FrontEntry {
-    /// Time intervals [s] (the decision vector).
+    /// Time intervals \[s\] (the decision vector).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dt: Option<Vec<f64>>,
-    /// Via times `t_0 = 0, …, t_m` [s].
+    /// Via times `t_0 = 0, …, t_m` \[s\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub times: Option<Vec<f64>>,
     /// Objectives `[S1 [s], S2 [rad/s²], S3 [rad/s³]]`.
@@ -29,7 +29,7 @@ pub struct FrontEntry {
 }
 
 impl FrontEntry {
-    /// Via times [s]: `times`, or `[0, cumulative sums of dt]`.
+    /// Via times \[s\]: `times`, or `[0, cumulative sums of dt]`.
     pub fn via_times(&self) -> Result<Vec<f64>> {
         match (&self.times, &self.dt) {
             (Some(t), _) => Ok(t.clone()),

@@ -27,11 +27,11 @@ pub const TABLE5: [(&str, [f64; 3]); 2] = [
     ("E", [10.4, 1.1457, 1.8733]),
 ];
 
-/// Via times [s] of C (the solution the paper executes, Fig. 6).
+/// Via times \[s\] of C (the solution the paper executes, Fig. 6).
 pub const TIMES_C: [f64; 6] = [0.0, 1.1990, 3.6445, 5.3612, 7.2749, 9.0883];
-/// Via times [s] of E (the trajectory before optimisation, Table 5, Fig. 7).
+/// Via times \[s\] of E (the trajectory before optimisation, Table 5, Fig. 7).
 pub const TIMES_E: [f64; 6] = [0.0, 1.3, 2.4, 5.3, 8.4, 10.4];
-/// Via times [s] of the solution the paper calls D in Fig. 8 (not Table 4's D).
+/// Via times \[s\] of the solution the paper calls D in Fig. 8 (not Table 4's D).
 pub const TIMES_FIG8: [f64; 6] = [0.0, 1.7255, 4.5821, 6.1810, 7.7798, 10.0];
 
 /// The paper's errata, as established by the independent reference implementation

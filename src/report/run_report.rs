@@ -36,7 +36,7 @@ pub struct ReportRun<'a> {
     pub seed: u64,
     /// What the run found.
     pub result: &'a RunResult,
-    /// Wall-clock time of the run [s].
+    /// Wall-clock time of the run \[s\].
     pub seconds: f64,
 }
 
@@ -525,7 +525,7 @@ pub fn report_markdown(
     Ok(md)
 }
 
-/// The travel times the decision bounds allow, `[m · dt_min, m · dt_max]` [s].
+/// The travel times the decision bounds allow, `[m · dt_min, m · dt_max]` \[s\].
 fn problem_time_range(problem: &TrajectoryProblem) -> (f64, f64) {
     use crate::problem::Problem;
     let lo: f64 = problem.lower_bounds().iter().sum();

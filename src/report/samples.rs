@@ -6,7 +6,7 @@ use crate::robot::JointLimits;
 /// A quantity of a sampled joint trajectory.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
-    /// Joint angle `q` [rad].
+    /// Joint angle `q` \[rad\].
     Angle,
     /// Joint velocity `qd` [rad/s].
     Velocity,
@@ -79,9 +79,9 @@ impl Quantity {
 pub struct SampledTrajectory {
     /// Number of joints `n`.
     pub dof: usize,
-    /// Sample times [s], increasing.
+    /// Sample times \[s\], increasing.
     pub t: Vec<f64>,
-    /// Joint angles [rad].
+    /// Joint angles \[rad\].
     pub q: Vec<f64>,
     /// Joint velocities [rad/s].
     pub qd: Vec<f64>,
@@ -104,7 +104,7 @@ impl SampledTrajectory {
         self.t.is_empty()
     }
 
-    /// Duration: the last sample time [s] (0 when empty).
+    /// Duration: the last sample time \[s\] (0 when empty).
     pub fn duration(&self) -> f64 {
         self.t.last().copied().unwrap_or(0.0)
     }

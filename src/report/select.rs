@@ -39,7 +39,7 @@ pub enum Method {
 }
 
 /// The chosen point: its index in the front and the method's score (knee: distance to the
-/// plane in normalised units; weighted: the weighted sum; ideal: the closeness in [0, 1];
+/// plane in normalised units; weighted: the weighted sum; ideal: the closeness in \[0, 1\];
 /// constrained: objective 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Choice {

@@ -23,13 +23,13 @@ pub(crate) struct LinkConst {
     /// `cos/sin(alpha_{i-1})`.
     pub(crate) ca: f64,
     pub(crate) sa: f64,
-    /// Origin of {i} in {i-1}: `(a_{i-1}, -sin(alpha_{i-1}) d_i, cos(alpha_{i-1}) d_i)` [m] (eq. 1).
+    /// Origin of {i} in {i-1}: `(a_{i-1}, -sin(alpha_{i-1}) d_i, cos(alpha_{i-1}) d_i)` \[m\] (eq. 1).
     pub(crate) p: V3,
-    /// `theta_offset_i` [rad].
+    /// `theta_offset_i` \[rad\].
     pub(crate) offset: f64,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub(crate) m: f64,
-    /// Centre of mass in {i} [m].
+    /// Centre of mass in {i} \[m\].
     pub(crate) pc: V3,
     /// `m · p_c` [kg·m].
     pub(crate) mpc: V3,
@@ -198,7 +198,7 @@ fn newton_euler(
     }
 }
 
-/// Joint torques `tau` [N·m] that produce the motion (`q` [rad], `qd` [rad/s], `qdd` [rad/s²])
+/// Joint torques `tau` [N·m] that produce the motion (`q` \[rad\], `qd` [rad/s], `qdd` [rad/s²])
 /// under the model's gravity: recursive Newton–Euler, paper eq. 24-32. Rigid body; adds the
 /// armature `G_i² Jm_i qdd_i` only if `model.include_motor_inertia`. All slices have length
 /// `n`. Allocation-free; about 1,200 flops for 6 joints.
@@ -218,7 +218,7 @@ pub fn rne(
     newton_euler(ws, q, qd, qdd, true, tau);
 }
 
-/// Gravity torque `G(q)` [N·m] at joint angles `q` [rad]: [`rne`] with `qd = qdd = 0`.
+/// Gravity torque `G(q)` [N·m] at joint angles `q` \[rad\]: [`rne`] with `qd = qdd = 0`.
 ///
 /// # Panics
 /// As [`rne`].
@@ -229,7 +229,7 @@ pub fn gravity_torque(model: &RobotModel, ws: &mut RneWorkspace, q: &[f64], tau:
     ws.zeros = zeros;
 }
 
-/// Joint-space mass matrix `M(q)` [kg·m²] (n × n, symmetric positive definite) at `q` [rad]:
+/// Joint-space mass matrix `M(q)` [kg·m²] (n × n, symmetric positive definite) at `q` \[rad\]:
 /// column `j` is the Newton–Euler torque without gravity for `qd = 0`, `qdd = e_j`. Includes
 /// the armature `G² Jm` on the diagonal only if `model.include_motor_inertia`. Allocates the
 /// returned matrix only.

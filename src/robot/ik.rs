@@ -30,7 +30,7 @@ use crate::error::{Error, Result};
 /// One inverse-kinematics solution.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IkSolution {
-    /// Joint angles `q` [rad], each wrapped to (-pi, pi].
+    /// Joint angles `q` \[rad\], each wrapped to (-pi, pi].
     pub q: Vec<f64>,
     /// Whether every `|q_i| <= limits.angle_i` (paper Table 2).
     pub within_limits: bool,
@@ -43,7 +43,7 @@ const ORTHONORMAL_TOL: f64 = 1e-9;
 /// Slack on `|sin| <= 1` in eq. 5-6 (rounding at the workspace boundary).
 const BOUNDARY_TOL: f64 = 1e-12;
 
-/// Wraps an angle [rad] to (-pi, pi].
+/// Wraps an angle \[rad\] to (-pi, pi].
 pub fn wrap_angle(x: f64) -> f64 {
     let y = x.rem_euclid(2.0 * PI) + 0.0; // `+ 0.0` turns -0 into +0
     if y > PI { y - 2.0 * PI } else { y }
@@ -164,8 +164,8 @@ fn asin_roots(s: f64) -> ([f64; 2], usize) {
     }
 }
 
-/// All closed-form solutions for the end frame `t` (`0_6T`, translation [m]); joint angles
-/// [rad] wrapped to (-pi, pi] and sorted lexicographically. `Ok(vec![])` if the pose is out of
+/// All closed-form solutions for the end frame `t` (`0_6T`, translation \[m\]); joint angles
+/// \[rad\] wrapped to (-pi, pi] and sorted lexicographically. `Ok(vec![])` if the pose is out of
 /// reach (never NaN). Errors: the robot is not of the supported Pieper/Puma type, or `t` is not
 /// a rigid transform (non-finite, last row not `[0,0,0,1]`, rotation not orthonormal).
 pub fn ik_all(model: &RobotModel, t: &Matrix4<f64>) -> Result<Vec<IkSolution>> {
@@ -258,7 +258,7 @@ fn wrist(
     }
 }
 
-/// The solution of [`ik_all`] closest to `q_ref` [rad] (Euclidean distance in joint space,
+/// The solution of [`ik_all`] closest to `q_ref` \[rad\] (Euclidean distance in joint space,
 /// no wrapping of `q_ref`), preferring solutions within the angle limits: a solution outside
 /// them is returned only if none is inside. `Ok(None)` if the pose is out of reach.
 pub fn ik_closest(

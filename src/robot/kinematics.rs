@@ -54,7 +54,7 @@ impl Pose {
     }
 }
 
-/// Walks the chain for joint angles `q` [rad], calling `visit(i, pose of {i+1} in the base)`
+/// Walks the chain for joint angles `q` \[rad\], calling `visit(i, pose of {i+1} in the base)`
 /// for every link `i = 0..n-1`; returns the end pose.
 #[inline(always)]
 fn walk(model: &RobotModel, q: &[f64], mut visit: impl FnMut(usize, &Pose)) -> Pose {
@@ -76,7 +76,7 @@ fn walk(model: &RobotModel, q: &[f64], mut visit: impl FnMut(usize, &Pose)) -> P
 }
 
 /// The end frame {n} in the base frame, `0_nT = 0_1T · 1_2T ··· n-1_nT` (eq. 1-3), for joint
-/// angles `q` [rad] (length `n`). Translation in [m]. Allocation-free.
+/// angles `q` \[rad\] (length `n`). Translation in \[m\]. Allocation-free.
 ///
 /// # Panics
 /// If `q.len() != model.dof()` (a programming error: user input is checked before, e.g. by
@@ -100,8 +100,8 @@ impl FkWorkspace {
     }
 }
 
-/// Every link frame `0_iT`, `i = 1..=n`, in the base frame (translations in [m]) for joint
-/// angles `q` [rad]; element `i-1` of the returned slice is frame {i}, the last one is the end
+/// Every link frame `0_iT`, `i = 1..=n`, in the base frame (translations in \[m\]) for joint
+/// angles `q` \[rad\]; element `i-1` of the returned slice is frame {i}, the last one is the end
 /// frame ([`fk_end`]). Allocation-free: the frames live in `ws`.
 ///
 /// # Panics

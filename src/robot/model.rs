@@ -10,17 +10,17 @@ use crate::error::{Error, Result};
 /// `{i-1} -> {i} = RotX(alpha_prev) · TransX(a_prev) · RotZ(q_i + theta_offset) · TransZ(d)`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Link {
-    /// `alpha_{i-1}` [rad].
+    /// `alpha_{i-1}` \[rad\].
     pub alpha_prev: f64,
-    /// `a_{i-1}` [m].
+    /// `a_{i-1}` \[m\].
     pub a_prev: f64,
-    /// `d_i` [m].
+    /// `d_i` \[m\].
     pub d: f64,
-    /// Constant added to the joint angle: `theta_i = q_i + theta_offset` [rad].
+    /// Constant added to the joint angle: `theta_i = q_i + theta_offset` \[rad\].
     pub theta_offset: f64,
-    /// Link mass [kg].
+    /// Link mass \[kg\].
     pub mass: f64,
-    /// Centre of mass in frame {i} [m].
+    /// Centre of mass in frame {i} \[m\].
     pub com: [f64; 3],
     /// Inertia about the centre of mass, axes parallel to frame {i}:
     /// `[Ixx, Iyy, Izz, Ixy, Iyz, Ixz]` [kg·m²].
@@ -34,7 +34,7 @@ pub struct Link {
 /// Symmetric per-joint limits: `|x_i| <= limit_i` (paper Table 2, eq. 48).
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointLimits {
-    /// Joint angle [rad].
+    /// Joint angle \[rad\].
     pub angle: Vec<f64>,
     /// Joint velocity [rad/s].
     pub velocity: Vec<f64>,

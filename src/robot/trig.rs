@@ -32,7 +32,7 @@ const C4: f64 = -2.755_731_435_139_066_330_35e-7;
 const C5: f64 = 2.087_572_321_298_174_827_90e-9;
 const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 
-/// `(sin x, cos x)` for `x` [rad].
+/// `(sin x, cos x)` for `x` \[rad\].
 #[inline(always)]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     if x.is_nan() || x.abs() > 1e5 {

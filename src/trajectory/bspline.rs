@@ -316,7 +316,7 @@ pub struct QuinticBSpline {
 
 impl QuinticBSpline {
     /// Fits the spline through `via` (`(m+1) × n`, row-major: row `j` is the joint vector at
-    /// `times[j]` [rad]) at `times` (`m + 1` strictly increasing finite values [s], `m >= 1`)
+    /// `times[j]` \[rad\]) at `times` (`m + 1` strictly increasing finite values \[s\], `m >= 1`)
     /// with the boundary conditions `bc` (eq. 40).
     pub fn new(
         times: &[f64],
@@ -456,42 +456,42 @@ impl QuinticBSpline {
         self.times.len().saturating_sub(1)
     }
 
-    /// The via times `t_0..=t_m` [s].
+    /// The via times `t_0..=t_m` \[s\].
     pub fn times(&self) -> &[f64] {
         &self.times
     }
 
-    /// Start time `t_0` [s].
+    /// Start time `t_0` \[s\].
     pub fn start_time(&self) -> f64 {
         self.times[0]
     }
 
-    /// End time `t_m` [s].
+    /// End time `t_m` \[s\].
     pub fn end_time(&self) -> f64 {
         self.times[self.times.len() - 1]
     }
 
-    /// Total duration `T = t_m - t_0` [s] (objective S1, eq. 45).
+    /// Total duration `T = t_m - t_0` \[s\] (objective S1, eq. 45).
     pub fn duration(&self) -> f64 {
         self.end_time() - self.start_time()
     }
 
-    /// Length of span `j`, `t_{j+1} - t_j` [s].
+    /// Length of span `j`, `t_{j+1} - t_j` \[s\].
     pub fn span_length(&self, span: usize) -> f64 {
         self.times[span + 1] - self.times[span]
     }
 
-    /// Knot vector in physical time [s], `m + 11` values (eq. 36-38 times `T`, plus `t_0`).
+    /// Knot vector in physical time \[s\], `m + 11` values (eq. 36-38 times `T`, plus `t_0`).
     pub fn knots(&self) -> &[f64] {
         &self.knots
     }
 
-    /// Control points, `(m + 5) × n` row-major [rad] (the same for the `u` and `t` knot vectors).
+    /// Control points, `(m + 5) × n` row-major \[rad\] (the same for the `u` and `t` knot vectors).
     pub fn control_points(&self) -> &[f64] {
         &self.ctrl
     }
 
-    /// Taylor coefficients of span `span`, joint `joint`: `q(t_span + s) = Σ_k c_k s^k`, `s` [s].
+    /// Taylor coefficients of span `span`, joint `joint`: `q(t_span + s) = Σ_k c_k s^k`, `s` \[s\].
     pub fn span_coefficients(&self, span: usize, joint: usize) -> &[f64; N_COEF] {
         let start = (span * self.n_joints + joint) * N_COEF;
         self.coef[start..start + N_COEF]
@@ -507,8 +507,8 @@ impl QuinticBSpline {
         self.times[1..m].partition_point(|&tk| tk <= t)
     }
 
-    /// Joint angles, velocities, accelerations and jerks at time `t` [s] (clamped to `[t_0, t_m]`
-    /// by extrapolating the end spans): outputs of length `n` in [rad], [rad/s], [rad/s²],
+    /// Joint angles, velocities, accelerations and jerks at time `t` \[s\] (clamped to `[t_0, t_m]`
+    /// by extrapolating the end spans): outputs of length `n` in \[rad\], [rad/s], [rad/s²],
     /// [rad/s³].
     pub fn state(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], qddd: &mut [f64]) {
         let span = self.span_of(t);
@@ -524,7 +524,7 @@ impl QuinticBSpline {
     }
 
     /// Joint angles, velocities and accelerations in span `span` at local time `s = t - t_span`
-    /// [s]: what the dynamics need. Outputs of length `n`.
+    /// \[s\]: what the dynamics need. Outputs of length `n`.
     #[inline]
     pub fn kinematics_in_span(
         &self,
@@ -598,9 +598,9 @@ pub fn eval_poly(c: &[f64; N_COEF], s: f64) -> [f64; 4] {
 /// Sampled trajectory: times and per-sample joint vectors, row-major (`len × n`).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Samples {
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub t: Vec<f64>,
-    /// Joint angles [rad].
+    /// Joint angles \[rad\].
     pub q: Vec<f64>,
     /// Joint velocities [rad/s].
     pub qd: Vec<f64>,

@@ -44,7 +44,7 @@ use super::bspline::{N_COEF, QuinticBSpline, eval_poly};
 pub struct JointMaxima {
     /// `max_t |x_j(t)|` per joint (unit of the quantity).
     pub max_abs: Vec<f64>,
-    /// Time of the maximum per joint [s].
+    /// Time of the maximum per joint \[s\].
     pub t_at: Vec<f64>,
 }
 
@@ -67,10 +67,10 @@ impl JointMaxima {
     }
 }
 
-/// Maxima of `|q|` [rad], `|q̇|` [rad/s] and `|q̈|` [rad/s²] per joint.
+/// Maxima of `|q|` \[rad\], `|q̇|` [rad/s] and `|q̈|` [rad/s²] per joint.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct KinematicMaxima {
-    /// Joint angle maxima [rad].
+    /// Joint angle maxima \[rad\].
     pub angle: JointMaxima,
     /// Joint velocity maxima [rad/s].
     pub velocity: JointMaxima,
@@ -223,7 +223,7 @@ fn bernstein_bound(a: &[f64], h: f64) -> f64 {
 /// Exact maxima of `|q|`, `|q̇|`, `|q̈|` of every joint of `spline` into `out`.
 ///
 /// The span ends are taken first; then, per joint, the span with the largest
-/// [`bernstein_bound`] of each quantity, then the others. Root isolation is skipped for a
+/// `bernstein_bound` of each quantity, then the others. Root isolation is skipped for a
 /// quantity in a span whose bound does not exceed the maximum found so far: no candidate
 /// there could raise it (maxima are replaced only by strictly larger values), so the result
 /// is the one the full search gives.
@@ -344,7 +344,7 @@ fn span_extrema(
 }
 
 impl KinematicMaxima {
-    /// Offers `d = [q, q̇, q̈, _]` at time `t` [s] to joint `j`'s three maxima.
+    /// Offers `d = [q, q̇, q̈, _]` at time `t` \[s\] to joint `j`'s three maxima.
     #[inline]
     fn update_all(&mut self, j: usize, d: [f64; 4], t: f64) {
         self.angle.update(j, d[0], t);
@@ -380,7 +380,7 @@ impl TorqueSampling {
         m * self.per_span + 1
     }
 
-    /// Span index and local time [s] of sample `k` on `spline`.
+    /// Span index and local time \[s\] of sample `k` on `spline`.
     #[inline]
     pub fn sample_point(&self, spline: &QuinticBSpline, k: usize) -> (usize, f64) {
         let m = spline.n_spans();
@@ -404,7 +404,7 @@ pub struct TorqueScratch {
     qd: Vec<f64>,
     qdd: Vec<f64>,
     tau: Vec<f64>,
-    /// Times [s] of the last two samples, oldest first.
+    /// Times \[s\] of the last two samples, oldest first.
     last_t: [f64; 2],
     /// `|τ_j|` [N·m] of the last two samples per joint, oldest first.
     last_abs: Vec<[f64; 2]>,
@@ -558,7 +558,7 @@ pub(crate) struct PeakChoice {
 }
 
 impl PeakChoice {
-    /// Offers three consecutive samples, times `x` [s] and values `f = |τ_j|` [N·m], whose
+    /// Offers three consecutive samples, times `x` \[s\] and values `f = |τ_j|` [N·m], whose
     /// middle one [`is_peak`].
     pub(crate) fn offer(&mut self, x: [f64; 3], f: [f64; 3]) {
         let score = parabola_peak(x[0], f[0], x[1], f[1], x[2], f[2]);
@@ -573,7 +573,7 @@ impl PeakChoice {
     }
 }
 
-/// Three times `x0 < x1 < x2` [s] around a peak of `|τ_j|`, with their values (`f1` the
+/// Three times `x0 < x1 < x2` \[s\] around a peak of `|τ_j|`, with their values (`f1` the
 /// largest): the state of the parabolic refinement of one joint.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Bracket {

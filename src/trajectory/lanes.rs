@@ -199,7 +199,7 @@ impl LaneDynamics {
         }
     }
 
-    /// Joint torques [N·m] per joint and lane for angles `q` [rad], velocities `qd` [rad/s] and
+    /// Joint torques [N·m] per joint and lane for angles `q` \[rad\], velocities `qd` [rad/s] and
     /// accelerations `qdd` [rad/s²] (each `n` lane vectors).
     #[inline(always)]
     pub fn torques(&mut self, q: &[Lanes], qd: &[Lanes], qdd: &[Lanes], tau: &mut [Lanes]) {
@@ -257,7 +257,7 @@ impl LaneDynamics {
     }
 }
 
-/// Scratch for [`sample_torques_lanes`]: transposed span coefficients, lane states and the
+/// Scratch for the lane torque sampling (`sample_torques_lanes`): transposed span coefficients, lane states and the
 /// running torque maxima and peak choices.
 #[derive(Clone, Debug, Default)]
 pub struct LaneScratch {
@@ -270,7 +270,7 @@ pub struct LaneScratch {
     qd: Vec<Lanes>,
     qdd: Vec<Lanes>,
     tau: Vec<Lanes>,
-    /// Running maximum of `|τ_j|` [N·m] per joint, and its time [s].
+    /// Running maximum of `|τ_j|` [N·m] per joint, and its time \[s\].
     max_abs: Vec<Lanes>,
     t_at: Vec<Lanes>,
     /// `|τ_j|` [N·m] of the last two samples per joint, oldest first.

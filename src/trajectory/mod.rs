@@ -1,7 +1,7 @@
 //! Joint-space trajectories: the quintic B-spline through the via points (paper Section 3.1,
 //! eq. 33-44), its objectives (eq. 45-47) and the maxima its constraints bound (eq. 48).
 //!
-//! All quantities are per joint, in physical time `t` [s]: angles [rad], velocities [rad/s],
+//! All quantities are per joint, in physical time `t` \[s\]: angles \[rad\], velocities [rad/s],
 //! accelerations [rad/s²], jerks [rad/s³], torques [N·m].
 //!
 //! ## References

@@ -1,6 +1,6 @@
 //! The three objectives of the paper (eq. 45-47), computed exactly.
 //!
-//! * `S1 = T = t_m - t_0` [s] (eq. 45, travel time);
+//! * `S1 = T = t_m - t_0` \[s\] (eq. 45, travel time);
 //! * `S2 = Σ_i sqrt((1/T) ∫_0^T q̈_i² dt)` [rad/s²] (eq. 46, "energy": RMS acceleration summed
 //!   over joints);
 //! * `S3 = Σ_i sqrt((1/T) ∫_0^T q⃛_i² dt)` [rad/s³] (eq. 47, smoothness: RMS jerk summed over
@@ -30,7 +30,7 @@ const GL_W: [f64; 4] = [
 /// Objective values of one trajectory with their per-joint terms.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Objectives {
-    /// `S1 = T` [s] (eq. 45).
+    /// `S1 = T` \[s\] (eq. 45).
     pub s1: f64,
     /// `S2` [rad/s²] (eq. 46).
     pub s2: f64,

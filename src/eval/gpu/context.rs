@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use crate::error::{Error, Result};
 
-/// Longest wait for one submission before giving up with an error [s]. Generous: lavapipe
+/// Longest wait for one submission before giving up with an error \[s\]. Generous: lavapipe
 /// evaluates a million-particle swarm in tens of seconds.
 const SUBMIT_TIMEOUT: Duration = Duration::from_secs(600);
 

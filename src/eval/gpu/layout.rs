@@ -41,12 +41,12 @@ pub struct GpuParams {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GpuLink {
-    /// `cos α_{i−1}`, `sin α_{i−1}`, `a_{i−1}` [m], `d_i` [m].
+    /// `cos α_{i−1}`, `sin α_{i−1}`, `a_{i−1}` \[m\], `d_i` \[m\].
     pub dh: [f32; 4],
-    /// θ offset [rad], mass [kg], armature `G² Jm` [kg·m²] (0 unless the model includes motor
+    /// θ offset \[rad\], mass \[kg\], armature `G² Jm` [kg·m²] (0 unless the model includes motor
     /// inertia), unused.
     pub offset_mass: [f32; 4],
-    /// Centre of mass [m]; `w` unused.
+    /// Centre of mass \[m\]; `w` unused.
     pub com: [f32; 4],
     /// `Ixx, Iyy, Izz` about the centre of mass [kg·m²]; `w` unused.
     pub inertia_diag: [f32; 4],
@@ -63,7 +63,7 @@ pub struct GpuProblemData {
     pub links: Vec<GpuLink>,
     /// Per joint `[angle [rad], velocity [rad/s], acceleration [rad/s²], torque [N·m]]` limits.
     pub limits: Vec<[f32; 4]>,
-    /// Via points, `(m + 1) × n` row-major [rad], then per joint the boundary conditions
+    /// Via points, `(m + 1) × n` row-major \[rad\], then per joint the boundary conditions
     /// `[q̇(0) [rad/s], q̈(0) [rad/s²], q̇(T), q̈(T)]`.
     pub via: Vec<f32>,
 }
@@ -98,7 +98,7 @@ impl GpuProblemData {
         )
     }
 
-    /// The paper's setting for `robot` through `via` (`m + 1` rows of `n` joint angles [rad],
+    /// The paper's setting for `robot` through `via` (`m + 1` rows of `n` joint angles \[rad\],
     /// interpolated at the knots `t_0 = 0, t_k = t_{k−1} + dt_k`, eq. 36-38): the robot's own
     /// limits, zero velocity and acceleration at both ends, `samples_per_span` sample
     /// intervals per knot span for the constraint maxima.
@@ -123,8 +123,8 @@ impl GpuProblemData {
         )
     }
 
-    /// General form: `via` flat, `(m + 1) × n` row-major [rad]; `limits` replace the robot's;
-    /// `boundary` as in [`Boundary`].
+    /// General form: `via` flat, `(m + 1) × n` row-major \[rad\]; `limits` replace the robot's;
+    /// `boundary` as in `Boundary` (start velocity, start acceleration, end velocity, end acceleration).
     pub fn from_parts(
         robot: &RobotModel,
         limits: &JointLimits,

@@ -52,7 +52,7 @@ pub struct ArmPoses {
     pub title: String,
     /// `(legend text, polyline [m])` per pose (see [`arm_polyline`]).
     pub poses: Vec<(String, Vec<[f64; 3]>)>,
-    /// The path of the wrist (or tool) point over the motion [m], drawn as a thin grey line.
+    /// The path of the wrist (or tool) point over the motion \[m\], drawn as a thin grey line.
     pub path: Vec<[f64; 3]>,
 }
 
@@ -70,7 +70,7 @@ impl Figure for ArmPoses {
 /// Size of the animation frames [px].
 const GIF_SIZE: (u32, u32) = (600, 540);
 
-/// Writes an animated GIF of the arm: one frame per polyline in `frames` (at the times `t` [s],
+/// Writes an animated GIF of the arm: one frame per polyline in `frames` (at the times `t` \[s\],
 /// shown in the caption), `delay_ms` between frames (GIF resolution 10 ms), the flange path so
 /// far in grey, looping forever.
 ///
@@ -156,7 +156,7 @@ fn palette_index(r: u8, g: u8, b: u8) -> u8 {
     (q(r) * 36 + q(g) * 6 + q(b)) as u8
 }
 
-/// An axis-aligned cube [m] that holds all points (equal scales on the three axes).
+/// An axis-aligned cube \[m\] that holds all points (equal scales on the three axes).
 struct Cube {
     centre: [f64; 3],
     half: f64,

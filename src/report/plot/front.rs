@@ -46,7 +46,7 @@ pub struct FrontPlot {
 }
 
 impl FrontPlot {
-    /// The trajectory problem's axes: `S1` travel time [s], `S2` summed RMS joint acceleration
+    /// The trajectory problem's axes: `S1` travel time \[s\], `S2` summed RMS joint acceleration
     /// [rad/s²] (the paper's "energy consumption", eq. 46), `S3` summed RMS jerk [rad/s³] (eq. 47).
     pub fn trajectory_axes() -> [String; 3] {
         [

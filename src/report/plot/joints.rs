@@ -21,9 +21,9 @@ pub struct JointCurves<'a> {
     pub title: String,
     /// The sampled trajectory.
     pub trajectory: &'a SampledTrajectory,
-    /// Via times `t_0 = 0 < ... < t_m = T` [s].
+    /// Via times `t_0 = 0 < ... < t_m = T` \[s\].
     pub via_times: &'a [f64],
-    /// Via points, one row of `dof` joint angles [rad] per via time.
+    /// Via points, one row of `dof` joint angles \[rad\] per via time.
     pub via_points: &'a [Vec<f64>],
     /// Joint limits (paper Table 2).
     pub limits: &'a JointLimits,
@@ -36,7 +36,7 @@ pub struct TorquePlot<'a> {
     pub title: String,
     /// The sampled trajectory (its `tau`).
     pub trajectory: &'a SampledTrajectory,
-    /// Via times [s], drawn as grey vertical lines.
+    /// Via times \[s\], drawn as grey vertical lines.
     pub via_times: &'a [f64],
     /// Joint limits (the torque limits are drawn).
     pub limits: &'a JointLimits,
@@ -52,7 +52,7 @@ pub struct JointComparison<'a> {
     pub joint: usize,
     /// `(legend text, trajectory, via times [s])` per solution.
     pub solutions: Vec<(String, &'a SampledTrajectory, &'a [f64])>,
-    /// Via points, one row of `dof` joint angles [rad] per via time (shared by the solutions).
+    /// Via points, one row of `dof` joint angles \[rad\] per via time (shared by the solutions).
     pub via_points: &'a [Vec<f64>],
     /// Joint limits (paper Table 2).
     pub limits: &'a JointLimits,
