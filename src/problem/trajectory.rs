@@ -19,6 +19,7 @@
 use crate::error::{Error, Result};
 use crate::problem::Problem;
 use crate::robot::{JointLimits, RneWorkspace, RobotModel, rne};
+use crate::trajectory::constraints::kinematic_maxima_with;
 use crate::trajectory::lanes::{LANES, LaneDynamics, LaneScratch, sample_torques_lanes};
 use crate::trajectory::{
     BoundaryConditions, JointMaxima, KinematicMaxima, Objectives, QuinticBSpline, TorqueSampling,
@@ -490,7 +491,9 @@ impl Problem for TrajectoryProblem {
                 }
                 let spline = &b.splines[lane];
                 objectives_into(spline, &mut ws.objectives);
-                kinematic_maxima_into(spline, &mut ws.kinematic);
+                let n = self.n;
+                let bounds = |span, j| b.lanes.kinematic_bounds(n, span, j, lane);
+                kinematic_maxima_with(spline, bounds, &mut ws.kinematic);
                 obj.copy_from_slice(&ws.objectives.as_array());
                 self.write_constraints(&ws.kinematic, &b.torque[lane], con);
             }
@@ -619,5 +622,15 @@ mod tests {
         p.evaluate_batch(&xs[3 * m..], &mut ws, &mut ob2, &mut cb2);
         assert_eq!(&ob[3 * 3..], &ob2[..]);
         assert_eq!(&cb[3 * c..], &cb2[..]);
+        // The kinematic bounds of the last lane group are the scalar ones, bit for bit.
+        let b = &ws.batch;
+        for (lane, spline) in b.splines.iter().enumerate() {
+            for span in 0..m {
+                for j in 0..p.n {
+                    let scalar = crate::trajectory::constraints::span_bounds(spline, span, j);
+                    assert_eq!(b.lanes.kinematic_bounds(p.n, span, j, lane), scalar);
+                }
+            }
+        }
     }
 }

@@ -190,10 +190,14 @@ fn rounding_level(a: &[f64], h: f64) -> f64 {
     16.0 * f64::EPSILON * a.iter().rev().fold(0.0, |acc, v| acc * h + v.abs())
 }
 
-/// Bound on `|p(s)|` over `s ∈ [0, h]` for `p(s) = Σ_k a_k s^k` (degree `a.len() - 1 <= 5`):
-/// the largest Bernstein coefficient on `[0, h]` (the polynomial lies in their convex hull),
-/// plus `1e-12 Σ_k |a_k| h^k`, far above the rounding of either the bound or a Horner value.
-fn bernstein_bound(a: &[f64], h: f64) -> f64 {
+/// Bounds on `|p_l(s)|` over `s ∈ [0, h_l]` for `L` polynomials at once,
+/// `p_l(s) = Σ_k a[k][l] s^k` (degree `a.len() - 1 <= 5`): the largest Bernstein coefficient on
+/// `[0, h_l]` (the polynomial lies in their convex hull), plus `1e-12 Σ_k |a_k| h^k`, far above
+/// the rounding of either the bound or a Horner value. Each lane's operations are the same
+/// whatever `L`: `L = 1` for one trajectory, `L = LANES` for the lane path
+/// ([`crate::trajectory::lanes`]), which gets the same bounds bit for bit.
+#[inline(always)]
+pub(crate) fn bernstein_bounds<const L: usize>(a: &[[f64; L]], h: [f64; L]) -> [f64; L] {
     const BINOM: [[f64; N_COEF]; N_COEF] = [
         [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         [1.0, 1.0, 0.0, 0.0, 0.0, 0.0],
@@ -203,31 +207,69 @@ fn bernstein_bound(a: &[f64], h: f64) -> f64 {
         [1.0, 5.0, 10.0, 10.0, 5.0, 1.0],
     ];
     let d = a.len() - 1;
-    let mut w = [0.0; N_COEF];
-    let (mut hk, mut abs_sum) = (1.0, 0.0);
-    for k in 0..=d {
-        let t = a[k] * hk;
-        abs_sum += t.abs();
-        w[k] = t / BINOM[d][k];
-        hk *= h;
+    let mut w = [[0.0; L]; N_COEF];
+    let (mut hk, mut abs_sum) = ([1.0; L], [0.0; L]);
+    for (k, ak) in a.iter().enumerate() {
+        for l in 0..L {
+            let t = ak[l] * hk[l];
+            abs_sum[l] += t.abs();
+            w[k][l] = t / BINOM[d][k];
+            hk[l] *= h[l];
+        }
     }
     // b_i = Σ_k C(i, k) w_k, by repeated neighbour sums.
     for j in 0..d {
         for i in (j + 1..=d).rev() {
-            w[i] += w[i - 1];
+            let (lo, hi) = w.split_at_mut(i);
+            for (x, y) in hi[0].iter_mut().zip(&lo[i - 1]) {
+                *x += y;
+            }
         }
     }
-    w[..=d].iter().fold(0.0f64, |m, b| m.max(b.abs())) + 1e-12 * abs_sum
+    let mut bound = [0.0f64; L];
+    for wk in &w[..=d] {
+        for (b, x) in bound.iter_mut().zip(wk) {
+            *b = b.max(x.abs());
+        }
+    }
+    for (b, s) in bound.iter_mut().zip(abs_sum) {
+        *b += 1e-12 * s;
+    }
+    bound
+}
+
+/// [`bernstein_bounds`] of `q`, `q̇` and `q̈` of joint `j` on `span`.
+pub(crate) fn span_bounds(spline: &QuinticBSpline, span: usize, j: usize) -> [f64; 3] {
+    let c = spline.span_coefficients(span, j);
+    let h = [spline.span_length(span)];
+    let vel = [c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4], 5.0 * c[5]];
+    let acc = [2.0 * c[2], 6.0 * c[3], 12.0 * c[4], 20.0 * c[5]];
+    [
+        bernstein_bounds(&c.map(|x| [x]), h)[0],
+        bernstein_bounds(&vel.map(|x| [x]), h)[0],
+        bernstein_bounds(&acc.map(|x| [x]), h)[0],
+    ]
 }
 
 /// Exact maxima of `|q|`, `|q̇|`, `|q̈|` of every joint of `spline` into `out`.
 ///
-/// The span ends are taken first; then, per joint, the span with the largest
-/// `bernstein_bound` of each quantity, then the others. Root isolation is skipped for a
+/// The span ends are taken first; then, per joint, the span with the largest Bernstein bound
+/// (`bernstein_bounds`) of each quantity, then the others. Root isolation is skipped for a
 /// quantity in a span whose bound does not exceed the maximum found so far: no candidate
 /// there could raise it (maxima are replaced only by strictly larger values), so the result
 /// is the one the full search gives.
 pub fn kinematic_maxima_into(spline: &QuinticBSpline, out: &mut KinematicMaxima) {
+    kinematic_maxima_with(spline, |span, j| span_bounds(spline, span, j), out);
+}
+
+/// [`kinematic_maxima_into`] with the span bounds `bounds(span, joint)` (of `q`, `q̇`, `q̈`)
+/// given, e.g. computed for several trajectories at once by the lane path. They must be the
+/// bounds of [`bernstein_bounds`] (any valid upper bounds give the same maxima).
+pub(crate) fn kinematic_maxima_with(
+    spline: &QuinticBSpline,
+    bounds: impl Fn(usize, usize) -> [f64; 3],
+    out: &mut KinematicMaxima,
+) {
     let n = spline.n_joints();
     out.angle.reset(n);
     out.velocity.reset(n);
@@ -244,21 +286,10 @@ pub fn kinematic_maxima_into(spline: &QuinticBSpline, out: &mut KinematicMaxima)
         }
     }
     for j in 0..n {
-        let bounds = |span: usize| {
-            let c = spline.span_coefficients(span, j);
-            let h = spline.span_length(span);
-            let vel = [c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4], 5.0 * c[5]];
-            let acc = [2.0 * c[2], 6.0 * c[3], 12.0 * c[4], 20.0 * c[5]];
-            [
-                bernstein_bound(c, h),
-                bernstein_bound(&vel, h),
-                bernstein_bound(&acc, h),
-            ]
-        };
         // The likeliest span of each quantity's maximum first.
         let mut first = [(0usize, f64::NEG_INFINITY); 3];
         for span in 0..m {
-            for (f, b) in first.iter_mut().zip(bounds(span)) {
+            for (f, b) in first.iter_mut().zip(bounds(span, j)) {
                 if b > f.1 {
                     *f = (span, b);
                 }
@@ -269,7 +300,7 @@ pub fn kinematic_maxima_into(spline: &QuinticBSpline, out: &mut KinematicMaxima)
             if first[..i.min(3)].iter().any(|f| f.0 == span) {
                 continue; // already searched
             }
-            let [ba, bv, bacc] = bounds(span);
+            let [ba, bv, bacc] = bounds(span, j);
             let need = [
                 ba > out.angle.max_abs[j],
                 bv > out.velocity.max_abs[j],

@@ -16,7 +16,9 @@
 
 use super::bspline::eval_poly;
 use super::bspline::{N_COEF, QuinticBSpline};
-use super::constraints::{Bracket, JointMaxima, PeakChoice, TorqueSampling, is_peak};
+use super::constraints::{
+    Bracket, JointMaxima, PeakChoice, TorqueSampling, bernstein_bounds, is_peak,
+};
 use crate::robot::{LinkConst, RobotModel};
 
 /// Trajectories evaluated together.
@@ -264,6 +266,9 @@ pub struct LaneScratch {
     /// `coef[(span·n + joint)·STRIDE + k][lane]`: the [`N_COEF`] coefficients of `q`, then
     /// those of `q̇` (5) and `q̈` (4), in the local time of the span.
     coef: Vec<Lanes>,
+    /// `bounds[(span·n + joint)·3 + quantity][lane]`: the Bernstein bounds of `q`, `q̇`, `q̈`
+    /// ([`crate::trajectory::constraints`]), for the kinematic maxima.
+    bounds: Vec<Lanes>,
     h: Vec<Lanes>,
     t0: Vec<Lanes>,
     q: Vec<Lanes>,
@@ -277,6 +282,21 @@ pub struct LaneScratch {
     last_abs: Vec<[Lanes; 2]>,
     /// `peaks[joint·LANES + lane]`: the peak of `|τ_joint|` to refine in that lane.
     peaks: Vec<PeakChoice>,
+}
+
+impl LaneScratch {
+    /// The bounds of `q`, `q̇`, `q̈` of `joint` on `span` in `lane` from the last sampling, as
+    /// [`crate::trajectory::constraints`] computes them for one trajectory (bit for bit).
+    pub(crate) fn kinematic_bounds(
+        &self,
+        n: usize,
+        span: usize,
+        joint: usize,
+        lane: usize,
+    ) -> [f64; 3] {
+        let b = &self.bounds[(span * n + joint) * 3..][..3];
+        [b[0][lane], b[1][lane], b[2][lane]]
+    }
 }
 
 /// Samples the torques of `LANES` trajectories (same joint and span counts) at the layout of
@@ -425,6 +445,18 @@ fn sample_generic<I: PeakMask>(
                     d[lane] = v;
                 }
             }
+        }
+    }
+    ls.bounds.clear();
+    for span in 0..m {
+        let h = ls.h[span];
+        for j in 0..n {
+            let c = &ls.coef[(span * n + j) * STRIDE..][..STRIDE];
+            ls.bounds.extend([
+                bernstein_bounds(&c[..N_COEF], h),
+                bernstein_bounds(&c[N_COEF..N_COEF + 5], h),
+                bernstein_bounds(&c[N_COEF + 5..], h),
+            ]);
         }
     }
     for v in [&mut ls.q, &mut ls.qd, &mut ls.qdd, &mut ls.tau] {
