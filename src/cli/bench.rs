@@ -21,9 +21,9 @@ use rand::{RngExt, SeedableRng};
 use super::fail;
 use crate::error::{Error, Result};
 use crate::eval::{BackendKind, CpuEvaluator, Evaluations, Evaluator};
-use crate::mopso::archive::{Archive, Truncation};
+use crate::mopso::archive::Archive;
 use crate::mopso::dominance::violation;
-use crate::mopso::{MopsoConfig, SwarmRng, Variant};
+use crate::mopso::{MopsoConfig, SwarmRng};
 use crate::problem::Problem;
 use crate::problem::trajectory::TrajectoryProblem;
 use crate::scenario::Scenario;
@@ -232,14 +232,7 @@ fn time_archive(
     cpu.evaluate(b, &mut eb)?;
     let viol = |e: &Evaluations| -> Vec<f64> { e.constraints.chunks(nc).map(violation).collect() };
     let (va, vb) = (viol(&ea), viol(&eb));
-    let truncation = match config.algorithm {
-        Variant::Improved => Truncation::Grid {
-            divisions: config.grid_divisions,
-            alpha: config.alpha,
-            sigma: config.sigma,
-        },
-        Variant::Traditional => Truncation::Random,
-    };
+    let truncation = config.truncation();
     let mut times = Vec::with_capacity(repeats);
     for _ in 0..repeats {
         let mut rng = SwarmRng::new(config.seed);

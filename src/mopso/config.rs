@@ -9,6 +9,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
+use super::archive::Truncation;
 use crate::error::{Error, Result};
 
 /// Which MOPSO runs.
@@ -169,6 +170,19 @@ impl MopsoConfig {
             .map_err(|e: toml::de::Error| Error::invalid("optimizer", e.message().to_string()))?;
         config.validate()?;
         Ok(config)
+    }
+
+    /// The archive's truncation rule: eq. 53-54 grid roulette (improved) or uniform deletion
+    /// (traditional).
+    pub fn truncation(&self) -> Truncation {
+        match self.algorithm {
+            Variant::Improved => Truncation::Grid {
+                divisions: self.grid_divisions,
+                alpha: self.alpha,
+                sigma: self.sigma,
+            },
+            Variant::Traditional => Truncation::Random,
+        }
     }
 
     /// Checks every parameter; the error names the field and the bad value.

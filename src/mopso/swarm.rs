@@ -1,6 +1,6 @@
 //! [`Mopso`]: the particle swarm, its personal bests and the main loop.
 
-use super::archive::{Archive, Truncation};
+use super::archive::Archive;
 use super::config::{MopsoConfig, Variant};
 use super::dominance::{constrained_dominates, violation};
 use super::leader::Leaders;
@@ -135,14 +135,7 @@ impl Mopso {
         let n = cfg.population;
         let m = cfg.iterations;
         let mut rng = SwarmRng::new(cfg.seed);
-        let truncation = match cfg.algorithm {
-            Variant::Improved => Truncation::Grid {
-                divisions: cfg.grid_divisions,
-                alpha: cfg.alpha,
-                sigma: cfg.sigma,
-            },
-            Variant::Traditional => Truncation::Random,
-        };
+        let truncation = cfg.truncation();
         let vmax: Vec<f64> = lower
             .iter()
             .zip(upper)

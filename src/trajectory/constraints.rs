@@ -238,12 +238,20 @@ pub(crate) fn bernstein_bounds<const L: usize>(a: &[[f64; L]], h: [f64; L]) -> [
     bound
 }
 
+/// Coefficients of `q̇` and `q̈` in the span's local time from those of `q` (`c_k`, see
+/// [`QuinticBSpline::span_coefficients`]): `k c_k` and `k (k - 1) c_k`.
+pub(crate) fn derivative_coefficients(c: &[f64; N_COEF]) -> ([f64; 5], [f64; 4]) {
+    (
+        [c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4], 5.0 * c[5]],
+        [2.0 * c[2], 6.0 * c[3], 12.0 * c[4], 20.0 * c[5]],
+    )
+}
+
 /// [`bernstein_bounds`] of `q`, `q̇` and `q̈` of joint `j` on `span`.
 pub(crate) fn span_bounds(spline: &QuinticBSpline, span: usize, j: usize) -> [f64; 3] {
     let c = spline.span_coefficients(span, j);
     let h = [spline.span_length(span)];
-    let vel = [c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4], 5.0 * c[5]];
-    let acc = [2.0 * c[2], 6.0 * c[3], 12.0 * c[4], 20.0 * c[5]];
+    let (vel, acc) = derivative_coefficients(c);
     [
         bernstein_bounds(&c.map(|x| [x]), h)[0],
         bernstein_bounds(&vel.map(|x| [x]), h)[0],
@@ -328,6 +336,7 @@ fn span_extrema(
     let h = spline.span_length(span);
     let c: &[f64; N_COEF] = spline.span_coefficients(span, j);
     let at = |s: f64| eval_poly(c, s);
+    let (vel, acc) = derivative_coefficients(c);
     // Critical points of q̈: roots of q⃛ (quadratic).
     let mut r3 = [0.0; 2];
     let n3 = quadratic_roots_in(60.0 * c[5], 24.0 * c[4], 6.0 * c[3], h, &mut r3);
@@ -338,7 +347,6 @@ fn span_extrema(
         // Roots of q̈, isolated by the roots of q⃛.
         breaks[1..=n3].copy_from_slice(&r3[..n3]);
         breaks[n3 + 1] = h;
-        let acc = [2.0 * c[2], 6.0 * c[3], 12.0 * c[4], 20.0 * c[5]];
         n2 = monotone_roots(
             |s| {
                 let d = at(s);
@@ -355,7 +363,6 @@ fn span_extrema(
         // Roots of q̇, isolated by the roots of q̈.
         breaks[1..=n2].copy_from_slice(&r2[..n2]);
         breaks[n2 + 1] = h;
-        let vel = [c[1], 2.0 * c[2], 3.0 * c[3], 4.0 * c[4], 5.0 * c[5]];
         n1 = monotone_roots(
             |s| {
                 let d = at(s);

@@ -17,7 +17,8 @@
 use super::bspline::eval_poly;
 use super::bspline::{N_COEF, QuinticBSpline};
 use super::constraints::{
-    Bracket, JointMaxima, PeakChoice, TorqueSampling, bernstein_bounds, is_peak,
+    Bracket, JointMaxima, PeakChoice, TorqueSampling, bernstein_bounds, derivative_coefficients,
+    is_peak,
 };
 use crate::robot::{LinkConst, RobotModel};
 
@@ -259,8 +260,9 @@ impl LaneDynamics {
     }
 }
 
-/// Scratch for the lane torque sampling (`sample_torques_lanes`): transposed span coefficients, lane states and the
-/// running torque maxima and peak choices.
+/// Scratch for the lane torque sampling (`sample_torques_lanes`): transposed span
+/// coefficients and kinematic bounds, lane states, and the running torque maxima and peak
+/// choices.
 #[derive(Clone, Debug, Default)]
 pub struct LaneScratch {
     /// `coef[(span·n + joint)·STRIDE + k][lane]`: the [`N_COEF`] coefficients of `q`, then
@@ -429,19 +431,9 @@ fn sample_generic<I: PeakMask>(
             ls.t0[span][lane] = sp.times()[span];
             for j in 0..n {
                 let c = sp.span_coefficients(span, j);
-                let derived = [
-                    c[1],
-                    2.0 * c[2],
-                    3.0 * c[3],
-                    4.0 * c[4],
-                    5.0 * c[5],
-                    2.0 * c[2],
-                    6.0 * c[3],
-                    12.0 * c[4],
-                    20.0 * c[5],
-                ];
+                let (vel, acc) = derivative_coefficients(c);
                 let dst = &mut ls.coef[(span * n + j) * STRIDE..][..STRIDE];
-                for (d, &v) in dst.iter_mut().zip(c.iter().chain(&derived)) {
+                for (d, &v) in dst.iter_mut().zip(c.iter().chain(&vel).chain(&acc)) {
                     d[lane] = v;
                 }
             }
