@@ -94,8 +94,14 @@ pub struct MopsoConfig {
     pub population: usize,
     /// Number of iterations `M` after the initial swarm (evaluations: `population · (M + 1)`).
     pub iterations: usize,
-    /// Archive cap (size of the reported Pareto set).
+    /// Size of the reported Pareto set. Without `archive_cap` it is also the archive's cap (the
+    /// paper's setting), enforced by eq. 53-54 (improved) or random deletion (traditional).
     pub archive: usize,
+    /// A large archive: keep up to this many mutually non-dominated solutions, thinned by
+    /// crowding past the cap ([`Truncation::Crowding`]); `None` for the paper's archive of
+    /// `archive` members. The front is then chosen from it by hypervolume contribution
+    /// ([`crate::planner`]).
+    pub archive_cap: Option<usize>,
     /// Grid divisions per objective `n_d` (eq. 51).
     pub grid_divisions: usize,
     /// Grid expansion ratio `α` (eq. 51).
@@ -140,6 +146,7 @@ impl Default for MopsoConfig {
             population: 200,
             iterations: 200,
             archive: 100,
+            archive_cap: None,
             grid_divisions: 5,
             alpha: 0.1,
             beta: 2.0,
@@ -172,6 +179,11 @@ impl MopsoConfig {
         Ok(config)
     }
 
+    /// The archive's cap: `archive_cap`, else `archive`.
+    pub fn archive_capacity(&self) -> usize {
+        self.archive_cap.unwrap_or(self.archive)
+    }
+
     /// The archive's truncation rule: eq. 53-54 grid roulette (improved) or uniform deletion
     /// (traditional).
     pub fn truncation(&self) -> Truncation {
@@ -193,6 +205,17 @@ impl MopsoConfig {
             ("archive", self.archive),
             ("grid_divisions", self.grid_divisions),
         ];
+        if let Some(cap) = self.archive_cap {
+            if cap < self.archive {
+                return Err(Error::invalid(
+                    "archive_cap",
+                    format!(
+                        "{cap} is below the reported front's size archive = {}",
+                        self.archive
+                    ),
+                ));
+            }
+        }
         for (name, v) in positive_count {
             if v == 0 {
                 return Err(Error::invalid(name, "must be at least 1"));

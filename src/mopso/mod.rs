@@ -66,4 +66,4 @@ mod swarm;
 
 pub use config::{MopsoConfig, Variant};
 pub use rng::SwarmRng;
-pub use swarm::{HistoryRecord, Mopso, RunResult, Solution};
+pub use swarm::{HistoryRecord, Mopso, RunResult, Solution, SwarmState, sorted_members};

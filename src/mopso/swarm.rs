@@ -1,6 +1,9 @@
-//! [`Mopso`]: the particle swarm, its personal bests and the main loop.
+//! [`Mopso`]: the particle swarm as a stepping solver (in the manner of argmin's
+//! `Solver::next_iter`): [`Mopso::init`] evaluates the initial swarm, [`Mopso::step`] runs one
+//! iteration and returns its [`HistoryRecord`], [`Mopso::finish`] turns the state into a
+//! [`RunResult`]. [`Mopso::run`] chains them.
 
-use super::archive::Archive;
+use super::archive::{Archive, Truncation};
 use super::config::{MopsoConfig, Variant};
 use super::dominance::{constrained_dominates, violation};
 use super::leader::Leaders;
@@ -35,13 +38,13 @@ impl Solution {
 /// Convergence record of one iteration (iteration 0 = the initial swarm).
 #[derive(Clone, Debug, PartialEq)]
 pub struct HistoryRecord {
-    /// Iteration `k` (0 = initial swarm).
+    /// Iteration `k` (0 = initial swarm; refinement rounds continue the count).
     pub iteration: usize,
     /// Evaluations so far.
     pub evaluations: usize,
     /// Archive members.
     pub archive_size: usize,
-    /// Feasible particles in the swarm at this iteration.
+    /// Feasible particles (candidates) evaluated in this iteration.
     pub swarm_feasible: usize,
     /// Whether the archive holds feasible solutions.
     pub archive_feasible: bool,
@@ -55,12 +58,14 @@ pub struct HistoryRecord {
 /// The outcome of a run.
 #[derive(Clone, Debug)]
 pub struct RunResult {
-    /// The archive at the end, sorted by the first objective. Only feasible solutions when any
-    /// feasible one was found; otherwise the least-violating ones.
+    /// The reported front, sorted by the objectives (lexicographically). Only feasible
+    /// solutions when any feasible one was found; otherwise the least-violating ones.
     pub front: Vec<Solution>,
-    /// One record per iteration, `iterations + 1` in all.
+    /// The whole archive at the end (the reported front is a subset), in the same order.
+    pub archive: Vec<Solution>,
+    /// One record per iteration.
     pub history: Vec<HistoryRecord>,
-    /// Evaluations made: `population · (iterations + 1)`.
+    /// Evaluations made.
     pub evaluations: usize,
     /// Reference point of the hypervolume history.
     pub hv_reference: Vec<f64>,
@@ -73,6 +78,104 @@ pub struct RunResult {
 #[derive(Clone, Debug)]
 pub struct Mopso {
     config: MopsoConfig,
+}
+
+/// Everything a run carries from one iteration to the next: the swarm, its personal bests,
+/// the archive, the random stream and the history. Made by [`Mopso::init`].
+#[derive(Clone, Debug)]
+pub struct SwarmState {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    /// Velocity limit per dimension, `velocity_clamp · (x_max,d - x_min,d)`.
+    vmax: Vec<f64>,
+    x: Vec<f64>,
+    vel: Vec<f64>,
+    pbest_x: Vec<f64>,
+    pbest_f: Vec<f64>,
+    pbest_v: Vec<f64>,
+    evals: Evaluations,
+    viol: Vec<f64>,
+    archive: Archive,
+    truncation: Truncation,
+    rng: SwarmRng,
+    leaders: Leaders,
+    iteration: usize,
+    evaluations: usize,
+    hv_reference: Vec<f64>,
+    history: Vec<HistoryRecord>,
+    feasible_f: Vec<f64>,
+}
+
+impl SwarmState {
+    /// The archive.
+    pub fn archive(&self) -> &Archive {
+        &self.archive
+    }
+
+    /// Iterations run after the initial swarm.
+    pub fn iteration(&self) -> usize {
+        self.iteration
+    }
+
+    /// Evaluations made so far.
+    pub fn evaluations(&self) -> usize {
+        self.evaluations
+    }
+
+    /// The box `(lower, upper)` of the decision variables.
+    pub fn bounds(&self) -> (&[f64], &[f64]) {
+        (&self.lower, &self.upper)
+    }
+
+    /// The history so far.
+    pub fn history(&self) -> &[HistoryRecord] {
+        &self.history
+    }
+
+    /// The run's random stream (for stages after the swarm that must stay reproducible).
+    pub fn rng_mut(&mut self) -> &mut SwarmRng {
+        &mut self.rng
+    }
+
+    /// Offers evaluated points from outside the swarm (`x`: `n × n_vars`, with their
+    /// evaluations) to the archive, counts them as evaluations and records a history entry
+    /// (the next iteration number). Returns the record.
+    pub fn offer(&mut self, x: &[f64], evals: &Evaluations) -> Result<&HistoryRecord> {
+        let mut viol = vec![0.0; evals.n];
+        let k = self.hv_reference.len();
+        let nc = if evals.n == 0 {
+            0
+        } else {
+            evals.constraints.len() / evals.n
+        };
+        check_evaluations(evals, evals.n, k, nc)?;
+        violations(evals, k, nc, &mut viol);
+        self.archive.update(
+            x,
+            &evals.objectives,
+            &evals.constraints,
+            &viol,
+            self.truncation,
+            &mut self.rng,
+        );
+        self.iteration += 1;
+        self.evaluations += evals.n;
+        let swarm_feasible = viol.iter().filter(|&&v| v == 0.0).count();
+        self.record(swarm_feasible);
+        Ok(self.history.last().expect("just recorded"))
+    }
+
+    fn record(&mut self, swarm_feasible: usize) {
+        let r = history_record(
+            self.iteration,
+            self.evaluations,
+            swarm_feasible,
+            &self.archive,
+            &self.hv_reference,
+            &mut self.feasible_f,
+        );
+        self.history.push(r);
+    }
 }
 
 impl Mopso {
@@ -99,8 +202,9 @@ impl Mopso {
     }
 
     /// Runs over the box `[lower, upper]` (length `n_vars` each), evaluating the whole swarm with
-    /// one `evaluator` call per iteration (plus one for the initial swarm). `on_iteration` sees
-    /// each history record as it is made (for progress display).
+    /// one `evaluator` call per iteration (plus one for the initial swarm): [`Mopso::init`],
+    /// then [`Mopso::step`] `iterations` times, then [`Mopso::finish`]. `on_iteration` sees each
+    /// history record as it is made (for progress display).
     pub fn run<E: Evaluator + ?Sized>(
         &self,
         evaluator: &mut E,
@@ -108,6 +212,23 @@ impl Mopso {
         upper: &[f64],
         mut on_iteration: impl FnMut(&HistoryRecord),
     ) -> Result<RunResult> {
+        let mut state = self.init(evaluator, lower, upper)?;
+        on_iteration(&state.history[0]);
+        for _ in 0..self.config.iterations {
+            on_iteration(self.step(&mut state, evaluator)?);
+        }
+        Ok(self.finish(state, evaluator))
+    }
+
+    /// Validates the problem's sizes and the box, draws the initial swarm (uniform positions,
+    /// zero velocities; draws particle by particle, dimension by dimension), evaluates it, and
+    /// fills the archive and history record 0.
+    pub fn init<E: Evaluator + ?Sized>(
+        &self,
+        evaluator: &mut E,
+        lower: &[f64],
+        upper: &[f64],
+    ) -> Result<SwarmState> {
         let cfg = &self.config;
         let dims = evaluator.dims();
         let (nv, k, nc) = (dims.n_vars, dims.n_objectives, dims.n_constraints);
@@ -133,31 +254,20 @@ impl Mopso {
             }
         }
         let n = cfg.population;
-        let m = cfg.iterations;
         let mut rng = SwarmRng::new(cfg.seed);
-        let truncation = cfg.truncation();
-        let vmax: Vec<f64> = lower
-            .iter()
-            .zip(upper)
-            .map(|(l, u)| cfg.velocity_clamp * (u - l))
-            .collect();
-
-        // initial swarm: uniform positions (draws: particle by particle, dimension by dimension)
         let mut x = vec![0.0; n * nv];
         for xi in x.chunks_exact_mut(nv) {
             for (d, xd) in xi.iter_mut().enumerate() {
                 *xd = rng.uniform(lower[d], upper[d]);
             }
         }
-        let mut vel = vec![0.0; n * nv];
         let mut evals = Evaluations::default();
         let mut viol = vec![0.0; n];
-        evaluate(evaluator, &x, &mut evals, &mut viol, n, k, nc)?;
-        let mut pbest_x = x.clone();
-        let mut pbest_f = evals.objectives.clone();
-        let mut pbest_v = viol.clone();
-
-        let mut archive = Archive::new(nv, k, nc, cfg.archive);
+        evaluator.evaluate(&x, &mut evals)?;
+        check_evaluations(&evals, n, k, nc)?;
+        violations(&evals, k, nc, &mut viol);
+        let truncation = cfg.truncation();
+        let mut archive = Archive::new(nv, k, nc, cfg.archive_capacity());
         archive.update(
             &x,
             &evals.objectives,
@@ -176,121 +286,236 @@ impl Mopso {
             Some(r) => r.clone(),
             None => swarm_maximum(&evals.objectives, k),
         };
-        let mut history = Vec::with_capacity(m + 1);
-        let mut feasible_f = Vec::new();
-        let record =
-            |iteration: usize, archive: &Archive, viol: &[f64], feasible_f: &mut Vec<f64>| {
-                history_record(iteration, n, archive, viol, &hv_reference, feasible_f)
-            };
-        let r0 = record(0, &archive, &viol, &mut feasible_f);
-        on_iteration(&r0);
-        history.push(r0);
-
-        let mut leaders = Leaders::default();
-        for it in 1..=m {
-            let (w, c1, c2, pm) = match cfg.algorithm {
-                Variant::Improved => (
-                    inertia(it, m, cfg.w_max, cfg.w_min),
-                    learning_factor(it, m, cfg.c1_start, cfg.c1_end),
-                    learning_factor(it, m, cfg.c2_start, cfg.c2_end),
-                    mutation_rate(it, m, cfg.h),
-                ),
-                Variant::Traditional => (cfg.w, cfg.c1, cfg.c2, 0.0),
-            };
-            if cfg.algorithm == Variant::Improved {
-                leaders.prepare(
-                    archive.all_objectives(),
-                    k,
-                    cfg.grid_divisions,
-                    cfg.alpha,
-                    cfg.beta,
-                );
-            }
-            // draws per particle, in order: leader, (r1, r2) per dimension, mutation
-            for i in 0..n {
-                let leader = match cfg.algorithm {
-                    Variant::Improved => leaders.pick(&mut rng),
-                    Variant::Traditional => rng.index(archive.len()),
-                };
-                let g = archive.position(leader);
-                let xi = &mut x[i * nv..(i + 1) * nv];
-                let vi = &mut vel[i * nv..(i + 1) * nv];
-                let pi = &pbest_x[i * nv..(i + 1) * nv];
-                for d in 0..nv {
-                    let (r1, r2) = (rng.unit(), rng.unit());
-                    // eq. 49, with |v| <= vmax
-                    let v = w * vi[d] + c1 * r1 * (pi[d] - xi[d]) + c2 * r2 * (g[d] - xi[d]);
-                    let mut v = v.clamp(-vmax[d], vmax[d]);
-                    // eq. 50, then the box: clamp the position and stop that velocity component
-                    let mut xd = xi[d] + v;
-                    if xd < lower[d] || xd > upper[d] {
-                        xd = xd.clamp(lower[d], upper[d]);
-                        v = 0.0;
-                    }
-                    xi[d] = xd;
-                    vi[d] = v;
-                }
-                if pm > 0.0 {
-                    mutate(xi, lower, upper, pm, &mut rng);
-                }
-            }
-            evaluate(evaluator, &x, &mut evals, &mut viol, n, k, nc)?;
-            // personal bests: replace when dominated by the new position, keep when it
-            // dominates, else a fair coin (one draw only in that case)
-            for i in 0..n {
-                let fi = &evals.objectives[i * k..(i + 1) * k];
-                let pf = &mut pbest_f[i * k..(i + 1) * k];
-                let replace = if constrained_dominates(fi, viol[i], pf, pbest_v[i]) {
-                    true
-                } else if constrained_dominates(pf, pbest_v[i], fi, viol[i])
-                    || viol[i] == f64::INFINITY
-                {
-                    false
-                } else {
-                    rng.unit() < 0.5
-                };
-                if replace {
-                    pf.copy_from_slice(fi);
-                    pbest_v[i] = viol[i];
-                    pbest_x[i * nv..(i + 1) * nv].copy_from_slice(&x[i * nv..(i + 1) * nv]);
-                }
-            }
-            archive.update(
-                &x,
-                &evals.objectives,
-                &evals.constraints,
-                &viol,
-                truncation,
-                &mut rng,
-            );
-            let r = record(it, &archive, &viol, &mut feasible_f);
-            on_iteration(&r);
-            history.push(r);
-        }
-
-        let mut front: Vec<Solution> = (0..archive.len())
-            .map(|i| Solution {
-                x: archive.position(i).to_vec(),
-                objectives: archive.objectives(i).to_vec(),
-                constraints: archive.constraints(i).to_vec(),
-                violation: archive.violation(i),
-            })
-            .collect();
-        front.sort_by(|a, b| {
-            a.objectives
+        let mut state = SwarmState {
+            vmax: lower
                 .iter()
-                .zip(&b.objectives)
-                .map(|(p, q)| p.total_cmp(q))
-                .find(|o| o.is_ne())
-                .unwrap_or(std::cmp::Ordering::Equal)
-        });
-        Ok(RunResult {
-            front,
-            history,
-            evaluations: n * (m + 1),
+                .zip(upper)
+                .map(|(l, u)| cfg.velocity_clamp * (u - l))
+                .collect(),
+            lower: lower.to_vec(),
+            upper: upper.to_vec(),
+            vel: vec![0.0; n * nv],
+            pbest_x: x.clone(),
+            pbest_f: evals.objectives.clone(),
+            pbest_v: viol.clone(),
+            x,
+            evals,
+            archive,
+            truncation,
+            rng,
+            leaders: Leaders::default(),
+            iteration: 0,
+            evaluations: n,
             hv_reference,
+            history: Vec::with_capacity(cfg.iterations + 1),
+            feasible_f: Vec::new(),
+            viol,
+        };
+        let feasible = state.viol.iter().filter(|&&v| v == 0.0).count();
+        state.record(feasible);
+        Ok(state)
+    }
+
+    /// One iteration `k = iteration + 1 <= iterations` (see [`crate::mopso`] for its steps and
+    /// the order of its draws): leaders, the swarm update (eq. 49-50) and mutation (eq. 55-57),
+    /// one evaluator call, personal bests, the archive. Returns the iteration's history record.
+    /// Past the configured iterations it is an error (the schedules of eq. 55, 58 and 59 end
+    /// there).
+    pub fn step<'s, E: Evaluator + ?Sized>(
+        &self,
+        state: &'s mut SwarmState,
+        evaluator: &mut E,
+    ) -> Result<&'s HistoryRecord> {
+        let cfg = &self.config;
+        let (m, it) = (cfg.iterations, state.iteration + 1);
+        if it > m {
+            return Err(Error::invalid(
+                "iterations",
+                format!("the run has done its {m} iterations"),
+            ));
+        }
+        let nv = state.lower.len();
+        let k = state.hv_reference.len();
+        let nc = state.evals.constraints.len() / cfg.population;
+        let coefficients = match cfg.algorithm {
+            Variant::Improved => Coefficients {
+                w: inertia(it, m, cfg.w_max, cfg.w_min),
+                c1: learning_factor(it, m, cfg.c1_start, cfg.c1_end),
+                c2: learning_factor(it, m, cfg.c2_start, cfg.c2_end),
+                pm: mutation_rate(it, m, cfg.h),
+            },
+            Variant::Traditional => Coefficients {
+                w: cfg.w,
+                c1: cfg.c1,
+                c2: cfg.c2,
+                pm: 0.0,
+            },
+        };
+        let s = &mut *state;
+        if cfg.algorithm == Variant::Improved {
+            s.leaders.prepare(
+                s.archive.all_objectives(),
+                k,
+                cfg.grid_divisions,
+                cfg.alpha,
+                cfg.beta,
+            );
+        }
+        // draws per particle, in order: leader, (r1, r2) per dimension, mutation
+        for i in 0..cfg.population {
+            let leader = match cfg.algorithm {
+                Variant::Improved => s.leaders.pick(&mut s.rng),
+                Variant::Traditional => s.rng.index(s.archive.len()),
+            };
+            let rows = i * nv..(i + 1) * nv;
+            move_particle(
+                &mut s.x[rows.clone()],
+                &mut s.vel[rows.clone()],
+                &s.pbest_x[rows],
+                s.archive.position(leader),
+                Bounds {
+                    lower: &s.lower,
+                    upper: &s.upper,
+                    vmax: &s.vmax,
+                },
+                coefficients,
+                &mut s.rng,
+            );
+        }
+        evaluator.evaluate(&s.x, &mut s.evals)?;
+        check_evaluations(&s.evals, cfg.population, k, nc)?;
+        violations(&s.evals, k, nc, &mut s.viol);
+        for i in 0..cfg.population {
+            let fi = &s.evals.objectives[i * k..(i + 1) * k];
+            let pf = &mut s.pbest_f[i * k..(i + 1) * k];
+            if replaces_personal_best(fi, s.viol[i], pf, s.pbest_v[i], &mut s.rng) {
+                pf.copy_from_slice(fi);
+                s.pbest_v[i] = s.viol[i];
+                s.pbest_x[i * nv..(i + 1) * nv].copy_from_slice(&s.x[i * nv..(i + 1) * nv]);
+            }
+        }
+        s.archive.update(
+            &s.x,
+            &s.evals.objectives,
+            &s.evals.constraints,
+            &s.viol,
+            s.truncation,
+            &mut s.rng,
+        );
+        s.iteration = it;
+        s.evaluations += cfg.population;
+        let feasible = s.viol.iter().filter(|&&v| v == 0.0).count();
+        s.record(feasible);
+        Ok(s.history.last().expect("just recorded"))
+    }
+
+    /// The result of a run: the archive sorted by the objectives (as the front and as the
+    /// archive), the history, the evaluation count and the backend.
+    pub fn finish<E: Evaluator + ?Sized>(&self, state: SwarmState, evaluator: &E) -> RunResult {
+        let archive = sorted_members(&state.archive);
+        RunResult {
+            front: archive.clone(),
+            archive,
+            history: state.history,
+            evaluations: state.evaluations,
+            hv_reference: state.hv_reference,
             backend: evaluator.backend(),
+        }
+    }
+}
+
+/// The archive's members, sorted lexicographically by their objectives.
+pub fn sorted_members(archive: &Archive) -> Vec<Solution> {
+    let mut members: Vec<Solution> = (0..archive.len())
+        .map(|i| Solution {
+            x: archive.position(i).to_vec(),
+            objectives: archive.objectives(i).to_vec(),
+            constraints: archive.constraints(i).to_vec(),
+            violation: archive.violation(i),
         })
+        .collect();
+    members.sort_by(|a, b| {
+        a.objectives
+            .iter()
+            .zip(&b.objectives)
+            .map(|(p, q)| p.total_cmp(q))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    members
+}
+
+/// Inertia weight, learning factors and mutation rate of one iteration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Coefficients {
+    /// Inertia weight `w` (eq. 58 or constant).
+    pub w: f64,
+    /// Individual learning factor `c1` (eq. 59 or constant).
+    pub c1: f64,
+    /// Group learning factor `c2` (eq. 59 or constant).
+    pub c2: f64,
+    /// Mutation probability `pm` (eq. 55; 0 = no mutation).
+    pub pm: f64,
+}
+
+/// The box and the velocity limit of the swarm update.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Bounds<'a> {
+    pub lower: &'a [f64],
+    pub upper: &'a [f64],
+    /// `|v_d| <= vmax_d`.
+    pub vmax: &'a [f64],
+}
+
+/// Moves one particle: per dimension `d` draws `r1, r2` (in that order) and applies eq. 49
+/// with the velocity clamped to `±vmax_d`, then eq. 50; a position outside the box is clamped
+/// to it and that velocity component set to 0 (an absorbing wall). Then the adaptive mutation
+/// (eq. 55-57) when `pm > 0`.
+pub(crate) fn move_particle(
+    x: &mut [f64],
+    v: &mut [f64],
+    pbest: &[f64],
+    leader: &[f64],
+    bounds: Bounds<'_>,
+    c: Coefficients,
+    rng: &mut SwarmRng,
+) {
+    for d in 0..x.len() {
+        let (r1, r2) = (rng.unit(), rng.unit());
+        // eq. 49, with |v| <= vmax
+        let vd = c.w * v[d] + c.c1 * r1 * (pbest[d] - x[d]) + c.c2 * r2 * (leader[d] - x[d]);
+        let mut vd = vd.clamp(-bounds.vmax[d], bounds.vmax[d]);
+        // eq. 50, then the box: clamp the position and stop that velocity component
+        let mut xd = x[d] + vd;
+        if xd < bounds.lower[d] || xd > bounds.upper[d] {
+            xd = xd.clamp(bounds.lower[d], bounds.upper[d]);
+            vd = 0.0;
+        }
+        x[d] = xd;
+        v[d] = vd;
+    }
+    if c.pm > 0.0 {
+        mutate(x, bounds.lower, bounds.upper, c.pm, rng);
+    }
+}
+
+/// The personal-best rule (Coello et al. 2004): the new position `(f, v)` replaces the
+/// personal best `(pf, pv)` when it constraint-dominates it; it does not when the personal
+/// best constraint-dominates it or when it is unusable (infinite violation); otherwise a fair
+/// coin decides (the only case that draws).
+pub(crate) fn replaces_personal_best(
+    f: &[f64],
+    v: f64,
+    pf: &[f64],
+    pv: f64,
+    rng: &mut SwarmRng,
+) -> bool {
+    if constrained_dominates(f, v, pf, pv) {
+        true
+    } else if constrained_dominates(pf, pv, f, v) || v == f64::INFINITY {
+        false
+    } else {
+        rng.unit() < 0.5
     }
 }
 
@@ -320,18 +545,8 @@ fn check_bounds(lower: &[f64], upper: &[f64], nv: usize) -> Result<()> {
     Ok(())
 }
 
-/// One evaluator call for the whole swarm, then each particle's total violation (infinite for
-/// a non-finite objective, so such a particle never leads or enters the archive).
-fn evaluate<E: Evaluator + ?Sized>(
-    evaluator: &mut E,
-    x: &[f64],
-    evals: &mut Evaluations,
-    viol: &mut [f64],
-    n: usize,
-    k: usize,
-    nc: usize,
-) -> Result<()> {
-    evaluator.evaluate(x, evals)?;
+/// Checks that an evaluator answered `n` rows of `k` objectives and `nc` constraints.
+fn check_evaluations(evals: &Evaluations, n: usize, k: usize, nc: usize) -> Result<()> {
     if evals.n != n || evals.objectives.len() != n * k || evals.constraints.len() != n * nc {
         return Err(Error::invalid(
             "evaluator",
@@ -343,6 +558,12 @@ fn evaluate<E: Evaluator + ?Sized>(
             ),
         ));
     }
+    Ok(())
+}
+
+/// Each row's total violation: infinite for a non-finite objective, so such a particle never
+/// leads or enters the archive.
+fn violations(evals: &Evaluations, k: usize, nc: usize, viol: &mut [f64]) {
     for (i, v) in viol.iter_mut().enumerate() {
         let finite = evals.objectives[i * k..(i + 1) * k]
             .iter()
@@ -353,7 +574,6 @@ fn evaluate<E: Evaluator + ?Sized>(
             f64::INFINITY
         };
     }
-    Ok(())
 }
 
 /// Componentwise maximum of the finite objective values of a swarm (the default hypervolume
@@ -375,9 +595,9 @@ fn swarm_maximum(objectives: &[f64], k: usize) -> Vec<f64> {
 
 fn history_record(
     iteration: usize,
-    n: usize,
+    evaluations: usize,
+    swarm_feasible: usize,
     archive: &Archive,
-    viol: &[f64],
     hv_reference: &[f64],
     feasible_f: &mut Vec<f64>,
 ) -> HistoryRecord {
@@ -395,9 +615,9 @@ fn history_record(
     }
     HistoryRecord {
         iteration,
-        evaluations: n * (iteration + 1),
+        evaluations,
         archive_size: archive.len(),
-        swarm_feasible: viol.iter().filter(|&&v| v == 0.0).count(),
+        swarm_feasible,
         archive_feasible: !feasible_f.is_empty(),
         hypervolume: if k <= 3 {
             hypervolume(feasible_f, hv_reference).ok()
