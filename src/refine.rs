@@ -1,0 +1,389 @@
+//! Refinement onto the front: a batch, derivative-free ε-constraint pattern search.
+//!
+//! A swarm spreads its archive over the front quickly but converges it slowly: at a given
+//! travel time and mean acceleration, its members are often some per cent jerkier than they need
+//! to be (BENCHMARKS.md). The refinement takes members and moves each towards the true front:
+//! member `p` minimises one objective `f_t` (the last one: S3 for a trajectory) with its other
+//! objectives as caps, `f_j <= p_j`, and every constraint kept (the ε-constraint method).
+//!
+//! ## One round
+//! Each active member polls a pattern of directions around its position with its own step
+//! `s` (a fraction of each variable's range; generalised pattern search, Torczon 1997):
+//! * the coordinate directions `±e_d`, step `s · (x_max,d − x_min,d)`, clamped to the box;
+//! * the exchange directions `e_i − e_j` (`i ≠ j`), step `s · min(range_i, range_j)`, which move
+//!   value from one variable to another and keep their sum: for a trajectory, time moves from one
+//!   interval to another and the travel time S1 stays. Without them the search stalls, since
+//!   every coordinate step changes S1. A candidate outside the box is skipped. Above
+//!   [`FULL_EXCHANGE_MAX_VARS`] variables, `2n` exchange pairs are drawn per member and round.
+//!
+//! Every candidate of every member goes into **one** [`Evaluator::evaluate`] call, so a round
+//! runs on the GPU as well. A candidate is acceptable for `p` when it is feasible, no worse than
+//! `p` in every objective and strictly better in `f_t`; so an accepted move always dominates
+//! the member it replaces. The member moves to its acceptable candidate of least `f_t` (the
+//! first in poll order on a tie) and doubles its step (up to [`PollConfig::max_step`]), or halves
+//! the step if none was acceptable. A member whose step falls below [`PollConfig::min_step`] has
+//! converged and stops.
+//!
+//! Every candidate evaluated is also offered to the run's archive by the caller: the search
+//! fills the front between the members too.
+//!
+//! ## References
+//! V. Torczon, "On the convergence of pattern search algorithms", *SIAM J. Optim.* 7 (1997)
+//! 1–25, doi:10.1137/S1052623493250780. Y. Y. Haimes, L. S. Lasdon, D. A. Wismer, "On a bicriterion
+//! formulation of the problems of integrated system identification and system optimization",
+//! *IEEE Trans. Syst. Man Cybern.* 1 (1971) 296–297 (the ε-constraint method).
+
+use crate::error::{Error, Result};
+use crate::eval::{Evaluations, Evaluator};
+use crate::mopso::SwarmRng;
+use crate::pareto::violation;
+
+/// Up to this many decision variables every exchange pair `e_i − e_j` is polled (`n(n−1)`
+/// directions); above it, `2n` pairs drawn per member and round.
+pub const FULL_EXCHANGE_MAX_VARS: usize = 8;
+
+/// Step sizes of the pattern search, as fractions of each variable's range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PollConfig {
+    /// Step of a member's first poll.
+    pub initial_step: f64,
+    /// Largest step after successes.
+    pub max_step: f64,
+    /// A member whose step falls below this has converged.
+    pub min_step: f64,
+}
+
+impl Default for PollConfig {
+    /// Measured on the paper scenario (BENCHMARKS.md, "Refinement").
+    fn default() -> Self {
+        Self {
+            initial_step: 0.02,
+            max_step: 0.1,
+            min_step: 1e-5,
+        }
+    }
+}
+
+impl PollConfig {
+    /// Checks `0 < min_step <= initial_step <= max_step <= 1`; the error names the field.
+    pub fn validate(&self) -> Result<()> {
+        let ok = |v: f64| v.is_finite() && v > 0.0 && v <= 1.0;
+        for (name, v) in [
+            ("min_step", self.min_step),
+            ("initial_step", self.initial_step),
+            ("max_step", self.max_step),
+        ] {
+            if !ok(v) {
+                return Err(Error::invalid(name, format!("{v} (must be in (0, 1])")));
+            }
+        }
+        if !(self.min_step <= self.initial_step && self.initial_step <= self.max_step) {
+            return Err(Error::invalid(
+                "initial_step",
+                format!(
+                    "{} must lie between min_step {} and max_step {}",
+                    self.initial_step, self.min_step, self.max_step
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One member of the search: a feasible point, its objectives and constraints, and its step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Member {
+    /// Decision vector.
+    pub x: Vec<f64>,
+    /// Objectives.
+    pub f: Vec<f64>,
+    /// Constraint values (`g <= 0` satisfied).
+    pub g: Vec<f64>,
+    /// Current step (fraction of each range).
+    pub step: f64,
+    /// Accepted moves so far.
+    pub moves: usize,
+}
+
+impl Member {
+    /// Whether the member still searches.
+    pub fn active(&self, config: &PollConfig) -> bool {
+        self.step >= config.min_step
+    }
+}
+
+/// The ε-constraint pattern search over a box (see the module docs).
+#[derive(Clone, Debug)]
+pub struct Poll {
+    config: PollConfig,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    /// Members' candidates of the last round: `(member, x)`, in poll order.
+    owners: Vec<usize>,
+    candidates: Vec<f64>,
+    evals: Evaluations,
+}
+
+impl Poll {
+    /// A search over `[lower, upper]` with validated steps.
+    pub fn new(config: PollConfig, lower: &[f64], upper: &[f64]) -> Result<Self> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            lower: lower.to_vec(),
+            upper: upper.to_vec(),
+            owners: Vec::new(),
+            candidates: Vec::new(),
+            evals: Evaluations::default(),
+        })
+    }
+
+    /// The step configuration.
+    pub fn config(&self) -> &PollConfig {
+        &self.config
+    }
+
+    /// A new member at a feasible point, with the initial step.
+    pub fn member(&self, x: &[f64], f: &[f64], g: &[f64]) -> Member {
+        Member {
+            x: x.to_vec(),
+            f: f.to_vec(),
+            g: g.to_vec(),
+            step: self.config.initial_step,
+            moves: 0,
+        }
+    }
+
+    /// Candidates one round would evaluate for `member` (an upper bound: candidates outside the
+    /// box are skipped).
+    pub fn candidates_per_member(&self) -> usize {
+        let n = self.lower.len();
+        2 * n + exchange_pairs(n)
+    }
+
+    /// One round over the active members, at most `budget` evaluations (members are polled in
+    /// order until the next one's candidates would not fit): builds every candidate, evaluates
+    /// them all in one `evaluator` call, and moves each member to its best acceptable
+    /// candidate or halves its step. Returns the candidates and their evaluations (for the
+    /// archive); empty when no member is active or none fits the budget.
+    pub fn round<E: Evaluator + ?Sized>(
+        &mut self,
+        members: &mut [Member],
+        evaluator: &mut E,
+        budget: usize,
+        rng: &mut SwarmRng,
+    ) -> Result<(&[f64], &Evaluations)> {
+        let n = self.lower.len();
+        self.owners.clear();
+        self.candidates.clear();
+        let per_member = self.candidates_per_member();
+        let mut polled = Vec::new();
+        for (m, member) in members.iter().enumerate() {
+            if !member.active(&self.config) {
+                continue;
+            }
+            if self.owners.len() + per_member > budget {
+                break;
+            }
+            polled.push(m);
+            self.push_pattern(m, member, rng);
+        }
+        self.evals.resize(0, evaluator.dims());
+        if self.owners.is_empty() {
+            return Ok((&self.candidates, &self.evals));
+        }
+        evaluator.evaluate(&self.candidates, &mut self.evals)?;
+        let dims = evaluator.dims();
+        let (k, nc) = (dims.n_objectives, dims.n_constraints);
+        if self.evals.n != self.owners.len() {
+            return Err(Error::invalid(
+                "evaluator",
+                format!(
+                    "returned {} rows for {} candidates",
+                    self.evals.n,
+                    self.owners.len()
+                ),
+            ));
+        }
+        // best acceptable candidate per polled member
+        let mut best: Vec<Option<usize>> = vec![None; members.len()];
+        for (c, &m) in self.owners.iter().enumerate() {
+            let f = &self.evals.objectives[c * k..(c + 1) * k];
+            let g = &self.evals.constraints[c * nc..(c + 1) * nc];
+            if acceptable(f, g, &members[m].f) {
+                let better = match best[m] {
+                    None => true,
+                    Some(b) => f[k - 1] < self.evals.objectives[b * k + k - 1],
+                };
+                if better {
+                    best[m] = Some(c);
+                }
+            }
+        }
+        for &m in &polled {
+            let member = &mut members[m];
+            match best[m] {
+                Some(c) => {
+                    member.x.copy_from_slice(&self.candidates[c * n..(c + 1) * n]);
+                    member
+                        .f
+                        .copy_from_slice(&self.evals.objectives[c * k..(c + 1) * k]);
+                    member
+                        .g
+                        .copy_from_slice(&self.evals.constraints[c * nc..(c + 1) * nc]);
+                    member.step = (2.0 * member.step).min(self.config.max_step);
+                    member.moves += 1;
+                }
+                None => member.step *= 0.5,
+            }
+        }
+        Ok((&self.candidates, &self.evals))
+    }
+
+    /// Appends member `m`'s pattern (coordinate then exchange directions) to the candidates.
+    fn push_pattern(&mut self, m: usize, member: &Member, rng: &mut SwarmRng) {
+        let n = self.lower.len();
+        let range = |d: usize| self.upper[d] - self.lower[d];
+        for d in 0..n {
+            for sign in [1.0, -1.0] {
+                let h = sign * member.step * range(d);
+                let xd = (member.x[d] + h).clamp(self.lower[d], self.upper[d]);
+                if xd != member.x[d] {
+                    self.candidates.extend_from_slice(&member.x);
+                    let at = self.candidates.len() - n + d;
+                    self.candidates[at] = xd;
+                    self.owners.push(m);
+                }
+            }
+        }
+        let mut exchange = |i: usize, j: usize| {
+            let h = member.step * range(i).min(range(j));
+            let (xi, xj) = (member.x[i] + h, member.x[j] - h);
+            if xi <= self.upper[i] && xj >= self.lower[j] {
+                self.candidates.extend_from_slice(&member.x);
+                let base = self.candidates.len() - n;
+                self.candidates[base + i] = xi;
+                self.candidates[base + j] = xj;
+                self.owners.push(m);
+            }
+        };
+        if n <= FULL_EXCHANGE_MAX_VARS {
+            for i in 0..n {
+                for j in 0..n {
+                    if i != j {
+                        exchange(i, j);
+                    }
+                }
+            }
+        } else {
+            for _ in 0..exchange_pairs(n) {
+                let i = rng.index(n);
+                let j = (i + 1 + rng.index(n - 1)) % n;
+                exchange(i, j);
+            }
+        }
+    }
+}
+
+/// Exchange directions polled per member and round for `n` variables.
+fn exchange_pairs(n: usize) -> usize {
+    if n <= FULL_EXCHANGE_MAX_VARS {
+        n * n.saturating_sub(1)
+    } else {
+        2 * n
+    }
+}
+
+/// Whether a candidate `(f, g)` may replace a member with objectives `p`: feasible, finite, no
+/// worse in any objective and strictly better in the last.
+fn acceptable(f: &[f64], g: &[f64], p: &[f64]) -> bool {
+    let k = p.len();
+    violation(g) == 0.0
+        && f.iter().all(|v| v.is_finite())
+        && f.iter().zip(p).all(|(a, b)| a <= b)
+        && f[k - 1] < p[k - 1]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::CpuEvaluator;
+    use crate::pareto::dominates;
+    use crate::problem::Problem;
+    use crate::problem::zdt::{Zdt, ZdtKind};
+
+    #[test]
+    fn moves_dominate_their_start_and_reach_the_front() {
+        // ZDT1 from points well above its front (g > 1): every accepted move dominates its
+        // start, and the last objective comes down towards the true front f2 = 1 - sqrt(f1)
+        let p = Zdt::new(ZdtKind::Zdt1);
+        let mut e = CpuEvaluator::new(&p);
+        let mut poll = Poll::new(PollConfig::default(), p.lower_bounds(), p.upper_bounds()).unwrap();
+        let mut rng = SwarmRng::new(3);
+        let n = p.n_vars();
+        let mut members: Vec<Member> = [0.1, 0.4, 0.8]
+            .iter()
+            .map(|&x1| {
+                let mut x = vec![0.3; n];
+                x[0] = x1;
+                let mut out = Evaluations::default();
+                e.evaluate(&x, &mut out).unwrap();
+                poll.member(&x, &out.objectives, &out.constraints)
+            })
+            .collect();
+        let starts: Vec<Vec<f64>> = members.iter().map(|m| m.f.clone()).collect();
+        let mut evaluations = 0;
+        for _ in 0..60 {
+            let before: Vec<Vec<f64>> = members.iter().map(|m| m.f.clone()).collect();
+            let (x, ev) = poll.round(&mut members, &mut e, usize::MAX, &mut rng).unwrap();
+            evaluations += ev.n;
+            assert_eq!(x.len(), ev.n * n);
+            for (m, b) in members.iter().zip(&before) {
+                assert!(m.f == *b || dominates(&m.f, b), "{:?} vs {b:?}", m.f);
+            }
+        }
+        assert!(evaluations > 0);
+        for (m, s) in members.iter().zip(&starts) {
+            assert!(dominates(&m.f, s));
+            assert_eq!(m.f[0], s[0], "f1 = x1 is a cap, and x1 moves only to lower f1");
+            let front = 1.0 - m.f[0].sqrt();
+            let start_gap = s[1] - (1.0 - s[0].sqrt());
+            // the distance to the true front shrinks by more than half
+            assert!(m.f[1] - front < 0.5 * start_gap, "{:?} gap {start_gap}", m.f);
+        }
+    }
+
+    #[test]
+    fn budget_and_box_are_kept() {
+        let p = Zdt::new(ZdtKind::Zdt1);
+        let mut e = CpuEvaluator::new(&p);
+        let mut poll = Poll::new(PollConfig::default(), p.lower_bounds(), p.upper_bounds()).unwrap();
+        let mut rng = SwarmRng::new(1);
+        let x = vec![0.0; p.n_vars()];
+        let mut out = Evaluations::default();
+        e.evaluate(&x, &mut out).unwrap();
+        let mut members = vec![poll.member(&x, &out.objectives, &out.constraints); 3];
+        let per = poll.candidates_per_member();
+        // room for two members' patterns only
+        let (cands, ev) = poll.round(&mut members, &mut e, 2 * per + 1, &mut rng).unwrap();
+        assert!(ev.n <= 2 * per);
+        assert!(cands.iter().all(|v| (0.0..=1.0).contains(v)));
+        assert_eq!(members[2].step, PollConfig::default().initial_step);
+        let (_, ev) = poll.round(&mut members, &mut e, per - 1, &mut rng).unwrap();
+        assert_eq!(ev.n, 0);
+    }
+
+    #[test]
+    fn config_errors_name_the_field() {
+        let bad = PollConfig {
+            min_step: 0.0,
+            ..PollConfig::default()
+        };
+        assert!(bad.validate().unwrap_err().to_string().contains("min_step"));
+        let bad = PollConfig {
+            initial_step: 0.5,
+            ..PollConfig::default()
+        };
+        assert!(bad.validate().unwrap_err().to_string().contains("initial_step"));
+    }
+}
