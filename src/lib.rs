@@ -5,6 +5,7 @@ pub mod error;
 pub mod eval;
 pub mod indicators;
 pub mod mopso;
+pub mod pareto;
 pub mod problem;
 pub mod report;
 pub mod robot;

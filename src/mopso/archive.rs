@@ -17,9 +17,9 @@
 //! are reused between updates.
 
 use super::grid::Grid;
-use super::nondominated::NonDominated;
 use super::rng::SwarmRng;
 use super::roulette::DeletionWheel;
+use crate::pareto::NonDominated;
 
 /// How the archive deletes members above its cap.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -238,7 +238,7 @@ impl Archive {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mopso::dominance::{constrained_dominates, violation};
+    use crate::pareto::{constrained_dominates, violation};
 
     fn sweep_count(default: usize) -> usize {
         std::env::var("TRAJSWARM_SWEEP")

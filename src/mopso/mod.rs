@@ -18,7 +18,7 @@
 //!    (ZDT1 IGD 0.34 and 0.046 against 0.012 at 25,000 evaluations), as the fastest trajectories
 //!    do (`dt = 0.75`). Improved: then the adaptive mutation (eq. 55-57, [`mutation`]).
 //! 3. Evaluate the whole swarm (the only parallel step).
-//! 4. Personal bests by constraint-domination ([`dominance`]): the new position replaces the
+//! 4. Personal bests by constraint-domination ([`crate::pareto::dominance`]): the new position replaces the
 //!    personal best if it dominates it, not if it is dominated, and with probability 1/2 if
 //!    neither (Coello et al. 2004).
 //! 5. Offer every particle's new position to the archive ([`archive`]); above the cap, delete by
@@ -54,11 +54,9 @@
 
 pub mod archive;
 mod config;
-pub mod dominance;
 pub mod grid;
 pub mod leader;
 pub mod mutation;
-pub mod nondominated;
 mod rng;
 pub mod roulette;
 pub mod schedules;

@@ -2,7 +2,6 @@
 
 use super::archive::Archive;
 use super::config::{MopsoConfig, Variant};
-use super::dominance::{constrained_dominates, violation};
 use super::leader::Leaders;
 use super::mutation::mutate;
 use super::rng::SwarmRng;
@@ -10,6 +9,7 @@ use super::schedules::{inertia, learning_factor, mutation_rate};
 use crate::error::{Error, Result};
 use crate::eval::{CpuEvaluator, Evaluations, Evaluator};
 use crate::indicators::hypervolume;
+use crate::pareto::{constrained_dominates, violation};
 use crate::problem::Problem;
 
 /// One solution of the reported front.

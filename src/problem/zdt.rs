@@ -19,7 +19,7 @@ use std::f64::consts::PI;
 
 use super::Problem;
 use crate::error::{Error, Result};
-use crate::mopso::nondominated::NonDominated;
+use crate::pareto::NonDominated;
 
 /// Which ZDT problem.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -167,8 +167,8 @@ fn order_key(f: f64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mopso::dominance::constrained_dominates;
-    use crate::mopso::rng::SwarmRng;
+    use crate::mopso::SwarmRng;
+    use crate::pareto::constrained_dominates;
 
     /// The O(n²) definition: i is kept iff nothing constraint-dominates it and it is the first
     /// of its exact duplicates.

@@ -1,0 +1,12 @@
+//! Pareto dominance and the non-dominated subset of a set of objective vectors (all objectives
+//! minimised). Used by the problems (their true fronts), the optimiser (personal bests and the
+//! archive) and the reports; it depends on none of them.
+//!
+//! * [`dominance`]: Pareto dominance and Deb's constraint-domination.
+//! * [`nondominated`]: the constraint-non-dominated subset, `O(n log n)` for 2 and 3 objectives.
+
+pub mod dominance;
+pub mod nondominated;
+
+pub use dominance::{constrained_dominates, dominates, violation, weakly_dominates};
+pub use nondominated::NonDominated;
