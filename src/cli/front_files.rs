@@ -18,7 +18,8 @@ use std::path::{Path, PathBuf};
 use serde_json::{Map, Value, json};
 
 use crate::error::{Error, Result};
-use crate::mopso::{MopsoConfig, RunResult};
+use crate::indicators::hypervolume;
+use crate::mopso::{MopsoConfig, RunResult, Solution};
 use crate::report::select::{Method, select};
 
 /// A finished run with everything the files and the summary need.
@@ -37,6 +38,8 @@ pub struct Outcome {
     pub entries: Vec<Value>,
     /// Prefix of the decision-variable columns in `front.csv` (`"x_"`, `"dt_"`).
     pub decision_prefix: &'static str,
+    /// The run's name in the summary and the pictures (e.g. `"improved, refined"`).
+    pub label: String,
     settings: Map<String, Value>,
 }
 
@@ -50,6 +53,7 @@ impl Outcome {
         seconds: f64,
     ) -> Self {
         Self {
+            label: config.algorithm.to_string(),
             problem: problem.into(),
             objective_names,
             config,
@@ -70,8 +74,20 @@ impl Outcome {
         self.result.front.iter().filter(|s| s.feasible()).count()
     }
 
+    /// Hypervolume of the reported front's feasible members against the run's reference.
     fn final_hypervolume(&self) -> Option<f64> {
-        self.result.history.last().and_then(|h| h.hypervolume)
+        let k = self.result.hv_reference.len();
+        if k > 3 {
+            return None;
+        }
+        let f: Vec<f64> = self
+            .result
+            .front
+            .iter()
+            .filter(|s| s.feasible())
+            .flat_map(|s| s.objectives.iter().copied())
+            .collect();
+        hypervolume(&f, &self.result.hv_reference).ok()
     }
 
     fn json(&self) -> Value {
@@ -101,18 +117,47 @@ impl Outcome {
         v
     }
 
+    /// `archive.json`: every archive member (the front is chosen from them) with its decision
+    /// vector, objectives, total violation and feasibility.
+    fn archive_json(&self) -> Value {
+        let members: Vec<Value> = self
+            .result
+            .archive
+            .iter()
+            .map(|m| {
+                json!({
+                    "x": m.x,
+                    "objectives": m.objectives,
+                    "violation": m.violation,
+                    "feasible": m.feasible(),
+                })
+            })
+            .collect();
+        json!({
+            "problem": self.problem,
+            "objective_names": self.objective_names,
+            "evaluations": self.result.evaluations,
+            "size": members.len(),
+            "archive": members,
+        })
+    }
+
     fn front_csv(&self) -> String {
+        self.members_csv(&self.result.front)
+    }
+
+    fn members_csv(&self, members: &[Solution]) -> String {
         let mut s = String::from("index");
         for name in &self.objective_names {
             let _ = write!(s, ",{name}");
         }
         s.push_str(",feasible,violation");
-        let n_vars = self.result.front.first().map_or(0, |f| f.x.len());
+        let n_vars = members.first().map_or(0, |f| f.x.len());
         for d in 1..=n_vars {
             let _ = write!(s, ",{}{d}", self.decision_prefix);
         }
         s.push('\n');
-        for (i, sol) in self.result.front.iter().enumerate() {
+        for (i, sol) in members.iter().enumerate() {
             let _ = write!(s, "{i}");
             for v in &sol.objectives {
                 let _ = write!(s, ",{v}");
@@ -156,10 +201,14 @@ pub fn write(dir: &Path, outcome: &Outcome) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let json = serde_json::to_string_pretty(&outcome.json())
         .map_err(|e| Error::invalid("front.json", e.to_string()))?;
+    let archive = serde_json::to_string(&outcome.archive_json())
+        .map_err(|e| Error::invalid("archive.json", e.to_string()))?;
     let files = [
         ("front.json", json + "\n"),
         ("front.csv", outcome.front_csv()),
         ("history.csv", outcome.history_csv()),
+        ("archive.json", archive + "\n"),
+        ("archive.csv", outcome.members_csv(&outcome.result.archive)),
     ];
     let mut paths = Vec::new();
     for (name, text) in files {
@@ -207,8 +256,14 @@ pub fn summary(outcome: &Outcome) -> String {
     let r = &outcome.result;
     let _ = writeln!(
         s,
-        "plan: {} ({} MOPSO, seed {}): {} particles × {} iterations, archive {}",
-        outcome.problem, c.algorithm, c.seed, c.population, c.iterations, c.archive
+        "plan: {} ({} MOPSO, seed {}): {} particles × {} iterations, front {}, archive {} members",
+        outcome.problem,
+        outcome.label,
+        c.seed,
+        c.population,
+        c.iterations,
+        c.archive,
+        r.archive.len()
     );
     for (key, value) in &outcome.settings {
         let _ = writeln!(s, "  {key}: {value}");

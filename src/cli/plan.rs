@@ -26,7 +26,8 @@ use super::front_files::{self, Outcome};
 use crate::error::{Error, Result};
 use crate::eval::{BackendKind, Capped, CpuEvaluator, Evaluator, ObjectiveCaps, select_backend};
 use crate::indicators::igd;
-use crate::mopso::{Mopso, MopsoConfig, RunResult, Variant};
+use crate::mopso::{MopsoConfig, RunResult, Variant};
+use crate::planner::{self, Method, PlanConfig, Planned};
 use crate::problem::Problem;
 use crate::problem::dtlz::Dtlz2;
 use crate::problem::trajectory::{CATEGORIES, TrajectoryProblem};
@@ -54,9 +55,19 @@ pub struct PlanArgs {
     /// Number of iterations after the initial swarm.
     #[arg(long)]
     iterations: Option<usize>,
-    /// Archive cap (size of the reported front).
+    /// Size of the reported front.
     #[arg(long)]
     archive: Option<usize>,
+    /// Total evaluations, swarm plus refinement [default: the scenario's, else 40,000].
+    #[arg(long, conflicts_with = "paper")]
+    budget: Option<usize>,
+    /// Cap of the large archive the front is chosen from [default: 20 × --archive].
+    #[arg(long, conflicts_with = "paper")]
+    archive_cap: Option<usize>,
+    /// The paper's algorithm exactly: the archive capped at --archive by the eq. 53 grid, no
+    /// refinement, population × (iterations + 1) evaluations (200 × 201 by default).
+    #[arg(long, conflicts_with = "problem")]
+    paper: bool,
     /// Evaluator backend.
     #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
     backend: BackendKind,
@@ -109,18 +120,16 @@ pub struct PlanArgs {
 struct Pictures {
     scenario: Scenario,
     problem: TrajectoryProblem,
-    /// Runs besides the main one: (variant, seed, result, seconds).
-    extra: Vec<(Variant, u64, RunResult, f64)>,
+    /// Runs besides the main one: (label, seed, result, seconds).
+    extra: Vec<(String, u64, RunResult, f64)>,
     opts: ReportOptions,
 }
 
 impl Pictures {
     /// Writes the pictures (and REPORT.md) of the main run `outcome` and the extra runs.
     fn write(&self, dir: &Path, outcome: &Outcome) -> Result<Vec<PathBuf>> {
-        let names: Vec<String> = self.extra.iter().map(|e| e.0.to_string()).collect();
-        let main = outcome.config.algorithm.to_string();
         let runs: Vec<ReportRun> = std::iter::once(ReportRun {
-            variant: &main,
+            variant: &outcome.label,
             seed: outcome.config.seed,
             result: &outcome.result,
             seconds: outcome.seconds,
@@ -128,8 +137,7 @@ impl Pictures {
         .chain(
             self.extra
                 .iter()
-                .zip(&names)
-                .map(|((_, seed, r, t), name)| ReportRun {
+                .map(|(name, seed, r, t)| ReportRun {
                     variant: name,
                     seed: *seed,
                     result: r,
@@ -174,42 +182,59 @@ pub fn run(args: &PlanArgs) -> ExitCode {
 }
 
 /// The scenario's (or the default) configuration with the command-line overrides, validated.
-fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<MopsoConfig> {
-    let mut c = match table {
-        Some(t) => MopsoConfig::from_table(t)?,
-        None => MopsoConfig::default(),
+/// `--paper` sets the paper's method and drops a budget that came from the scenario.
+fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<PlanConfig> {
+    let mut p = match table {
+        Some(t) => PlanConfig::from_table(t)?,
+        None => PlanConfig::default(),
     };
+    let c = &mut p.swarm;
     if let Some(a) = args.algorithm {
         c.algorithm = a;
     }
     if let Some(s) = args.seed {
         c.seed = s;
     }
-    if let Some(p) = args.population {
-        c.population = p;
-    }
-    if let Some(i) = args.iterations {
-        c.iterations = i;
+    if let Some(n) = args.population {
+        c.population = n;
     }
     if let Some(a) = args.archive {
         c.archive = a;
     }
-    c.validate()?;
-    Ok(c)
+    if let Some(a) = args.archive_cap {
+        c.archive_cap = Some(a);
+    }
+    if args.iterations.is_some() {
+        p.iterations = args.iterations;
+    }
+    if args.budget.is_some() {
+        p.budget = args.budget;
+    }
+    if args.paper {
+        p.method = Method::Paper;
+        p.budget = None;
+    }
+    p.resolved_swarm()?;
+    Ok(p)
 }
 
-/// Runs the optimiser with a progress bar on a terminal; returns the result and its wall time \[s\].
+/// Runs the search with a progress bar (in evaluations) on a terminal; returns the result and
+/// its wall time \[s\].
 fn optimise(
-    config: &MopsoConfig,
+    config: &PlanConfig,
     evaluator: &mut dyn Evaluator,
     lower: &[f64],
     upper: &[f64],
-) -> Result<(RunResult, f64)> {
-    let mopso = Mopso::new(config.clone())?;
+) -> Result<(Planned, f64)> {
+    let swarm = config.resolved_swarm()?;
+    let total = match config.method {
+        Method::Paper => swarm.population * (swarm.iterations + 1),
+        Method::Refined => config.budget(),
+    };
     let bar = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(config.iterations as u64 + 1);
+        let b = ProgressBar::new(total as u64);
         if let Ok(style) =
-            ProgressStyle::with_template("{elapsed:>4} [{bar:30}] iteration {pos}/{len} {msg}")
+            ProgressStyle::with_template("{elapsed:>4} [{bar:30}] {pos}/{len} evaluations {msg}")
         {
             b.set_style(style.progress_chars("=> "));
         }
@@ -218,8 +243,8 @@ fn optimise(
         ProgressBar::hidden()
     };
     let started = Instant::now();
-    let result = mopso.run(evaluator, lower, upper, |r| {
-        bar.set_position(r.iteration as u64 + 1);
+    let result = planner::plan(config, evaluator, lower, upper, |r| {
+        bar.set_position(r.evaluations as u64);
         let hv = r
             .hypervolume
             .map_or(String::new(), |h| format!(", HV {h:.5}"));
@@ -233,8 +258,8 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     let scenario = Scenario::load(args.scenario.as_deref())?;
     let problem = scenario.problem()?;
     let mut config = config(Some(scenario.optimizer_table()), args)?;
-    if config.hv_reference.is_none() {
-        config.hv_reference = Some(trajectory_reference(&problem)?);
+    if config.swarm.hv_reference.is_none() {
+        config.swarm.hv_reference = Some(trajectory_reference(&problem)?);
     }
     let dir = args
         .out
@@ -243,17 +268,17 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     let caps = caps(&scenario, args)?;
     let mut selected = select_backend(args.backend, &problem)?;
     let mut evaluator = Capped::new(selected.evaluator.as_mut(), caps.clone())?;
-    let (result, seconds) = optimise(
+    let (planned, seconds) = optimise(
         &config,
         &mut evaluator,
         problem.lower_bounds(),
         problem.upper_bounds(),
     )?;
-    let mut outcome = Outcome::new(
+    let mut outcome = planned_outcome(
         "trajectory",
         vec!["S1".into(), "S2".into(), "S3".into()],
-        config,
-        result,
+        &config,
+        planned,
         seconds,
     );
     outcome.decision_prefix = "dt_";
@@ -266,28 +291,38 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     if args.no_plots || !(scenario.output.plots || args.report || args.svg) {
         return Ok((outcome, dir, None));
     }
-    // The other runs of the pictures and the report: each variant on `--seeds` seeds.
-    let main = (outcome.config.algorithm, outcome.config.seed);
-    let mut variants = vec![main.0];
+    // The other runs of the pictures and the report, each on `--seeds` seeds: the main one's
+    // method and variant; with --compare also the paper's improved and traditional MOPSO (for a
+    // paper run: the other variant).
+    let seeds: Vec<u64> = (0..args.seeds.max(1))
+        .map(|k| config.swarm.seed.wrapping_add(k))
+        .collect();
+    let main = (run_label(&config), config.swarm.seed);
+    let mut runs = vec![config.clone()];
     if args.compare {
-        variants.push(match main.0 {
-            Variant::Improved => Variant::Traditional,
-            Variant::Traditional => Variant::Improved,
-        });
+        for variant in [Variant::Improved, Variant::Traditional] {
+            let mut paper = PlanConfig::paper(MopsoConfig {
+                algorithm: variant,
+                archive_cap: None,
+                ..config.swarm.clone()
+            });
+            paper.iterations = None;
+            if paper != config {
+                runs.push(paper);
+            }
+        }
     }
     let mut extra = Vec::new();
-    for &variant in &variants {
-        for seed in (0..args.seeds.max(1)).map(|k| main.1.wrapping_add(k)) {
-            if (variant, seed) != main {
-                let cfg = MopsoConfig {
-                    algorithm: variant,
-                    seed,
-                    ..outcome.config.clone()
-                };
+    for run in &runs {
+        for &seed in &seeds {
+            let mut cfg = run.clone();
+            cfg.swarm.seed = seed;
+            let label = run_label(&cfg);
+            if (label.clone(), seed) != main {
                 let lower = problem.lower_bounds();
-                let (result, seconds) =
+                let (planned, seconds) =
                     optimise(&cfg, &mut evaluator, lower, problem.upper_bounds())?;
-                extra.push((variant, seed, result, seconds));
+                extra.push((label, seed, planned.result, seconds));
             }
         }
     }
@@ -304,6 +339,37 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
         opts,
     };
     Ok((outcome, dir, Some(pictures)))
+}
+
+/// The name of a run in the pictures and the report: the variant, and ", refined" for the
+/// refined method.
+fn run_label(config: &PlanConfig) -> String {
+    match config.method {
+        Method::Paper => config.swarm.algorithm.to_string(),
+        Method::Refined => format!("{}, refined", config.swarm.algorithm),
+    }
+}
+
+/// The outcome of a planned run, with the method, budget and refinement counts as settings.
+fn planned_outcome(
+    problem: &str,
+    objective_names: Vec<String>,
+    config: &PlanConfig,
+    planned: Planned,
+    seconds: f64,
+) -> Outcome {
+    let mut outcome = Outcome::new(problem, objective_names, planned.swarm, planned.result, seconds);
+    outcome.label = run_label(config);
+    outcome.setting("method", json!(config.method));
+    if config.method == Method::Refined {
+        let r = &planned.refine;
+        outcome.setting("budget", json!(config.budget()));
+        outcome.setting(
+            "refinement",
+            json!({"evaluations": r.evaluations, "rounds": r.rounds, "moves": r.moves, "restarts": r.restarts}),
+        );
+    }
+    outcome
 }
 
 /// The hypervolume reference point of a trajectory run when the scenario sets none, fixed by
@@ -411,7 +477,7 @@ fn run_benchmark<P: Problem>(
         ));
     }
     let mut evaluator = CpuEvaluator::new(problem);
-    let (result, seconds) = optimise(
+    let (planned, seconds) = optimise(
         &config,
         &mut evaluator,
         problem.lower_bounds(),
@@ -419,7 +485,7 @@ fn run_benchmark<P: Problem>(
     )?;
     let k = problem.n_objectives();
     let names = (1..=k).map(|i| format!("f{i}")).collect();
-    let mut outcome = Outcome::new(problem.name(), names, config, result, seconds);
+    let mut outcome = planned_outcome(problem.name(), names, &config, planned, seconds);
     let f: Vec<f64> = outcome
         .result
         .front

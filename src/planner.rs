@@ -1,0 +1,380 @@
+//! The search `trajswarm plan` runs: a swarm, a refinement onto the front, and a reported front
+//! chosen by hypervolume contribution, within a budget of evaluations.
+//!
+//! [`Method::Refined`] (the default):
+//! 1. **Swarm.** The improved (or traditional) MOPSO of [`crate::mopso`] with a large archive
+//!    ([`MopsoConfig::archive_cap`], default [`ARCHIVE_CAP_FACTOR`] × the reported front): it
+//!    keeps every mutually non-dominated solution found, thinned by crowding past the cap. The
+//!    leader roulette (eq. 52) and grid (eq. 51) work on it unchanged. The swarm takes
+//!    [`PlanConfig::swarm_share`] of the budget (or `iterations`, when given).
+//! 2. **Refinement.** The reported front's members so far are chosen by hypervolume
+//!    contribution and polled by the ε-constraint pattern search of [`crate::refine`] until
+//!    each has converged; then the front is chosen again and the search restarts from it, until
+//!    the budget is spent. Every candidate is offered to the archive.
+//! 3. **The reported front**: the `archive` members chosen from the archive's feasible ones by
+//!    exact hypervolume contribution (the extremes of each objective kept), in objective space
+//!    normalised by the archive's ideal and nadir points with the reference point 1.1.
+//!
+//! [`Method::Paper`]: the paper's algorithm exactly: `population × (iterations + 1)`
+//! evaluations, the archive capped at `archive` by eq. 53-54 (improved) or random deletion
+//! (traditional), no refinement; the front is the archive.
+//!
+//! Evaluations never exceed the budget: the last refinement round polls only the members whose
+//! whole pattern still fits.
+
+use crate::error::{Error, Result};
+use crate::eval::Evaluator;
+use crate::mopso::{HistoryRecord, Mopso, MopsoConfig, RunResult, Solution, sorted_members};
+use crate::refine::{Member, Poll, PollConfig};
+
+/// Default budget of a refined run: the paper's 40,000 evaluations (200 × 200).
+pub const DEFAULT_BUDGET: usize = 40_000;
+
+/// Default large-archive cap, as a multiple of the reported front's size.
+pub const ARCHIVE_CAP_FACTOR: usize = 20;
+
+/// Which search runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Swarm with a large archive, ε-constraint refinement, front by hypervolume contribution.
+    #[default]
+    Refined,
+    /// The paper's algorithm exactly (capped grid archive, no refinement).
+    Paper,
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Method::Refined => "refined",
+            Method::Paper => "paper",
+        })
+    }
+}
+
+/// Everything a planned run needs besides the problem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanConfig {
+    /// The search.
+    pub method: Method,
+    /// The swarm's parameters; `archive` is the reported front's size.
+    pub swarm: MopsoConfig,
+    /// Total evaluations (refined); `None`: [`DEFAULT_BUDGET`].
+    pub budget: Option<usize>,
+    /// Swarm iterations; `None`: from `swarm_share` of the budget (refined) or the swarm's own
+    /// `iterations` (paper).
+    pub iterations: Option<usize>,
+    /// Share of the budget for the swarm (refined, when `iterations` is not given).
+    pub swarm_share: f64,
+    /// Steps of the refinement.
+    pub poll: PollConfig,
+}
+
+impl Default for PlanConfig {
+    fn default() -> Self {
+        Self {
+            method: Method::Refined,
+            swarm: MopsoConfig::default(),
+            budget: None,
+            iterations: None,
+            swarm_share: 0.5,
+            poll: PollConfig::default(),
+        }
+    }
+}
+
+impl PlanConfig {
+    /// The paper's algorithm with `swarm`'s settings.
+    pub fn paper(swarm: MopsoConfig) -> Self {
+        Self {
+            method: Method::Paper,
+            swarm,
+            ..Self::default()
+        }
+    }
+
+    /// The swarm configuration that runs: for a refined run, the iterations from the budget and
+    /// the large archive. Errors name the option at fault.
+    pub fn resolved_swarm(&self) -> Result<MopsoConfig> {
+        let mut s = self.swarm.clone();
+        match self.method {
+            Method::Paper => {
+                if self.budget.is_some() {
+                    return Err(Error::invalid(
+                        "budget",
+                        "the paper's method runs population × (iterations + 1) evaluations; \
+                         set its iterations instead",
+                    ));
+                }
+                if s.archive_cap.is_some() {
+                    return Err(Error::invalid(
+                        "archive_cap",
+                        "the paper's archive is the reported front (archive); no cap applies",
+                    ));
+                }
+                s.iterations = self.iterations.unwrap_or(s.iterations);
+            }
+            Method::Refined => {
+                let budget = self.budget();
+                if !(self.swarm_share.is_finite() && self.swarm_share > 0.0 && self.swarm_share <= 1.0)
+                {
+                    return Err(Error::invalid(
+                        "swarm_share",
+                        format!("{} (must be in (0, 1])", self.swarm_share),
+                    ));
+                }
+                let n = s.population;
+                s.iterations = match self.iterations {
+                    Some(i) => i,
+                    None => ((self.swarm_share * budget as f64 / n as f64) as usize)
+                        .saturating_sub(1)
+                        .max(1),
+                };
+                let swarm_evals = n.saturating_mul(s.iterations + 1);
+                if swarm_evals > budget {
+                    return Err(Error::invalid(
+                        "budget",
+                        format!(
+                            "{budget} evaluations do not cover the swarm's {n} × ({} + 1) = \
+                             {swarm_evals}; raise --budget or lower --population/--iterations",
+                            s.iterations
+                        ),
+                    ));
+                }
+                s.archive_cap = Some(
+                    s.archive_cap
+                        .unwrap_or(ARCHIVE_CAP_FACTOR.saturating_mul(s.archive)),
+                );
+            }
+        }
+        s.validate()?;
+        self.poll.validate()?;
+        Ok(s)
+    }
+
+    /// Reads a scenario's `[optimizer]` table: `method` (`"refined"` or `"paper"`), `budget`
+    /// and `swarm_share` are the planner's keys; `iterations`, when present, fixes the swarm's
+    /// iterations; every other key is [`MopsoConfig`]'s ([`MopsoConfig::from_table`]).
+    pub fn from_table(table: &toml::Table) -> Result<Self> {
+        let mut rest = table.clone();
+        let mut config = Self::default();
+        if let Some(v) = rest.remove("method") {
+            config.method = v
+                .try_into()
+                .map_err(|e: toml::de::Error| Error::invalid("method", e.message().to_string()))?;
+        }
+        if let Some(v) = rest.remove("budget") {
+            let b: i64 = v
+                .try_into()
+                .map_err(|e: toml::de::Error| Error::invalid("budget", e.message().to_string()))?;
+            config.budget = Some(
+                usize::try_from(b)
+                    .map_err(|_| Error::invalid("budget", format!("{b} (must be >= 0)")))?,
+            );
+        }
+        if let Some(v) = rest.remove("swarm_share") {
+            config.swarm_share = v.try_into().map_err(|e: toml::de::Error| {
+                Error::invalid("swarm_share", e.message().to_string())
+            })?;
+        }
+        config.swarm = MopsoConfig::from_table(&rest)?;
+        if rest.contains_key("iterations") {
+            config.iterations = Some(config.swarm.iterations);
+        }
+        Ok(config)
+    }
+
+    /// The total budget of a refined run.
+    pub fn budget(&self) -> usize {
+        self.budget.unwrap_or(DEFAULT_BUDGET)
+    }
+}
+
+/// What the refinement did.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RefineStats {
+    /// Evaluations of the refinement.
+    pub evaluations: usize,
+    /// Rounds (one evaluator call each).
+    pub rounds: usize,
+    /// Accepted moves, over all members.
+    pub moves: usize,
+    /// Times the members were chosen afresh from the front (after all had converged).
+    pub restarts: usize,
+}
+
+/// A planned run's result: the optimiser's, plus what the refinement did.
+#[derive(Clone, Debug)]
+pub struct Planned {
+    /// Front, archive, history, evaluations.
+    pub result: RunResult,
+    /// The refinement's counts (zeros for the paper's method).
+    pub refine: RefineStats,
+    /// The swarm configuration that ran.
+    pub swarm: MopsoConfig,
+}
+
+/// Runs `config` over the box `[lower, upper]`; `on_iteration` sees every history record (swarm
+/// iterations, then refinement rounds).
+pub fn plan<E: Evaluator + ?Sized>(
+    config: &PlanConfig,
+    evaluator: &mut E,
+    lower: &[f64],
+    upper: &[f64],
+    mut on_iteration: impl FnMut(&HistoryRecord),
+) -> Result<Planned> {
+    let swarm = config.resolved_swarm()?;
+    let mopso = Mopso::new(swarm.clone())?;
+    if config.method == Method::Paper {
+        let result = mopso.run(evaluator, lower, upper, on_iteration)?;
+        return Ok(Planned {
+            result,
+            refine: RefineStats::default(),
+            swarm,
+        });
+    }
+    let budget = config.budget();
+    let mut state = mopso.init(evaluator, lower, upper)?;
+    on_iteration(&state.history()[0]);
+    for _ in 0..swarm.iterations {
+        on_iteration(mopso.step(&mut state, evaluator)?);
+    }
+    let mut poll = Poll::new(config.poll, lower, upper)?;
+    let mut members: Vec<Member> = Vec::new();
+    let mut stats = RefineStats::default();
+    loop {
+        let left = budget - state.evaluations();
+        if left < poll.candidates_per_member() {
+            break;
+        }
+        if !members.iter().any(|m| m.active(poll.config())) {
+            let archive = sorted_members(state.archive());
+            let front = front_of(&archive, swarm.archive);
+            if front.is_empty() || !front[0].feasible() {
+                break; // nothing feasible to refine
+            }
+            stats.restarts += usize::from(!members.is_empty());
+            stats.moves += members.iter().map(|m| m.moves).sum::<usize>();
+            members = front
+                .iter()
+                .map(|s| poll.member(&s.x, &s.objectives, &s.constraints))
+                .collect();
+        }
+        let (x, evals) = poll.round(&mut members, evaluator, left, state.rng_mut())?;
+        if evals.n == 0 {
+            break;
+        }
+        let (x, evals) = (x.to_vec(), evals.clone());
+        stats.evaluations += evals.n;
+        stats.rounds += 1;
+        on_iteration(state.offer(&x, &evals)?);
+    }
+    stats.moves += members.iter().map(|m| m.moves).sum::<usize>();
+    let mut result = mopso.finish(state, evaluator);
+    result.front = front_of(&result.archive, swarm.archive);
+    Ok(Planned {
+        result,
+        refine: stats,
+        swarm,
+    })
+}
+
+/// The reported front of an archive (sorted as [`sorted_members`]): its feasible members, or
+/// the least-violating ones when none is, cut to `size` by hypervolume contribution in the
+/// archive's normalised objective space (reference 1.1), in archive order.
+pub fn front_of(archive: &[Solution], size: usize) -> Vec<Solution> {
+    if archive.len() <= size {
+        return archive.to_vec();
+    }
+    let k = archive[0].objectives.len();
+    let (mut lo, mut hi) = (vec![f64::INFINITY; k], vec![f64::NEG_INFINITY; k]);
+    for s in archive {
+        for j in 0..k {
+            lo[j] = lo[j].min(s.objectives[j]);
+            hi[j] = hi[j].max(s.objectives[j]);
+        }
+    }
+    let normalised: Vec<f64> = archive
+        .iter()
+        .flat_map(|s| {
+            s.objectives
+                .iter()
+                .enumerate()
+                .map(|(j, f)| {
+                    let span = hi[j] - lo[j];
+                    if span > 0.0 { (f - lo[j]) / span } else { 0.0 }
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let mut keep = select_by_contribution(&normalised, k, &vec![1.1; k], size);
+    keep.sort_unstable();
+    keep.into_iter().map(|i| archive[i].clone()).collect()
+}
+
+// TEMPORARY stand-in until pareto::select_by_contribution lands (lazy greedy, exact).
+fn select_by_contribution(f: &[f64], k: usize, r: &[f64], keep: usize) -> Vec<usize> {
+    use crate::indicators::hypervolume;
+    let n = f.len() / k;
+    let row = |i: usize| &f[i * k..(i + 1) * k];
+    let mut alive = vec![true; n];
+    let mut extremes = vec![false; n];
+    for j in 0..k {
+        let mut b = 0;
+        for i in 0..n {
+            if row(i)[j] < row(b)[j] {
+                b = i;
+            }
+        }
+        extremes[b] = true;
+    }
+    let contrib = |p: usize, alive: &[bool]| -> f64 {
+        let mut q = Vec::new();
+        for i in 0..n {
+            if i != p && alive[i] {
+                for j in 0..k {
+                    q.push(row(i)[j].max(row(p)[j]));
+                }
+            }
+        }
+        let vol: f64 = (0..k).map(|j| (r[j] - row(p)[j]).max(0.0)).product();
+        let mut nd = crate::pareto::NonDominated::default();
+        let mut out = Vec::new();
+        let v = vec![0.0; q.len() / k];
+        nd.filter(&q, &v, k, &mut out);
+        let sel: Vec<f64> = out.iter().flat_map(|&i| q[i * k..(i + 1) * k].to_vec()).collect();
+        vol - hypervolume(&sel, r).unwrap()
+    };
+    let mut c: Vec<f64> = (0..n).map(|p| contrib(p, &alive)).collect();
+    let mut count = n;
+    while count > keep {
+        // lazy: pop the least stale value, refresh, accept if still least
+        loop {
+            let mut best = usize::MAX;
+            for i in 0..n {
+                if alive[i] && !extremes[i] && (best == usize::MAX || c[i] < c[best]) {
+                    best = i;
+                }
+            }
+            let fresh = contrib(best, &alive);
+            let stale = c[best];
+            c[best] = fresh;
+            if fresh <= stale {
+                alive[best] = false;
+                count -= 1;
+                break;
+            }
+            let second = (0..n)
+                .filter(|&i| alive[i] && !extremes[i] && i != best)
+                .map(|i| c[i])
+                .fold(f64::INFINITY, f64::min);
+            if fresh <= second {
+                alive[best] = false;
+                count -= 1;
+                break;
+            }
+        }
+    }
+    (0..n).filter(|&i| alive[i]).collect()
+}
