@@ -1,11 +1,16 @@
-//! Cost of one archive update (`Archive::update`) when a swarm of N particles is offered at once,
-//! for 3 objectives, cap 100, eq. 53 grid truncation. Two swarms: uniform in a cube (small own
-//! front) and scattered about the simplex `f1 + f2 + f3 = 1` (a large own front, thousands of
-//! mutually non-dominated particles: the hard case).
+//! Cost of the archive's CPU work, 3 objectives:
+//! * `archive_update`: one `Archive::update` when a swarm of N particles is offered at once, cap
+//!   100, eq. 53 grid truncation. Two swarms: uniform in a cube (small own front) and scattered
+//!   about the simplex `f1 + f2 + f3 = 1` (a large own front, thousands of mutually
+//!   non-dominated particles: the hard case).
+//! * `select_by_contribution`: the reported front cut from a large archive by exact hypervolume
+//!   contribution (2,000 → 100 and 4,000 → 200 mutually non-dominated points on the sphere
+//!   `|f| = 1` and about the simplex, reference 1.1).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use trajswarm::mopso::SwarmRng;
 use trajswarm::mopso::archive::{Archive, Truncation};
+use trajswarm::pareto::{NonDominated, select_by_contribution};
 
 fn swarm(n: usize, simplex: bool, rng: &mut SwarmRng) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let nv = 5;
@@ -24,7 +29,7 @@ fn swarm(n: usize, simplex: bool, rng: &mut SwarmRng) -> (Vec<f64>, Vec<f64>, Ve
     (x, f, v)
 }
 
-fn bench(c: &mut Criterion) {
+fn update(c: &mut Criterion) {
     let mut group = c.benchmark_group("archive_update");
     let truncation = Truncation::Grid {
         divisions: 5,
@@ -47,5 +52,48 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// `n` mutually non-dominated points on the sphere (`simplex = false`) or about the simplex.
+fn front(n: usize, simplex: bool, rng: &mut SwarmRng) -> Vec<f64> {
+    let mut f = Vec::new();
+    let mut nd = NonDominated::default();
+    let mut keep = Vec::new();
+    while f.len() < 3 * n {
+        let p = [rng.unit(), rng.unit(), rng.unit()];
+        let s = if simplex {
+            p.iter().sum::<f64>() / (1.0 + 0.01 * rng.unit())
+        } else {
+            p.iter().map(|v| v * v).sum::<f64>().sqrt()
+        };
+        f.extend(p.iter().map(|v| v / s));
+        if f.len() == 3 * n {
+            nd.filter(&f.clone(), &vec![0.0; n], 3, &mut keep);
+            keep.sort_unstable();
+            f = keep
+                .iter()
+                .flat_map(|&i| f[3 * i..3 * i + 3].to_vec())
+                .collect();
+        }
+    }
+    f
+}
+
+fn select(c: &mut Criterion) {
+    let mut group = c.benchmark_group("select_by_contribution");
+    group.sample_size(10);
+    for &(n, keep) in &[(2000, 100), (4000, 200)] {
+        for simplex in [false, true] {
+            let mut rng = SwarmRng::new(2);
+            let f = front(n, simplex, &mut rng);
+            let name = if simplex { "simplex" } else { "sphere" };
+            group.bench_with_input(
+                BenchmarkId::new(name, format!("{n}to{keep}")),
+                &n,
+                |b, _| b.iter(|| select_by_contribution(&f, 3, &[1.1; 3], keep).unwrap()),
+            );
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, update, select);
 criterion_main!(benches);

@@ -4,9 +4,13 @@
 //!
 //! * [`dominance`]: Pareto dominance and Deb's constraint-domination.
 //! * [`nondominated`]: the constraint-non-dominated subset, `O(n log n)` for 2 and 3 objectives.
+//! * [`contribution`]: exact hypervolume contributions (2 and 3 objectives) and the subset chosen
+//!   by removing the least contributor repeatedly.
 
+pub mod contribution;
 pub mod dominance;
 pub mod nondominated;
 
+pub use contribution::{contributions, select_by_contribution};
 pub use dominance::{constrained_dominates, dominates, violation, weakly_dominates};
 pub use nondominated::NonDominated;
