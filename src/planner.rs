@@ -25,6 +25,7 @@
 use crate::error::{Error, Result};
 use crate::eval::Evaluator;
 use crate::mopso::{HistoryRecord, Mopso, MopsoConfig, RunResult, Solution, sorted_members};
+use crate::pareto::select_by_contribution;
 use crate::refine::{Member, Poll, PollConfig};
 
 /// Default budget of a refined run: the paper's 40,000 evaluations (200 × 200).
@@ -117,7 +118,9 @@ impl PlanConfig {
             }
             Method::Refined => {
                 let budget = self.budget();
-                if !(self.swarm_share.is_finite() && self.swarm_share > 0.0 && self.swarm_share <= 1.0)
+                if !(self.swarm_share.is_finite()
+                    && self.swarm_share > 0.0
+                    && self.swarm_share <= 1.0)
                 {
                     return Err(Error::invalid(
                         "swarm_share",
@@ -250,7 +253,7 @@ pub fn plan<E: Evaluator + ?Sized>(
         }
         if !members.iter().any(|m| m.active(poll.config())) {
             let archive = sorted_members(state.archive());
-            let front = front_of(&archive, swarm.archive);
+            let front = front_of(&archive, swarm.archive)?;
             if front.is_empty() || !front[0].feasible() {
                 break; // nothing feasible to refine
             }
@@ -272,7 +275,7 @@ pub fn plan<E: Evaluator + ?Sized>(
     }
     stats.moves += members.iter().map(|m| m.moves).sum::<usize>();
     let mut result = mopso.finish(state, evaluator);
-    result.front = front_of(&result.archive, swarm.archive);
+    result.front = front_of(&result.archive, swarm.archive)?;
     Ok(Planned {
         result,
         refine: stats,
@@ -283,9 +286,9 @@ pub fn plan<E: Evaluator + ?Sized>(
 /// The reported front of an archive (sorted as [`sorted_members`]): its feasible members, or
 /// the least-violating ones when none is, cut to `size` by hypervolume contribution in the
 /// archive's normalised objective space (reference 1.1), in archive order.
-pub fn front_of(archive: &[Solution], size: usize) -> Vec<Solution> {
+pub fn front_of(archive: &[Solution], size: usize) -> Result<Vec<Solution>> {
     if archive.len() <= size {
-        return archive.to_vec();
+        return Ok(archive.to_vec());
     }
     let k = archive[0].objectives.len();
     let (mut lo, mut hi) = (vec![f64::INFINITY; k], vec![f64::NEG_INFINITY; k]);
@@ -308,73 +311,6 @@ pub fn front_of(archive: &[Solution], size: usize) -> Vec<Solution> {
                 .collect::<Vec<_>>()
         })
         .collect();
-    let mut keep = select_by_contribution(&normalised, k, &vec![1.1; k], size);
-    keep.sort_unstable();
-    keep.into_iter().map(|i| archive[i].clone()).collect()
-}
-
-// TEMPORARY stand-in until pareto::select_by_contribution lands (lazy greedy, exact).
-fn select_by_contribution(f: &[f64], k: usize, r: &[f64], keep: usize) -> Vec<usize> {
-    use crate::indicators::hypervolume;
-    let n = f.len() / k;
-    let row = |i: usize| &f[i * k..(i + 1) * k];
-    let mut alive = vec![true; n];
-    let mut extremes = vec![false; n];
-    for j in 0..k {
-        let mut b = 0;
-        for i in 0..n {
-            if row(i)[j] < row(b)[j] {
-                b = i;
-            }
-        }
-        extremes[b] = true;
-    }
-    let contrib = |p: usize, alive: &[bool]| -> f64 {
-        let mut q = Vec::new();
-        for i in 0..n {
-            if i != p && alive[i] {
-                for j in 0..k {
-                    q.push(row(i)[j].max(row(p)[j]));
-                }
-            }
-        }
-        let vol: f64 = (0..k).map(|j| (r[j] - row(p)[j]).max(0.0)).product();
-        let mut nd = crate::pareto::NonDominated::default();
-        let mut out = Vec::new();
-        let v = vec![0.0; q.len() / k];
-        nd.filter(&q, &v, k, &mut out);
-        let sel: Vec<f64> = out.iter().flat_map(|&i| q[i * k..(i + 1) * k].to_vec()).collect();
-        vol - hypervolume(&sel, r).unwrap()
-    };
-    let mut c: Vec<f64> = (0..n).map(|p| contrib(p, &alive)).collect();
-    let mut count = n;
-    while count > keep {
-        // lazy: pop the least stale value, refresh, accept if still least
-        loop {
-            let mut best = usize::MAX;
-            for i in 0..n {
-                if alive[i] && !extremes[i] && (best == usize::MAX || c[i] < c[best]) {
-                    best = i;
-                }
-            }
-            let fresh = contrib(best, &alive);
-            let stale = c[best];
-            c[best] = fresh;
-            if fresh <= stale {
-                alive[best] = false;
-                count -= 1;
-                break;
-            }
-            let second = (0..n)
-                .filter(|&i| alive[i] && !extremes[i] && i != best)
-                .map(|i| c[i])
-                .fold(f64::INFINITY, f64::min);
-            if fresh <= second {
-                alive[best] = false;
-                count -= 1;
-                break;
-            }
-        }
-    }
-    (0..n).filter(|&i| alive[i]).collect()
+    let keep = select_by_contribution(&normalised, k, &vec![1.1; k], size)?;
+    Ok(keep.into_iter().map(|i| archive[i].clone()).collect())
 }

@@ -13,8 +13,13 @@
 //! * the exchange directions `e_i − e_j` (`i ≠ j`), step `s · min(range_i, range_j)`, which move
 //!   value from one variable to another and keep their sum: for a trajectory, time moves from one
 //!   interval to another and the travel time S1 stays. Without them the search stalls, since
-//!   every coordinate step changes S1. A candidate outside the box is skipped. Above
-//!   [`FULL_EXCHANGE_MAX_VARS`] variables, `2n` exchange pairs are drawn per member and round.
+//!   every coordinate step changes S1. A candidate outside the box is skipped;
+//! * first, the pattern move (Hooke & Jeeves 1961): the sum of the steps of every acceptable
+//!   candidate of the member's last round, clamped to the box. It combines the improving
+//!   directions, which a high-dimensional problem needs (ZDT's 29 distance variables).
+//!
+//! Above [`FULL_PATTERN_MAX_VARS`] variables a round draws that many coordinates and twice as
+//! many exchange pairs per member, so a round costs at most `1 + 4 · 8` candidates a member.
 //!
 //! Every candidate of every member goes into **one** [`Evaluator::evaluate`] call, so a round
 //! runs on the GPU as well. A candidate is acceptable for `p` when it is feasible, no worse than
@@ -28,7 +33,8 @@
 //! fills the front between the members too.
 //!
 //! ## References
-//! V. Torczon, "On the convergence of pattern search algorithms", *SIAM J. Optim.* 7 (1997)
+//! R. Hooke, T. A. Jeeves, "\"Direct search\" solution of numerical and statistical problems",
+//! *J. ACM* 8 (1961) 212–229, doi:10.1145/321062.321069. V. Torczon, "On the convergence of pattern search algorithms", *SIAM J. Optim.* 7 (1997)
 //! 1–25, doi:10.1137/S1052623493250780. Y. Y. Haimes, L. S. Lasdon, D. A. Wismer, "On a bicriterion
 //! formulation of the problems of integrated system identification and system optimization",
 //! *IEEE Trans. Syst. Man Cybern.* 1 (1971) 296–297 (the ε-constraint method).
@@ -38,9 +44,10 @@ use crate::eval::{Evaluations, Evaluator};
 use crate::mopso::SwarmRng;
 use crate::pareto::violation;
 
-/// Up to this many decision variables every exchange pair `e_i − e_j` is polled (`n(n−1)`
-/// directions); above it, `2n` pairs drawn per member and round.
-pub const FULL_EXCHANGE_MAX_VARS: usize = 8;
+/// Up to this many decision variables every coordinate direction and every exchange pair is
+/// polled (`2n + n(n−1)` candidates); above it, this many coordinates (both signs) and twice as
+/// many exchange pairs are drawn per member and round.
+pub const FULL_PATTERN_MAX_VARS: usize = 8;
 
 /// Step sizes of the pattern search, as fractions of each variable's range.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,6 +110,9 @@ pub struct Member {
     pub step: f64,
     /// Accepted moves so far.
     pub moves: usize,
+    /// The pattern move of the next round: the sum of the steps of every acceptable candidate
+    /// of the last round (zeros when none was).
+    pub momentum: Vec<f64>,
 }
 
 impl Member {
@@ -151,6 +161,7 @@ impl Poll {
             g: g.to_vec(),
             step: self.config.initial_step,
             moves: 0,
+            momentum: vec![0.0; x.len()],
         }
     }
 
@@ -158,7 +169,11 @@ impl Poll {
     /// box are skipped).
     pub fn candidates_per_member(&self) -> usize {
         let n = self.lower.len();
-        2 * n + exchange_pairs(n)
+        if n <= FULL_PATTERN_MAX_VARS {
+            1 + 2 * n + n * n.saturating_sub(1)
+        } else {
+            1 + 4 * FULL_PATTERN_MAX_VARS
+        }
     }
 
     /// One round over the active members, at most `budget` evaluations (members are polled in
@@ -205,12 +220,19 @@ impl Poll {
                 ),
             ));
         }
-        // best acceptable candidate per polled member
+        // best acceptable candidate per polled member, and the sum of the acceptable steps
         let mut best: Vec<Option<usize>> = vec![None; members.len()];
+        for &m in &polled {
+            members[m].momentum.fill(0.0);
+        }
         for (c, &m) in self.owners.iter().enumerate() {
             let f = &self.evals.objectives[c * k..(c + 1) * k];
             let g = &self.evals.constraints[c * nc..(c + 1) * nc];
             if acceptable(f, g, &members[m].f) {
+                let member = &mut members[m];
+                for d in 0..n {
+                    member.momentum[d] += self.candidates[c * n + d] - member.x[d];
+                }
                 let better = match best[m] {
                     None => true,
                     Some(b) => f[k - 1] < self.evals.objectives[b * k + k - 1],
@@ -224,7 +246,9 @@ impl Poll {
             let member = &mut members[m];
             match best[m] {
                 Some(c) => {
-                    member.x.copy_from_slice(&self.candidates[c * n..(c + 1) * n]);
+                    member
+                        .x
+                        .copy_from_slice(&self.candidates[c * n..(c + 1) * n]);
                     member
                         .f
                         .copy_from_slice(&self.evals.objectives[c * k..(c + 1) * k]);
@@ -240,57 +264,72 @@ impl Poll {
         Ok((&self.candidates, &self.evals))
     }
 
-    /// Appends member `m`'s pattern (coordinate then exchange directions) to the candidates.
+    /// Appends member `m`'s pattern to the candidates: the pattern move, then the coordinate
+    /// and the exchange directions (see the module docs).
     fn push_pattern(&mut self, m: usize, member: &Member, rng: &mut SwarmRng) {
         let n = self.lower.len();
-        let range = |d: usize| self.upper[d] - self.lower[d];
-        for d in 0..n {
-            for sign in [1.0, -1.0] {
-                let h = sign * member.step * range(d);
-                let xd = (member.x[d] + h).clamp(self.lower[d], self.upper[d]);
-                if xd != member.x[d] {
-                    self.candidates.extend_from_slice(&member.x);
-                    let at = self.candidates.len() - n + d;
-                    self.candidates[at] = xd;
-                    self.owners.push(m);
+        let (lower, upper) = (&self.lower, &self.upper);
+        let mut push = |x: &[f64], at: &[(usize, f64)], clamp: bool| {
+            let base = self.candidates.len();
+            self.candidates.extend_from_slice(x);
+            for &(d, v) in at {
+                let v = if clamp {
+                    v.clamp(lower[d], upper[d])
+                } else {
+                    v
+                };
+                if !(lower[d] <= v && v <= upper[d]) {
+                    self.candidates.truncate(base);
+                    return;
                 }
+                self.candidates[base + d] = v;
+            }
+            if self.candidates[base..] == *x {
+                self.candidates.truncate(base);
+                return;
+            }
+            self.owners.push(m);
+        };
+        if member.momentum.iter().any(|&v| v != 0.0) {
+            let at: Vec<(usize, f64)> = (0..n)
+                .map(|d| (d, member.x[d] + member.momentum[d]))
+                .collect();
+            push(&member.x, &at, true);
+        }
+        let range = |d: usize| upper[d] - lower[d];
+        let full = n <= FULL_PATTERN_MAX_VARS;
+        let coordinates = if full { n } else { FULL_PATTERN_MAX_VARS };
+        for c in 0..coordinates {
+            let d = if full { c } else { rng.index(n) };
+            for sign in [1.0, -1.0] {
+                push(
+                    &member.x,
+                    &[(d, member.x[d] + sign * member.step * range(d))],
+                    true,
+                );
             }
         }
         let mut exchange = |i: usize, j: usize| {
             let h = member.step * range(i).min(range(j));
-            let (xi, xj) = (member.x[i] + h, member.x[j] - h);
-            if xi <= self.upper[i] && xj >= self.lower[j] {
-                self.candidates.extend_from_slice(&member.x);
-                let base = self.candidates.len() - n;
-                self.candidates[base + i] = xi;
-                self.candidates[base + j] = xj;
-                self.owners.push(m);
-            }
+            push(
+                &member.x,
+                &[(i, member.x[i] + h), (j, member.x[j] - h)],
+                false,
+            );
         };
-        if n <= FULL_EXCHANGE_MAX_VARS {
+        if full {
             for i in 0..n {
-                for j in 0..n {
-                    if i != j {
-                        exchange(i, j);
-                    }
+                for j in (0..n).filter(|&j| j != i) {
+                    exchange(i, j);
                 }
             }
         } else {
-            for _ in 0..exchange_pairs(n) {
+            for _ in 0..2 * FULL_PATTERN_MAX_VARS {
                 let i = rng.index(n);
                 let j = (i + 1 + rng.index(n - 1)) % n;
                 exchange(i, j);
             }
         }
-    }
-}
-
-/// Exchange directions polled per member and round for `n` variables.
-fn exchange_pairs(n: usize) -> usize {
-    if n <= FULL_EXCHANGE_MAX_VARS {
-        n * n.saturating_sub(1)
-    } else {
-        2 * n
     }
 }
 
@@ -318,7 +357,8 @@ mod tests {
         // start, and the last objective comes down towards the true front f2 = 1 - sqrt(f1)
         let p = Zdt::new(ZdtKind::Zdt1);
         let mut e = CpuEvaluator::new(&p);
-        let mut poll = Poll::new(PollConfig::default(), p.lower_bounds(), p.upper_bounds()).unwrap();
+        let mut poll =
+            Poll::new(PollConfig::default(), p.lower_bounds(), p.upper_bounds()).unwrap();
         let mut rng = SwarmRng::new(3);
         let n = p.n_vars();
         let mut members: Vec<Member> = [0.1, 0.4, 0.8]
@@ -335,7 +375,9 @@ mod tests {
         let mut evaluations = 0;
         for _ in 0..60 {
             let before: Vec<Vec<f64>> = members.iter().map(|m| m.f.clone()).collect();
-            let (x, ev) = poll.round(&mut members, &mut e, usize::MAX, &mut rng).unwrap();
+            let (x, ev) = poll
+                .round(&mut members, &mut e, usize::MAX, &mut rng)
+                .unwrap();
             evaluations += ev.n;
             assert_eq!(x.len(), ev.n * n);
             for (m, b) in members.iter().zip(&before) {
@@ -345,11 +387,18 @@ mod tests {
         assert!(evaluations > 0);
         for (m, s) in members.iter().zip(&starts) {
             assert!(dominates(&m.f, s));
-            assert_eq!(m.f[0], s[0], "f1 = x1 is a cap, and x1 moves only to lower f1");
+            assert_eq!(
+                m.f[0], s[0],
+                "f1 = x1 is a cap, and x1 moves only to lower f1"
+            );
             let front = 1.0 - m.f[0].sqrt();
             let start_gap = s[1] - (1.0 - s[0].sqrt());
             // the distance to the true front shrinks by more than half
-            assert!(m.f[1] - front < 0.5 * start_gap, "{:?} gap {start_gap}", m.f);
+            assert!(
+                m.f[1] - front < 0.5 * start_gap,
+                "{:?} gap {start_gap}",
+                m.f
+            );
         }
     }
 
@@ -357,7 +406,8 @@ mod tests {
     fn budget_and_box_are_kept() {
         let p = Zdt::new(ZdtKind::Zdt1);
         let mut e = CpuEvaluator::new(&p);
-        let mut poll = Poll::new(PollConfig::default(), p.lower_bounds(), p.upper_bounds()).unwrap();
+        let mut poll =
+            Poll::new(PollConfig::default(), p.lower_bounds(), p.upper_bounds()).unwrap();
         let mut rng = SwarmRng::new(1);
         let x = vec![0.0; p.n_vars()];
         let mut out = Evaluations::default();
@@ -365,7 +415,9 @@ mod tests {
         let mut members = vec![poll.member(&x, &out.objectives, &out.constraints); 3];
         let per = poll.candidates_per_member();
         // room for two members' patterns only
-        let (cands, ev) = poll.round(&mut members, &mut e, 2 * per + 1, &mut rng).unwrap();
+        let (cands, ev) = poll
+            .round(&mut members, &mut e, 2 * per + 1, &mut rng)
+            .unwrap();
         assert!(ev.n <= 2 * per);
         assert!(cands.iter().all(|v| (0.0..=1.0).contains(v)));
         assert_eq!(members[2].step, PollConfig::default().initial_step);
@@ -384,6 +436,11 @@ mod tests {
             initial_step: 0.5,
             ..PollConfig::default()
         };
-        assert!(bad.validate().unwrap_err().to_string().contains("initial_step"));
+        assert!(
+            bad.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("initial_step")
+        );
     }
 }

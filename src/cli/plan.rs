@@ -66,7 +66,7 @@ pub struct PlanArgs {
     archive_cap: Option<usize>,
     /// The paper's algorithm exactly: the archive capped at --archive by the eq. 53 grid, no
     /// refinement, population × (iterations + 1) evaluations (200 × 201 by default).
-    #[arg(long, conflicts_with = "problem")]
+    #[arg(long)]
     paper: bool,
     /// Evaluator backend.
     #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
@@ -134,16 +134,12 @@ impl Pictures {
             result: &outcome.result,
             seconds: outcome.seconds,
         })
-        .chain(
-            self.extra
-                .iter()
-                .map(|(name, seed, r, t)| ReportRun {
-                    variant: name,
-                    seed: *seed,
-                    result: r,
-                    seconds: *t,
-                }),
-        )
+        .chain(self.extra.iter().map(|(name, seed, r, t)| ReportRun {
+            variant: name,
+            seed: *seed,
+            result: r,
+            seconds: *t,
+        }))
         .collect();
         write_all(dir, &self.scenario, &self.problem, &runs, self.opts)
     }
@@ -358,7 +354,13 @@ fn planned_outcome(
     planned: Planned,
     seconds: f64,
 ) -> Outcome {
-    let mut outcome = Outcome::new(problem, objective_names, planned.swarm, planned.result, seconds);
+    let mut outcome = Outcome::new(
+        problem,
+        objective_names,
+        planned.swarm,
+        planned.result,
+        seconds,
+    );
     outcome.label = run_label(config);
     outcome.setting("method", json!(config.method));
     if config.method == Method::Refined {
