@@ -24,9 +24,11 @@
 
 use crate::error::{Error, Result};
 use crate::eval::Evaluator;
-use crate::mopso::{HistoryRecord, Mopso, MopsoConfig, RunResult, Solution, sorted_members};
+use crate::mopso::{
+    HistoryRecord, Mopso, MopsoConfig, RunResult, Solution, sort_by_objectives, sorted_members,
+};
 use crate::pareto::select_by_contribution;
-use crate::refine::{Member, Poll, PollConfig};
+use crate::refine::{Goal, Member, Poll, PollConfig, achievement};
 
 /// Default budget of a refined run: the paper's 40,000 evaluations (200 × 200).
 pub const DEFAULT_BUDGET: usize = 40_000;
@@ -70,6 +72,10 @@ pub struct PlanConfig {
     pub swarm_share: f64,
     /// Steps of the refinement.
     pub poll: PollConfig,
+    /// Objective vectors to improve on (refined): for each, a refinement member searches a
+    /// solution that dominates it ([`Goal::Beat`]), and the best one found joins the reported
+    /// front when it does.
+    pub improve_on: Vec<Vec<f64>>,
 }
 
 impl Default for PlanConfig {
@@ -81,6 +87,7 @@ impl Default for PlanConfig {
             iterations: None,
             swarm_share: 0.5,
             poll: PollConfig::default(),
+            improve_on: Vec::new(),
         }
     }
 }
@@ -106,6 +113,12 @@ impl PlanConfig {
                         "budget",
                         "the paper's method runs population × (iterations + 1) evaluations; \
                          set its iterations instead",
+                    ));
+                }
+                if !self.improve_on.is_empty() {
+                    return Err(Error::invalid(
+                        "improve_on",
+                        "the paper's method has no refinement to search for such points",
                     ));
                 }
                 if s.archive_cap.is_some() {
@@ -151,13 +164,21 @@ impl PlanConfig {
                 );
             }
         }
+        for (i, t) in self.improve_on.iter().enumerate() {
+            if let Some(v) = t.iter().find(|v| !v.is_finite()) {
+                return Err(Error::invalid(
+                    format!("improve_on[{i}]"),
+                    format!("{v} is not finite"),
+                ));
+            }
+        }
         s.validate()?;
         self.poll.validate()?;
         Ok(s)
     }
 
-    /// Reads a scenario's `[optimizer]` table: `method` (`"refined"` or `"paper"`), `budget`
-    /// and `swarm_share` are the planner's keys; `iterations`, when present, fixes the swarm's
+    /// Reads a scenario's `[optimizer]` table: `method` (`"refined"` or `"paper"`), `budget`,
+    /// `swarm_share` and `improve_on` are the planner's keys; `iterations`, when present, fixes the swarm's
     /// iterations; every other key is [`MopsoConfig`]'s ([`MopsoConfig::from_table`]).
     pub fn from_table(table: &toml::Table) -> Result<Self> {
         let mut rest = table.clone();
@@ -175,6 +196,14 @@ impl PlanConfig {
                 usize::try_from(b)
                     .map_err(|_| Error::invalid("budget", format!("{b} (must be >= 0)")))?,
             );
+        }
+        if let Some(v) = rest.remove("improve_on") {
+            config.improve_on = v.try_into().map_err(|e: toml::de::Error| {
+                Error::invalid(
+                    "improve_on",
+                    format!("{} (expected a list of objective vectors)", e.message()),
+                )
+            })?;
         }
         if let Some(v) = rest.remove("swarm_share") {
             config.swarm_share = v.try_into().map_err(|e: toml::de::Error| {
@@ -243,26 +272,53 @@ pub fn plan<E: Evaluator + ?Sized>(
     for _ in 0..swarm.iterations {
         on_iteration(mopso.step(&mut state, evaluator)?);
     }
+    let k = evaluator.dims().n_objectives;
+    if let Some((i, t)) = config
+        .improve_on
+        .iter()
+        .enumerate()
+        .find(|(_, t)| t.len() != k)
+    {
+        return Err(Error::invalid(
+            format!("improve_on[{i}]"),
+            format!("has {} values for {k} objectives", t.len()),
+        ));
+    }
     let mut poll = Poll::new(config.poll, lower, upper)?;
+    // the members beating `improve_on` first (a round that hits the budget polls them first),
+    // then the front's members
     let mut members: Vec<Member> = Vec::new();
+    let targets = config.improve_on.len();
     let mut stats = RefineStats::default();
     loop {
         let left = budget - state.evaluations();
         if left < poll.candidates_per_member() {
             break;
         }
-        if !members.iter().any(|m| m.active(poll.config())) {
+        if !members[targets.min(members.len())..]
+            .iter()
+            .any(|m| m.active(poll.config()))
+        {
             let archive = sorted_members(state.archive());
-            let front = front_of(&archive, swarm.archive)?;
-            if front.is_empty() || !front[0].feasible() {
+            if archive.is_empty() || !archive[0].feasible() {
                 break; // nothing feasible to refine
             }
-            stats.restarts += usize::from(!members.is_empty());
-            stats.moves += members.iter().map(|m| m.moves).sum::<usize>();
-            members = front
-                .iter()
-                .map(|s| poll.member(&s.x, &s.objectives, &s.constraints))
-                .collect();
+            if members.is_empty() {
+                members.extend(config.improve_on.iter().map(|t| {
+                    let s = closest(&archive, t);
+                    poll.member(&s.x, &s.objectives, &s.constraints, Goal::Beat(t.clone()))
+                }));
+            } else {
+                stats.restarts += 1;
+            }
+            let front = front_of(&archive, swarm.archive, &[])?;
+            stats.moves += members[targets..].iter().map(|m| m.moves).sum::<usize>();
+            members.truncate(targets);
+            members.extend(
+                front
+                    .iter()
+                    .map(|s| poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front)),
+            );
         }
         let (x, evals) = poll.round(&mut members, evaluator, left, state.rng_mut())?;
         if evals.n == 0 {
@@ -275,7 +331,27 @@ pub fn plan<E: Evaluator + ?Sized>(
     }
     stats.moves += members.iter().map(|m| m.moves).sum::<usize>();
     let mut result = mopso.finish(state, evaluator);
-    result.front = front_of(&result.archive, swarm.archive)?;
+    // the best point found for each target, when it beats it: the archive's closest, or the
+    // member's own (the archive may have thinned it)
+    let mut beaten: Vec<Solution> = Vec::new();
+    for (t, m) in config.improve_on.iter().zip(&members) {
+        let own = Solution {
+            x: m.x.clone(),
+            objectives: m.f.clone(),
+            constraints: m.g.clone(),
+            violation: 0.0,
+        };
+        let best = closest(&result.archive, t);
+        let best = if achievement(&own.objectives, t) < achievement(&best.objectives, t) {
+            own
+        } else {
+            best.clone()
+        };
+        if achievement(&best.objectives, t) < 0.0 && !beaten.contains(&best) {
+            beaten.push(best);
+        }
+    }
+    result.front = front_of(&result.archive, swarm.archive, &beaten)?;
     Ok(Planned {
         result,
         refine: stats,
@@ -283,16 +359,35 @@ pub fn plan<E: Evaluator + ?Sized>(
     })
 }
 
-/// The reported front of an archive (sorted as [`sorted_members`]): its feasible members, or
-/// the least-violating ones when none is, cut to `size` by hypervolume contribution in the
-/// archive's normalised objective space (reference 1.1), in archive order.
-pub fn front_of(archive: &[Solution], size: usize) -> Result<Vec<Solution>> {
+/// The archive member of least achievement to `t` (the first on a tie); the archive is not
+/// empty.
+fn closest<'a>(archive: &'a [Solution], t: &[f64]) -> &'a Solution {
+    archive
+        .iter()
+        .min_by(|a, b| achievement(&a.objectives, t).total_cmp(&achievement(&b.objectives, t)))
+        .expect("the archive is not empty")
+}
+
+/// The reported front of an archive (sorted as [`sorted_members`]): the `forced` solutions,
+/// then archive members cut to `size - forced.len()` by hypervolume contribution in the
+/// archive's normalised objective space (reference 1.1), sorted as the archive. A forced
+/// solution that is also an archive member appears once.
+pub fn front_of(archive: &[Solution], size: usize, forced: &[Solution]) -> Result<Vec<Solution>> {
+    let archive: Vec<Solution> = archive
+        .iter()
+        .filter(|s| !forced.contains(s))
+        .cloned()
+        .collect();
+    let size = size.saturating_sub(forced.len());
+    let mut front = forced.to_vec();
     if archive.len() <= size {
-        return Ok(archive.to_vec());
+        front.extend(archive);
+        sort_by_objectives(&mut front);
+        return Ok(front);
     }
     let k = archive[0].objectives.len();
     let (mut lo, mut hi) = (vec![f64::INFINITY; k], vec![f64::NEG_INFINITY; k]);
-    for s in archive {
+    for s in &archive {
         for j in 0..k {
             lo[j] = lo[j].min(s.objectives[j]);
             hi[j] = hi[j].max(s.objectives[j]);
@@ -312,5 +407,7 @@ pub fn front_of(archive: &[Solution], size: usize) -> Result<Vec<Solution>> {
         })
         .collect();
     let keep = select_by_contribution(&normalised, k, &vec![1.1; k], size)?;
-    Ok(keep.into_iter().map(|i| archive[i].clone()).collect())
+    front.extend(keep.into_iter().map(|i| archive[i].clone()));
+    sort_by_objectives(&mut front);
+    Ok(front)
 }

@@ -29,6 +29,10 @@
 //! the step if none was acceptable. A member whose step falls below [`PollConfig::min_step`] has
 //! converged and stops.
 //!
+//! A member may instead search for a solution that beats a given point ([`Goal::Beat`]: a
+//! trajectory the user runs today, or a published one): it lowers the achievement function to
+//! that point, so it ends below it in every objective if the point can be beaten at all.
+//!
 //! Every candidate evaluated is also offered to the run's archive by the caller: the search
 //! fills the front between the members too.
 //!
@@ -37,7 +41,9 @@
 //! *J. ACM* 8 (1961) 212–229, doi:10.1145/321062.321069. V. Torczon, "On the convergence of pattern search algorithms", *SIAM J. Optim.* 7 (1997)
 //! 1–25, doi:10.1137/S1052623493250780. Y. Y. Haimes, L. S. Lasdon, D. A. Wismer, "On a bicriterion
 //! formulation of the problems of integrated system identification and system optimization",
-//! *IEEE Trans. Syst. Man Cybern.* 1 (1971) 296–297 (the ε-constraint method).
+//! *IEEE Trans. Syst. Man Cybern.* 1 (1971) 296–297 (the ε-constraint method). A. P. Wierzbicki,
+//! "The use of reference objectives in multiobjective optimization", in *Multiple Criteria
+//! Decision Making Theory and Application*, Springer (1980) 468–486 (the achievement function).
 
 use crate::error::{Error, Result};
 use crate::eval::{Evaluations, Evaluator};
@@ -97,6 +103,55 @@ impl PollConfig {
     }
 }
 
+/// What a member searches for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Goal {
+    /// The front below the member: minimise the last objective with the others capped at the
+    /// member's own values.
+    Front,
+    /// A solution at least as good as the point `t` in every objective: minimise the
+    /// achievement function [`achievement`] to `t` (Wierzbicki 1980); below 0 the member
+    /// dominates `t`.
+    Beat(Vec<f64>),
+}
+
+impl Goal {
+    /// The value the member lowers: the last objective, or the achievement to the target.
+    pub fn score(&self, f: &[f64]) -> f64 {
+        match self {
+            Goal::Front => f[f.len() - 1],
+            Goal::Beat(t) => achievement(f, t),
+        }
+    }
+
+    /// Whether a candidate `(f, g)` may replace a member with objectives `p`: feasible, finite,
+    /// and for [`Goal::Front`] no worse in any objective and strictly better in the last, for
+    /// [`Goal::Beat`] a strictly lower achievement. Either way a move never goes to a point that
+    /// the member's position dominates.
+    fn acceptable(&self, f: &[f64], g: &[f64], p: &[f64]) -> bool {
+        if !(violation(g) == 0.0 && f.iter().all(|v| v.is_finite())) {
+            return false;
+        }
+        match self {
+            Goal::Front => f.iter().zip(p).all(|(a, b)| a <= b) && self.score(f) < self.score(p),
+            Goal::Beat(_) => self.score(f) < self.score(p),
+        }
+    }
+}
+
+/// The achievement function `max_i (f_i − t_i) / |t_i|` (`|t_i|` replaced by 1 where it is 0):
+/// negative exactly when `f` is below `t` in every objective. It never decreases when `f` gets
+/// worse in any objective, so a point that dominates another has an achievement no higher.
+pub fn achievement(f: &[f64], t: &[f64]) -> f64 {
+    f.iter()
+        .zip(t)
+        .map(|(a, b)| {
+            let scale = if *b == 0.0 { 1.0 } else { b.abs() };
+            (a - b) / scale
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// One member of the search: a feasible point, its objectives and constraints, and its step.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Member {
@@ -110,6 +165,8 @@ pub struct Member {
     pub step: f64,
     /// Accepted moves so far.
     pub moves: usize,
+    /// What the member searches for.
+    pub goal: Goal,
     /// The pattern move of the next round: the sum of the steps of every acceptable candidate
     /// of the last round (zeros when none was).
     pub momentum: Vec<f64>,
@@ -153,9 +210,10 @@ impl Poll {
         &self.config
     }
 
-    /// A new member at a feasible point, with the initial step.
-    pub fn member(&self, x: &[f64], f: &[f64], g: &[f64]) -> Member {
+    /// A new member at a feasible point searching for `goal`, with the initial step.
+    pub fn member(&self, x: &[f64], f: &[f64], g: &[f64], goal: Goal) -> Member {
         Member {
+            goal,
             x: x.to_vec(),
             f: f.to_vec(),
             g: g.to_vec(),
@@ -228,14 +286,19 @@ impl Poll {
         for (c, &m) in self.owners.iter().enumerate() {
             let f = &self.evals.objectives[c * k..(c + 1) * k];
             let g = &self.evals.constraints[c * nc..(c + 1) * nc];
-            if acceptable(f, g, &members[m].f) {
-                let member = &mut members[m];
+            let member = &mut members[m];
+            if member.goal.acceptable(f, g, &member.f) {
                 for d in 0..n {
                     member.momentum[d] += self.candidates[c * n + d] - member.x[d];
                 }
                 let better = match best[m] {
                     None => true,
-                    Some(b) => f[k - 1] < self.evals.objectives[b * k + k - 1],
+                    Some(b) => {
+                        member.goal.score(f)
+                            < member
+                                .goal
+                                .score(&self.evals.objectives[b * k..(b + 1) * k])
+                    }
                 };
                 if better {
                     best[m] = Some(c);
@@ -333,16 +396,6 @@ impl Poll {
     }
 }
 
-/// Whether a candidate `(f, g)` may replace a member with objectives `p`: feasible, finite, no
-/// worse in any objective and strictly better in the last.
-fn acceptable(f: &[f64], g: &[f64], p: &[f64]) -> bool {
-    let k = p.len();
-    violation(g) == 0.0
-        && f.iter().all(|v| v.is_finite())
-        && f.iter().zip(p).all(|(a, b)| a <= b)
-        && f[k - 1] < p[k - 1]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -368,7 +421,7 @@ mod tests {
                 x[0] = x1;
                 let mut out = Evaluations::default();
                 e.evaluate(&x, &mut out).unwrap();
-                poll.member(&x, &out.objectives, &out.constraints)
+                poll.member(&x, &out.objectives, &out.constraints, Goal::Front)
             })
             .collect();
         let starts: Vec<Vec<f64>> = members.iter().map(|m| m.f.clone()).collect();
@@ -412,7 +465,7 @@ mod tests {
         let x = vec![0.0; p.n_vars()];
         let mut out = Evaluations::default();
         e.evaluate(&x, &mut out).unwrap();
-        let mut members = vec![poll.member(&x, &out.objectives, &out.constraints); 3];
+        let mut members = vec![poll.member(&x, &out.objectives, &out.constraints, Goal::Front); 3];
         let per = poll.candidates_per_member();
         // room for two members' patterns only
         let (cands, ev) = poll

@@ -178,7 +178,8 @@ pub fn run(args: &PlanArgs) -> ExitCode {
 }
 
 /// The scenario's (or the default) configuration with the command-line overrides, validated.
-/// `--paper` sets the paper's method and drops a budget that came from the scenario.
+/// `--paper` sets the paper's method and drops what only the refined method uses (a budget or
+/// points to improve on from the scenario).
 fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<PlanConfig> {
     let mut p = match table {
         Some(t) => PlanConfig::from_table(t)?,
@@ -209,6 +210,7 @@ fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<PlanConfig> {
     if args.paper {
         p.method = Method::Paper;
         p.budget = None;
+        p.improve_on.clear();
     }
     p.resolved_swarm()?;
     Ok(p)

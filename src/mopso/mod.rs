@@ -64,4 +64,6 @@ mod swarm;
 
 pub use config::{MopsoConfig, Variant};
 pub use rng::SwarmRng;
-pub use swarm::{HistoryRecord, Mopso, RunResult, Solution, SwarmState, sorted_members};
+pub use swarm::{
+    HistoryRecord, Mopso, RunResult, Solution, SwarmState, sort_by_objectives, sorted_members,
+};

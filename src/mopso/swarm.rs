@@ -434,6 +434,12 @@ pub fn sorted_members(archive: &Archive) -> Vec<Solution> {
             violation: archive.violation(i),
         })
         .collect();
+    sort_by_objectives(&mut members);
+    members
+}
+
+/// Sorts solutions lexicographically by their objectives (`total_cmp`).
+pub fn sort_by_objectives(members: &mut [Solution]) {
     members.sort_by(|a, b| {
         a.objectives
             .iter()
@@ -442,7 +448,6 @@ pub fn sorted_members(archive: &Archive) -> Vec<Solution> {
             .find(|o| o.is_ne())
             .unwrap_or(std::cmp::Ordering::Equal)
     });
-    members
 }
 
 /// Inertia weight, learning factors and mutation rate of one iteration.
