@@ -87,3 +87,54 @@ fn gpu(_problem: &TrajectoryProblem, _auto: bool) -> Result<Selected<'_>> {
         reason: "this build has no GPU backend (cargo feature `gpu` is off)".into(),
     })
 }
+
+/// A private runtime directory given to the GPU adapter probe; removed when dropped.
+///
+/// Why: Mesa's Vulkan device-selection layer connects to a Wayland display while the adapter
+/// list is enumerated (wgpu enables every surface extension), and libwayland prints `error:
+/// XDG_RUNTIME_DIR is invalid or not set in the environment.` on stderr when that variable is
+/// unset or not an absolute path. The probe needs no display; the message only alarms a reader.
+/// An absolute path quiets it (the connection then fails silently, as it does on any machine
+/// without a compositor). The variable is the only switch libwayland offers, and
+/// `NODEVICE_SELECT=1` would change the driver's device order, so the variable it is.
+#[cfg(all(feature = "gpu", unix))]
+#[derive(Debug)]
+pub struct ProbeRuntimeDir(std::path::PathBuf);
+
+#[cfg(all(feature = "gpu", unix))]
+impl Drop for ProbeRuntimeDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Sets `XDG_RUNTIME_DIR` to a new private (mode 0700) directory under the system temporary
+/// folder when the variable is unset or not an absolute path (libwayland's own test), so that
+/// the adapter probe prints nothing (see [`ProbeRuntimeDir`]). A valid value is left alone, and
+/// so is the environment if no directory can be made. Returns the directory's guard.
+///
+/// # Safety
+///
+/// Changes the process environment: call it before any other thread exists (at the start of
+/// `main`), as [`std::env::set_var`] requires.
+#[cfg(all(feature = "gpu", unix))]
+pub unsafe fn quiet_adapter_probe() -> Option<ProbeRuntimeDir> {
+    use std::os::unix::fs::DirBuilderExt;
+    let valid =
+        std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|v| std::path::Path::new(&v).is_absolute());
+    if valid {
+        return None;
+    }
+    let base = std::env::temp_dir();
+    if !base.is_absolute() {
+        return None;
+    }
+    let dir = (0..16).find_map(|k| {
+        let dir = base.join(format!("trajswarm-runtime-{}-{k}", std::process::id()));
+        let made = std::fs::DirBuilder::new().mode(0o700).create(&dir);
+        made.ok().map(|_| dir)
+    })?;
+    // Safety: the caller guarantees that no other thread reads or writes the environment.
+    unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+    Some(ProbeRuntimeDir(dir))
+}

@@ -11,6 +11,8 @@ mod cpu;
 pub mod gpu;
 
 pub use backend::{BackendKind, Selected, select_backend};
+#[cfg(all(feature = "gpu", unix))]
+pub use backend::{ProbeRuntimeDir, quiet_adapter_probe};
 pub use capped::{Capped, ObjectiveCaps};
 pub use cpu::CpuEvaluator;
 
