@@ -1,6 +1,8 @@
 //! What a person sees of `plan`, `select` and `export`: a quiet terminal, accepted flags, and
 //! files that read back exactly.
 
+mod cli_support;
+
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -37,5 +39,20 @@ fn auto_backend_probe_prints_no_error() {
         !stderr.lines().any(|l| l.trim_start().starts_with("error")),
         "{stderr}"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--no-plots` on a benchmark problem (which draws nothing anyway) is accepted.
+#[test]
+fn no_plots_is_accepted_with_a_benchmark_problem() {
+    let dir = temp_dir("zdt");
+    let d = dir.to_str().unwrap();
+    let args = ["plan", "--problem", "zdt1", "--population", "10"];
+    let (ok, stdout, stderr) = cli_support::run(
+        &[&args[..], &["--iterations", "2", "--no-plots", "--out", d]].concat(),
+        "",
+    );
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("igd"), "{stdout}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -75,8 +75,8 @@ pub struct PlanArgs {
     /// Also write every picture as SVG.
     #[arg(long, conflicts_with = "problem")]
     svg: bool,
-    /// Write no pictures (overrides the scenario's `[output] plots`).
-    #[arg(long, conflicts_with_all = ["problem", "report", "svg"])]
+    /// Write no pictures (overrides the scenario's `[output] plots`; a `--problem` run draws none).
+    #[arg(long, conflicts_with_all = ["report", "svg"])]
     no_plots: bool,
     /// Only trajectories of total time S1 <= this \[s\] count as feasible (overrides the
     /// scenario's `[objectives] max_s1`).
