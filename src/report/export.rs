@@ -380,12 +380,11 @@ mod tests {
         assert_eq!(v["joints"], 6);
         assert_eq!(v["rate_hz"], 10.0);
         assert_eq!(v["t"].as_array().unwrap().len(), tr.len());
-        // serde_json's default parser may be 1 ulp off the shortest round-trip text it wrote.
-        let (got, want) = (v["qddd"][3][2].as_f64().unwrap(), tr.qddd[3 * 6 + 2]);
-        assert!(
-            (got - want).abs() <= 2.0 * f64::EPSILON * want.abs(),
-            "{got} vs {want}"
-        );
+        // Exact: serde_json parses with `float_roundtrip` (its default parser may be 1 ulp off).
+        for (i, row) in v["qddd"].as_array().unwrap().iter().enumerate() {
+            let row: Vec<f64> = serde_json::from_value(row.clone()).unwrap();
+            assert_eq!(row, tr.qddd[i * 6..(i + 1) * 6], "row {i}");
+        }
         assert_eq!(v["units"]["tau"], "N·m");
     }
 
