@@ -44,7 +44,29 @@ pub const ERRATA: [&str; 6] = [
     "In eq. 43, `a_e2` is garbled; the correct value is `a_e2 = -(a_e1 + a_e3)`. Taken as printed \
      it gives S2 ≈ 21 instead of 0.49.",
     "Text: \"the jerk of point C is 0.4932\" should read 0.4656 (84.56 % lower than B).",
-    "Text: C's travel time is 12.61 % lower than E's, not higher.",
+    "Text (on Table 5): C's travel time is 12.61 % lower than E's, not \"higher\"; its energy \
+     consumption S2 is 56.95 % lower and its jerk S3 75.15 % lower, not \"increased\".",
     "Table 4's D (S1 = 39.58 s) lies outside the paper's own bounds dt ∈ [0.75, 7] s, which allow \
      T ≤ 35 s.",
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Table 5 erratum's three percentages are C's decreases against E, `(E - C) / E`,
+    /// computed from the table itself.
+    #[test]
+    fn table5_erratum_states_the_three_decreases() {
+        let [(_, c), (_, e)] = TABLE5;
+        let erratum = ERRATA
+            .iter()
+            .find(|s| s.contains("Table 5"))
+            .expect("a Table 5 erratum");
+        for k in 0..3 {
+            let pct = format!("{:.2} % lower", 100.0 * (e[k] - c[k]) / e[k]);
+            assert!(erratum.contains(&pct), "{pct} missing from {erratum}");
+        }
+        assert!(erratum.contains("not \"increased\""), "{erratum}");
+    }
+}

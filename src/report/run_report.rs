@@ -623,6 +623,7 @@ mod tests {
             "| improved | 2 | 1, 2 |",
             "## Errata",
             "a_e2 = -(a_e1 + a_e3)",
+            "its jerk S3 75.15 % lower, not \"increased\"",
         ] {
             assert!(md.contains(want), "REPORT.md lacks {want:?}:\n{md}");
         }
