@@ -31,7 +31,8 @@ use crate::problem::Problem;
 use crate::problem::dtlz::Dtlz2;
 use crate::problem::trajectory::{CATEGORIES, TrajectoryProblem};
 use crate::problem::zdt::{Zdt, ZdtKind};
-use crate::report::run_report::{ReportOptions, ReportRun, write_all};
+use crate::report::paper::table4_points;
+use crate::report::run_report::{ReportOptions, ReportRun, is_paper_scenario, write_all};
 use crate::scenario::Scenario;
 
 /// Arguments of `trajswarm plan`.
@@ -258,6 +259,9 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     );
     outcome.decision_prefix = "dt_";
     outcome.setting("scenario", json!(scenario.name));
+    if is_paper_scenario(&scenario) {
+        outcome.reference_points = table4_points();
+    }
     outcome.setting("backend_choice", json!(selected.reason));
     if !caps.is_empty() {
         outcome.setting("objective_caps", json!(caps.caps()));

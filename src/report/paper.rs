@@ -2,6 +2,8 @@
 //! them on pictures and comparing against them in `REPORT.md`. Objective vectors are
 //! `[S1 [s], S2 [rad/s²], S3 [rad/s³]]`.
 
+use crate::mopso::dominance::dominates;
+
 /// Table 4: four points A-D of the improved MOPSO's Pareto front.
 ///
 /// D (`S1 = 39.58 s`) lies outside the paper's own decision bounds: five intervals of at most
@@ -12,6 +14,14 @@ pub const TABLE4: [(&str, [f64; 3]); 4] = [
     ("C", [9.0883, 0.4932, 0.4656]),
     ("D", [39.5825, 0.0286, 0.0069]),
 ];
+
+/// [`TABLE4`] as `(name, objectives)` rows.
+pub fn table4_points() -> Vec<(String, Vec<f64>)> {
+    TABLE4
+        .iter()
+        .map(|(name, p)| (name.to_string(), p.to_vec()))
+        .collect()
+}
 
 /// Points below the paper's B and C that the independent reference implementation reaches
 /// (`shared/reference/README.md`): the same `S1` and `S2`, all constraints met, and the `S3`
@@ -50,6 +60,44 @@ pub const ERRATA: [&str; 6] = [
      T ≤ 35 s.",
 ];
 
+/// A front member set against a reference point (e.g. one of [`TABLE4`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Counterpart {
+    /// Index of the member in the front given.
+    pub index: usize,
+    /// Whether the member Pareto-dominates the point.
+    pub dominates: bool,
+    /// Relative distance `sqrt(Σ_i ((f_i - p_i) / p_i)²)` (objectives with `p_i = 0` are left out).
+    pub distance: f64,
+}
+
+/// The member of `front` (objective vectors, minimised) that dominates `point` with the least
+/// relative distance to it; when none dominates it, the member nearest to it in relative
+/// distance (see [`Counterpart`]). `None` for an empty front. Ties go to the lowest index.
+pub fn counterpart<R: AsRef<[f64]>>(front: &[R], point: &[f64]) -> Option<Counterpart> {
+    let candidates = front.iter().enumerate().map(|(index, f)| {
+        let f = f.as_ref();
+        let distance = f
+            .iter()
+            .zip(point)
+            .filter(|(_, p)| **p != 0.0)
+            .map(|(v, p)| ((v - p) / p).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        Counterpart {
+            index,
+            dominates: dominates(f, point),
+            distance,
+        }
+    });
+    // Dominating members first, then by distance; `min_by` keeps the first of equal ones.
+    candidates.min_by(|a, b| {
+        b.dominates
+            .cmp(&a.dominates)
+            .then(a.distance.total_cmp(&b.distance))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -68,5 +116,19 @@ mod tests {
             assert!(erratum.contains(&pct), "{pct} missing from {erratum}");
         }
         assert!(erratum.contains("not \"increased\""), "{erratum}");
+    }
+
+    #[test]
+    fn counterpart_prefers_a_dominating_member_then_the_nearest() {
+        let p = [10.0, 1.0, 1.0];
+        // 0: nearest (+1 % in S1) but does not dominate; 1 and 2 dominate, 2 is nearer.
+        let front = [[10.1, 1.0, 1.0], [5.0, 0.5, 0.5], [9.0, 0.9, 1.0]];
+        let c = counterpart(&front, &p).unwrap();
+        assert_eq!((c.index, c.dominates), (2, true));
+        assert!((c.distance - (0.01f64 + 0.01).sqrt()).abs() < 1e-15);
+        let c = counterpart(&front[..1], &p).unwrap();
+        assert_eq!((c.index, c.dominates), (0, false));
+        assert!((c.distance - 0.01).abs() < 1e-15);
+        assert_eq!(counterpart::<[f64; 3]>(&[], &p), None);
     }
 }
