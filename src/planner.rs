@@ -9,8 +9,10 @@
 //!    [`PlanConfig::swarm_share`] of the budget (or `iterations`, when given).
 //! 2. **Refinement.** The reported front's members so far are chosen by hypervolume
 //!    contribution and polled by the ε-constraint pattern search of [`crate::refine`] until
-//!    each has converged; then the front is chosen again and the search restarts from it, until
-//!    the budget is spent. Every candidate is offered to the archive.
+//!    each has converged; then members are chosen again, by contribution among the archive
+//!    members not refined to convergence yet, until the budget is spent or every archive member
+//!    has converged. Every candidate is offered to the archive, so the archive converges onto the
+//!    front as the budget grows.
 //! 3. **The reported front**: the `archive` members chosen from the archive's feasible ones by
 //!    exact hypervolume contribution (the extremes of each objective kept), in objective space
 //!    normalised by the archive's ideal and nadir points with the reference point 1.1.
@@ -21,6 +23,8 @@
 //!
 //! Evaluations never exceed the budget: the last refinement round polls only the members whose
 //! whole pattern still fits.
+
+use std::collections::HashSet;
 
 use crate::error::{Error, Result};
 use crate::eval::Evaluator;
@@ -290,6 +294,7 @@ pub fn plan<E: Evaluator + ?Sized>(
     let mut members: Vec<Member> = Vec::new();
     let targets = config.improve_on.len();
     let mut stats = RefineStats::default();
+    let mut converged: HashSet<Vec<u64>> = HashSet::new();
     loop {
         let left = budget - state.evaluations();
         if left < poll.candidates_per_member() {
@@ -311,7 +316,16 @@ pub fn plan<E: Evaluator + ?Sized>(
             } else {
                 stats.restarts += 1;
             }
-            let front = front_of(&archive, swarm.archive, &[])?;
+            // restart from archive members that have not converged yet
+            converged.extend(members[targets..].iter().map(|m| bits(&m.x)));
+            let fresh: Vec<Solution> = archive
+                .into_iter()
+                .filter(|s| !converged.contains(&bits(&s.x)))
+                .collect();
+            if fresh.is_empty() {
+                break; // every member of the archive has converged
+            }
+            let front = front_of(&fresh, swarm.archive, &[])?;
             stats.moves += members[targets..].iter().map(|m| m.moves).sum::<usize>();
             members.truncate(targets);
             members.extend(
@@ -357,6 +371,11 @@ pub fn plan<E: Evaluator + ?Sized>(
         refine: stats,
         swarm,
     })
+}
+
+/// The bit patterns of a decision vector (a key for the positions already refined).
+fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
 }
 
 /// The archive member of least achievement to `t` (the first on a tie); the archive is not

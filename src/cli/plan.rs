@@ -32,7 +32,8 @@ use crate::problem::Problem;
 use crate::problem::dtlz::Dtlz2;
 use crate::problem::trajectory::{CATEGORIES, TrajectoryProblem};
 use crate::problem::zdt::{Zdt, ZdtKind};
-use crate::report::run_report::{ReportOptions, ReportRun, write_all};
+use crate::report::paper::table4_points;
+use crate::report::run_report::{ReportOptions, ReportRun, is_paper_scenario, write_all};
 use crate::scenario::Scenario;
 
 /// Arguments of `trajswarm plan`.
@@ -86,8 +87,8 @@ pub struct PlanArgs {
     /// Also write every picture as SVG.
     #[arg(long, conflicts_with = "problem")]
     svg: bool,
-    /// Write no pictures (overrides the scenario's `[output] plots`).
-    #[arg(long, conflicts_with_all = ["problem", "report", "svg"])]
+    /// Write no pictures (overrides the scenario's `[output] plots`; a `--problem` run draws none).
+    #[arg(long, conflicts_with_all = ["report", "svg"])]
     no_plots: bool,
     /// Only trajectories of total time S1 <= this \[s\] count as feasible (overrides the
     /// scenario's `[objectives] max_s1`).
@@ -281,6 +282,9 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     );
     outcome.decision_prefix = "dt_";
     outcome.setting("scenario", json!(scenario.name));
+    if is_paper_scenario(&scenario) {
+        outcome.reference_points = table4_points();
+    }
     outcome.setting("backend_choice", json!(selected.reason));
     if !caps.is_empty() {
         outcome.setting("objective_caps", json!(caps.caps()));
