@@ -190,48 +190,6 @@ fn table_and_command_line_trajectory() {
     assert!(!ok && err.contains("dt"), "{err}");
 }
 
-/// `--backend gpu` answers like the CPU (objectives 1e-4 relative, ratios 1e-3), or, without an
-/// adapter, fails with a message naming the GPU (a failure when TRAJSWARM_REQUIRE_GPU=1).
-/// `--table` with `--backend gpu` is refused.
-#[test]
-fn gpu_backend_answers_like_the_cpu() {
-    let dt = "1.199,2.4455,1.7167,1.9137,1.8134";
-    let (ok, gpu, err) = run(&["eval", "--backend", "gpu", "--dt", dt], "");
-    if !ok {
-        assert!(err.contains("GPU"), "{err}");
-        assert!(
-            std::env::var("TRAJSWARM_REQUIRE_GPU").as_deref() != Ok("1"),
-            "TRAJSWARM_REQUIRE_GPU=1 but --backend gpu failed: {err}"
-        );
-        eprintln!("SKIPPED gpu_backend_answers_like_the_cpu: no GPU adapter ({err})");
-        return;
-    }
-    assert!(err.contains("backend: gpu"), "{err}");
-    let (ok, cpu, err) = run(&["eval", "--backend", "cpu", "--dt", dt], "");
-    assert!(ok, "{err}");
-    let (gpu, cpu) = (&json_lines(&gpu)[0], &json_lines(&cpu)[0]);
-    for (g, c) in nums(&gpu["objectives"])
-        .iter()
-        .zip(nums(&cpu["objectives"]))
-    {
-        assert!(
-            (g - c).abs() <= 1e-4 * c.abs(),
-            "objective gpu {g} vs cpu {c}"
-        );
-    }
-    for cat in ["angle", "velocity", "acceleration", "torque"] {
-        for (g, c) in nums(&gpu["ratios"][cat])
-            .iter()
-            .zip(nums(&cpu["ratios"][cat]))
-        {
-            assert!((g - c).abs() <= 1e-3, "{cat} ratio gpu {g} vs cpu {c}");
-        }
-    }
-    assert_eq!(gpu["feasible"], cpu["feasible"]);
-    let (ok, _, err) = run(&["eval", "--backend", "gpu", "--table", "--dt", dt], "");
-    assert!(!ok && err.contains("--table"), "{err}");
-}
-
 #[test]
 fn scenario_show_prints_the_paper_scenario_and_resolved_files() {
     let (ok, out, _) = run(&["scenario", "show"], "");

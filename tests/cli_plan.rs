@@ -145,39 +145,6 @@ fn errors_are_clear() {
 }
 
 #[test]
-fn gpu_backend_runs_or_says_why_not() {
-    let dir = temp_dir("gpu");
-    let (ok, stdout, stderr) = plan(&[
-        "--population",
-        "20",
-        "--iterations",
-        "2",
-        "--backend",
-        "gpu",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    if ok {
-        let json: Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.join("front.json")).unwrap())
-                .unwrap();
-        assert!(
-            !json["backend"].as_str().unwrap().starts_with("cpu"),
-            "{stdout}"
-        );
-        assert!(
-            json["backend_choice"]
-                .as_str()
-                .unwrap()
-                .contains("--backend gpu")
-        );
-    } else {
-        assert!(stderr.contains("GPU"), "{stderr}");
-    }
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-#[test]
 fn unwritable_output_still_prints_the_front() {
     // a regular file where the output folder should be
     let blocker = temp_dir("blocker");

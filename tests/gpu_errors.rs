@@ -1,19 +1,24 @@
 //! wgpu failures become `Error::Gpu` with a message (never a panic): a validation error, an
 //! impossible allocation and a bad shader, each captured by `GpuContext::scoped`; and problems
 //! beyond the documented maxima are refused before any GPU work.
-#![cfg(feature = "gpu")]
 
+#[macro_use]
 mod gpu_support;
 
+use std::sync::Arc;
+
 use trajswarm::Error;
-use trajswarm::eval::gpu::{GpuProblemData, MAX_JOINTS, MAX_VIA};
+use trajswarm::eval::gpu::{GpuContext, GpuProblemData, MAX_JOINTS, MAX_VIA};
 use trajswarm::robot::RobotModel;
 
-#[test]
-fn wgpu_errors_become_gpu_errors() {
-    let Some(ctx) = gpu_support::context("wgpu_errors_become_gpu_errors") else {
-        return;
-    };
+fn main() -> std::process::ExitCode {
+    gpu_support::main(
+        &[gpu!(wgpu_errors_become_gpu_errors)],
+        &[cpu!(problems_beyond_the_maxima_are_refused)],
+    )
+}
+
+fn wgpu_errors_become_gpu_errors(ctx: &Arc<GpuContext>) {
     let device = &ctx.device;
     // MAP_READ cannot be combined with STORAGE: a validation error.
     let err = ctx
@@ -57,7 +62,6 @@ fn wgpu_errors_become_gpu_errors() {
     ctx.pipelines().expect("pipelines after captured errors");
 }
 
-#[test]
 fn problems_beyond_the_maxima_are_refused() {
     let robot = RobotModel::puma560();
     let via = |count: usize| vec![vec![0.1; robot.dof()]; count];

@@ -1,23 +1,25 @@
 //! The GPU evaluator against the independent float64 reference (`oracle_public.json`
 //! splines[]): objectives within 1e-4 relative, constraint ratios within 1e-3 of the refined
 //! continuous maxima, feasibility equal away from the boundary.
-#![cfg(feature = "gpu")]
 
+#[macro_use]
 mod gpu_support;
 
-use gpu_support::{context, floats, oracle, rel};
-use trajswarm::eval::gpu::{GpuEvaluator, GpuProblemData};
+use std::sync::Arc;
+
+use gpu_support::{floats, oracle, rel};
+use trajswarm::eval::gpu::{GpuContext, GpuEvaluator, GpuProblemData};
 use trajswarm::eval::{Evaluations, Evaluator};
 use trajswarm::robot::RobotModel;
+
+fn main() -> std::process::ExitCode {
+    gpu_support::main(&[gpu!(oracle_splines_objectives_and_ratios)], &[])
+}
 
 /// Sample intervals per knot span used here (the parabolic refinement makes 32 ample).
 const SAMPLES_PER_SPAN: u32 = 32;
 
-#[test]
-fn oracle_splines_objectives_and_ratios() {
-    let Some(ctx) = context("oracle_splines_objectives_and_ratios") else {
-        return;
-    };
+fn oracle_splines_objectives_and_ratios(ctx: &Arc<GpuContext>) {
     let robot = RobotModel::puma560();
     let n = robot.dof();
     let oracle = oracle();

@@ -4,13 +4,13 @@
 //! 1e-3 of 1. Random swarms (seeded) of sizes that are not multiples of the
 //! workgroup size, every reference case, a 3-joint robot, other via counts, nonzero boundary
 //! conditions, and dispatches split into several batches and submissions.
-#![cfg(feature = "gpu")]
 
+#[macro_use]
 mod gpu_support;
 
 use std::sync::Arc;
 
-use gpu_support::{context, floats, oracle, rel};
+use gpu_support::{floats, oracle, rel};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use trajswarm::eval::gpu::{GpuContext, GpuEvaluator};
@@ -20,6 +20,21 @@ use trajswarm::problem::trajectory::TrajectoryProblem;
 use trajswarm::robot::RobotModel;
 use trajswarm::scenario::Scenario;
 use trajswarm::trajectory::BoundaryConditions;
+
+fn main() -> std::process::ExitCode {
+    gpu_support::main(
+        &[
+            gpu!(paper_problem_random_swarms),
+            gpu!(twenty_thousand_and_one_particles),
+            gpu!(every_reference_case),
+            gpu!(three_joint_arm_with_four_via_points),
+            gpu!(other_via_counts_and_boundary_conditions),
+            gpu!(split_dispatches_agree_with_one),
+            gpu!(bad_decision_vectors_are_errors),
+        ],
+        &[],
+    )
+}
 
 const OBJ_TOL: f64 = 1e-4;
 const RATIO_TOL: f64 = 1e-3;
@@ -105,11 +120,7 @@ fn gpu_for(ctx: &Arc<GpuContext>, problem: &TrajectoryProblem) -> GpuEvaluator {
     GpuEvaluator::for_problem(ctx.clone(), problem).expect("gpu evaluator")
 }
 
-#[test]
-fn paper_problem_random_swarms() {
-    let Some(ctx) = context("paper_problem_random_swarms") else {
-        return;
-    };
+fn paper_problem_random_swarms(ctx: &Arc<GpuContext>) {
     let problem = Scenario::paper().problem().expect("paper problem");
     let mut gpu = gpu_for(&ctx, &problem);
     // One evaluator for all sizes: the swarm buffers grow, then are reused for a smaller swarm.
@@ -126,11 +137,7 @@ fn paper_problem_random_swarms() {
 
 /// 20,001 particles at the default density (on lavapipe this is the slowest GPU test, ~10 s
 /// on an idle 2-core machine).
-#[test]
-fn twenty_thousand_and_one_particles() {
-    let Some(ctx) = context("twenty_thousand_and_one_particles") else {
-        return;
-    };
+fn twenty_thousand_and_one_particles(ctx: &Arc<GpuContext>) {
     let problem = Scenario::paper().problem().expect("paper problem");
     let mut gpu = gpu_for(&ctx, &problem);
     let e = compare(
@@ -142,11 +149,7 @@ fn twenty_thousand_and_one_particles() {
     eprintln!("paper problem, 20,001 particles: {e:?}");
 }
 
-#[test]
-fn every_reference_case() {
-    let Some(ctx) = context("every_reference_case") else {
-        return;
-    };
+fn every_reference_case(ctx: &Arc<GpuContext>) {
     let paper = Scenario::paper().problem().expect("paper problem");
     let mut worst = Errors::default();
     for case in oracle()["splines"].as_array().expect("splines") {
@@ -178,11 +181,7 @@ fn random_via(robot: &RobotModel, count: usize, seed: u64) -> Vec<Vec<f64>> {
         .collect()
 }
 
-#[test]
-fn three_joint_arm_with_four_via_points() {
-    let Some(ctx) = context("three_joint_arm_with_four_via_points") else {
-        return;
-    };
+fn three_joint_arm_with_four_via_points(ctx: &Arc<GpuContext>) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/robots/arm3.toml");
     let robot = RobotModel::from_toml_file(path).expect("arm3.toml");
     assert_eq!(robot.dof(), 3);
@@ -196,11 +195,7 @@ fn three_joint_arm_with_four_via_points() {
     eprintln!("3-joint arm, 4 via points, 333 particles: {e:?}");
 }
 
-#[test]
-fn other_via_counts_and_boundary_conditions() {
-    let Some(ctx) = context("other_via_counts_and_boundary_conditions") else {
-        return;
-    };
+fn other_via_counts_and_boundary_conditions(ctx: &Arc<GpuContext>) {
     let robot = RobotModel::puma560();
     let n = robot.dof();
     // Random via points with random intervals make violent motions whose torque peaks the
@@ -247,11 +242,7 @@ fn other_via_counts_and_boundary_conditions() {
 }
 
 /// Batches of 256 and submissions of 512 particles give the same numbers as one dispatch.
-#[test]
-fn split_dispatches_agree_with_one() {
-    let Some(ctx) = context("split_dispatches_agree_with_one") else {
-        return;
-    };
+fn split_dispatches_agree_with_one(ctx: &Arc<GpuContext>) {
     let problem = Scenario::paper().problem().expect("paper problem");
     let x = swarm(&problem, 1300, 41);
     let mut whole = gpu_for(&ctx, &problem);
@@ -265,11 +256,7 @@ fn split_dispatches_agree_with_one() {
 }
 
 /// Bad decision vectors are errors, not panics or NaNs.
-#[test]
-fn bad_decision_vectors_are_errors() {
-    let Some(ctx) = context("bad_decision_vectors_are_errors") else {
-        return;
-    };
+fn bad_decision_vectors_are_errors(ctx: &Arc<GpuContext>) {
     let problem = Scenario::paper().problem().expect("paper problem");
     let mut gpu = gpu_for(&ctx, &problem);
     let mut out = Evaluations::default();

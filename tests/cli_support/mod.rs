@@ -1,12 +1,19 @@
 //! Running the built `trajswarm` binary from the CLI tests.
+#![allow(dead_code)]
 
 use std::io::Write;
 use std::process::{Command, Stdio};
 
 /// Runs `trajswarm <args>` with `input` on stdin; returns (success, stdout, stderr).
 pub fn run(args: &[&str], input: &str) -> (bool, String, String) {
+    run_with_env(args, input, &[])
+}
+
+/// [`run`] with the environment variables `env` set for the child.
+pub fn run_with_env(args: &[&str], input: &str, env: &[(&str, &str)]) -> (bool, String, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_trajswarm"))
         .args(args)
+        .envs(env.iter().copied())
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

@@ -1,28 +1,87 @@
-//! Shared by the GPU tests: one context per test binary, skipped loudly when no adapter exists
-//! unless `TRAJSWARM_REQUIRE_GPU=1`, and the reference data.
-#![allow(dead_code)]
+//! Shared by the GPU test targets (`harness = false`, run by `libtest-mimic`): one context per
+//! test binary, the runner that reports a GPU test as *ignored, with the reason* when no usable
+//! adapter exists (a failure instead when `TRAJSWARM_REQUIRE_GPU=1`), and the reference data.
+//!
+//! A GPU test is a plain function of the shared context, listed in its file's `main`:
+//!
+//! ```ignore
+//! fn main() -> std::process::ExitCode {
+//!     gpu_support::main(&[gpu!(paper_problem_random_swarms)], &[cpu!(problems_beyond_the_maxima_are_refused)])
+//! }
+//! ```
+#![allow(dead_code, unused_macros)]
 
+use std::process::ExitCode;
 use std::sync::{Arc, OnceLock};
 
+use libtest_mimic::{Arguments, Completion, Failed, Trial};
 use trajswarm::eval::gpu::GpuContext;
 
-/// The shared context, or `None` (after a loud SKIPPED line) when no adapter exists. Panics
-/// when `TRAJSWARM_REQUIRE_GPU=1` and there is no adapter.
-pub fn context(test: &str) -> Option<Arc<GpuContext>> {
+/// A test that needs the GPU: its name and its body.
+pub type GpuTest = (&'static str, fn(&Arc<GpuContext>));
+/// A test that needs no adapter.
+pub type CpuTest = (&'static str, fn());
+
+/// `gpu!(f)`: the [`GpuTest`] named after the function `f`.
+macro_rules! gpu {
+    ($f:ident) => {
+        (stringify!($f), $f as fn(&_))
+    };
+}
+
+/// `cpu!(f)`: the [`CpuTest`] named after the function `f`.
+macro_rules! cpu {
+    ($f:ident) => {
+        (stringify!($f), $f as fn())
+    };
+}
+
+/// Whether a missing adapter must fail the GPU tests (`TRAJSWARM_REQUIRE_GPU=1`, set by
+/// `.ci/run`) instead of marking them ignored.
+pub fn gpu_required() -> bool {
+    std::env::var("TRAJSWARM_REQUIRE_GPU").is_ok_and(|v| v == "1")
+}
+
+/// The context shared by every test of the binary, made on first use; `Err` says why none
+/// exists (no adapter, or its device could not be created).
+pub fn shared_context() -> Result<Arc<GpuContext>, String> {
     static CTX: OnceLock<Result<Arc<GpuContext>, String>> = OnceLock::new();
-    let ctx = CTX.get_or_init(|| GpuContext::new().map(Arc::new).map_err(|e| e.to_string()));
-    match ctx {
-        Ok(c) => Some(Arc::clone(c)),
-        Err(e) => {
-            if std::env::var("TRAJSWARM_REQUIRE_GPU").is_ok_and(|v| v == "1") {
-                panic!("TRAJSWARM_REQUIRE_GPU=1 but no GPU adapter: {e}");
-            }
-            eprintln!(
-                "SKIPPED {test}: no GPU adapter ({e}); set TRAJSWARM_REQUIRE_GPU=1 to fail instead"
-            );
-            None
-        }
+    CTX.get_or_init(|| GpuContext::new().map(Arc::new).map_err(|e| e.to_string()))
+        .clone()
+}
+
+/// What a GPU test does without a usable adapter: ignored with the reason, or failed when the
+/// adapter is required.
+fn without_gpu(why: &str) -> Result<Completion, Failed> {
+    if gpu_required() {
+        Err(format!("TRAJSWARM_REQUIRE_GPU=1 but no GPU adapter: {why}").into())
+    } else {
+        Ok(Completion::ignored_with(format!(
+            "{why}; TRAJSWARM_REQUIRE_GPU=1 makes this a failure"
+        )))
     }
+}
+
+/// Runs the binary's tests with the usual test-binary arguments (filters, `--list`,
+/// `--test-threads`, …) and returns its exit code. A panic in a body is a failure.
+pub fn main(gpu: &[GpuTest], cpu: &[CpuTest]) -> ExitCode {
+    let args = Arguments::from_args();
+    let gpu_trials = gpu.iter().map(|&(name, body)| {
+        Trial::ignorable_test(name, move || match shared_context() {
+            Ok(ctx) => {
+                body(&ctx);
+                Ok(Completion::Completed)
+            }
+            Err(why) => without_gpu(&why),
+        })
+    });
+    let cpu_trials = cpu.iter().map(|&(name, body)| {
+        Trial::test(name, move || {
+            body();
+            Ok(())
+        })
+    });
+    libtest_mimic::run(&args, gpu_trials.chain(cpu_trials).collect()).exit_code()
 }
 
 /// `tests/data/oracle_public.json`.

@@ -1,0 +1,189 @@
+//! The GPU backend through the command line and the backend choice, on a real adapter:
+//! `eval --backend gpu` answers like the CPU, `plan --backend gpu` finds a front whose
+//! hypervolume is the CPU run's within 0.5 %, and `select_backend(Auto)` takes the GPU only for a
+//! hardware adapter and a problem the shaders can take. Ignored, with the reason, without an
+//! adapter (`gpu_support`); `tests/cli_backend.rs` covers the machine without a driver.
+
+#[macro_use]
+mod gpu_support;
+mod cli_support;
+mod quality;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use cli_support::run;
+use gpu_support::floats;
+use serde_json::Value;
+use trajswarm::eval::gpu::{GpuContext, MAX_VIA};
+use trajswarm::eval::{BackendKind, select_backend};
+use trajswarm::scenario::Scenario;
+
+fn main() -> std::process::ExitCode {
+    gpu_support::main(
+        &[
+            gpu!(eval_on_the_gpu_answers_like_the_cpu),
+            gpu!(plan_on_the_gpu_matches_the_cpu_hypervolume),
+            gpu!(auto_takes_the_gpu_only_for_a_hardware_adapter),
+        ],
+        &[],
+    )
+}
+
+/// The one JSON line `eval` prints for one request.
+fn one_line(stdout: &str) -> Value {
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 1, "{stdout}");
+    serde_json::from_str(lines[0]).expect("JSON answer")
+}
+
+/// `--backend gpu` answers like the CPU: objectives 1e-4 relative, ratios 1e-3, the same
+/// feasibility (the paper's C is 0.7 % inside the torque limit). `--table` with it is refused.
+fn eval_on_the_gpu_answers_like_the_cpu(_: &Arc<GpuContext>) {
+    let dt = "1.199,2.4455,1.7167,1.9137,1.8134";
+    let (ok, gpu, err) = run(&["eval", "--backend", "gpu", "--dt", dt], "");
+    assert!(ok, "{err}");
+    assert!(err.contains("backend: gpu"), "{err}");
+    let (ok, cpu, err) = run(&["eval", "--backend", "cpu", "--dt", dt], "");
+    assert!(ok, "{err}");
+    let (gpu, cpu) = (one_line(&gpu), one_line(&cpu));
+    for (g, c) in floats(&gpu["objectives"])
+        .iter()
+        .zip(floats(&cpu["objectives"]))
+    {
+        assert!(
+            (g - c).abs() <= 1e-4 * c.abs(),
+            "objective gpu {g} vs cpu {c}"
+        );
+    }
+    for cat in ["angle", "velocity", "acceleration", "torque"] {
+        for (g, c) in floats(&gpu["ratios"][cat])
+            .iter()
+            .zip(floats(&cpu["ratios"][cat]))
+        {
+            assert!((g - c).abs() <= 1e-3, "{cat} ratio gpu {g} vs cpu {c}");
+        }
+    }
+    assert_eq!(gpu["feasible"], cpu["feasible"]);
+    let (ok, _, err) = run(&["eval", "--backend", "gpu", "--table", "--dt", dt], "");
+    assert!(!ok && err.contains("--table"), "{err}");
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("trajswarm-gpu-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// `plan` on the paper scenario at a small pinned budget; returns its `front.json`.
+fn small_plan(backend: &str, dir: &Path) -> Value {
+    let (ok, stdout, stderr) = run(
+        &[
+            "plan",
+            "--population",
+            "20",
+            "--iterations",
+            "5",
+            "--archive",
+            "20",
+            "--seed",
+            "3",
+            "--no-plots",
+            "--backend",
+            backend,
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        "",
+    );
+    assert!(ok, "{backend}: {stderr}\n{stdout}");
+    let text = std::fs::read_to_string(dir.join("front.json")).expect("front.json");
+    serde_json::from_str(&text).expect("front.json is JSON")
+}
+
+/// A GPU run of `plan` says so in front.json and finds a front as good as the CPU run of the
+/// same seed: the float32 evaluations change the swarm's path, so the fronts differ in detail,
+/// but their normalised hypervolumes agree within 0.5 % (measured on lavapipe: equal to
+/// 6 digits, 1.040976).
+fn plan_on_the_gpu_matches_the_cpu_hypervolume(_: &Arc<GpuContext>) {
+    let (gdir, cdir) = (temp_dir("plan-gpu"), temp_dir("plan-cpu"));
+    let (gpu, cpu) = (small_plan("gpu", &gdir), small_plan("cpu", &cdir));
+    let backend = gpu["backend"].as_str().expect("backend");
+    assert!(!backend.starts_with("cpu"), "{backend}");
+    let choice = gpu["backend_choice"].as_str().expect("backend_choice");
+    assert!(choice.contains("--backend gpu"), "{choice}");
+    let (hg, hc) = (
+        quality::front_file_hypervolume(&gpu),
+        quality::front_file_hypervolume(&cpu),
+    );
+    eprintln!("plan 20 x 5, seed 3: normalised HV gpu {hg:.6}, cpu {hc:.6}");
+    assert!(hc > 0.1, "the CPU run found a front: HV {hc}");
+    assert!(
+        (hg - hc).abs() <= 0.005 * hc,
+        "normalised HV gpu {hg} vs cpu {hc}"
+    );
+    for d in [gdir, cdir] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// `Auto` runs the CPU on a software adapter (and says so), the GPU on a hardware one;
+/// `Gpu` takes any adapter. A problem beyond the shaders' maxima is an error for `Gpu` that
+/// names the limit, and the CPU with the reason for `Auto`.
+fn auto_takes_the_gpu_only_for_a_hardware_adapter(ctx: &Arc<GpuContext>) {
+    let problem = Scenario::paper().problem().expect("paper problem");
+    let auto = select_backend(BackendKind::Auto, &problem).expect("auto never fails");
+    if ctx.is_software() {
+        assert!(!auto.on_gpu, "{}", auto.reason);
+        assert!(
+            auto.reason.starts_with("backend: cpu (auto: ")
+                && auto.reason.contains("only a software adapter"),
+            "{}",
+            auto.reason
+        );
+    } else {
+        assert!(auto.on_gpu, "{}", auto.reason);
+        assert!(
+            auto.reason.contains("auto: a GPU adapter"),
+            "{}",
+            auto.reason
+        );
+    }
+    let gpu = select_backend(BackendKind::Gpu, &problem).expect("--backend gpu");
+    assert!(
+        gpu.on_gpu && gpu.reason.contains("--backend gpu"),
+        "{}",
+        gpu.reason
+    );
+
+    let rows: Vec<Vec<f64>> = problem
+        .via()
+        .chunks(problem.n_joints())
+        .map(<[f64]>::to_vec)
+        .collect();
+    let too_many = problem
+        .with_via(
+            (0..=MAX_VIA)
+                .map(|i| rows[i % rows.len()].clone())
+                .collect(),
+        )
+        .expect("a CPU problem of 33 via points");
+    let err = select_backend(BackendKind::Gpu, &too_many)
+        .err()
+        .expect("33 via points on the GPU");
+    assert!(err.to_string().contains(&MAX_VIA.to_string()), "{err}");
+    let auto = select_backend(BackendKind::Auto, &too_many).expect("auto never fails");
+    assert!(!auto.on_gpu, "{}", auto.reason);
+    assert!(
+        auto.reason.starts_with("backend: cpu (auto: "),
+        "{}",
+        auto.reason
+    );
+    if !ctx.is_software() {
+        assert!(
+            auto.reason.contains(&MAX_VIA.to_string()),
+            "{}",
+            auto.reason
+        );
+    }
+}
