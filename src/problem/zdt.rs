@@ -56,7 +56,8 @@ pub struct Zdt {
     upper: Vec<f64>,
 }
 
-/// Smallest `f1` on ZDT6's front (where `sin⁶(6π x1)` first reaches 1).
+/// Smallest `f1` on ZDT6's front: the minimum of `1 - exp(-4 x1) sin⁶(6π x1)`, at
+/// `x1 ≈ 0.08146`, just before `sin⁶` reaches 1.
 const ZDT6_F1_MIN: f64 = 0.280_775_319_1;
 
 impl Zdt {
@@ -232,16 +233,78 @@ mod tests {
         assert!((f[0] - f1).abs() < 1e-12 && (f[1] - (1.0 - f1 * f1)).abs() < 1e-12);
     }
 
+    /// ZDT6's `f1` at `x1` (the tail does not enter it).
+    fn zdt6_f1(x1: f64) -> f64 {
+        let p = Zdt::new(ZdtKind::Zdt6);
+        let mut x = vec![0.0; p.n_vars()];
+        x[0] = x1;
+        eval(&p, &x)[0]
+    }
+
+    /// `x1` with `f1(x1) = f1` on ZDT6: `f1` falls monotonically from 1 at `x1 = 0` to its
+    /// minimum near 0.0815 (found by a ternary search), and the bisection runs on that stretch.
+    fn zdt6_x1(f1: f64) -> f64 {
+        let (mut lo, mut hi) = (0.07, 0.09);
+        for _ in 0..200 {
+            let (a, b) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+            if zdt6_f1(a) < zdt6_f1(b) {
+                hi = b
+            } else {
+                lo = a
+            }
+        }
+        let (mut lo, mut hi) = (0.0, hi);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if zdt6_f1(mid) > f1 {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     #[test]
     fn true_fronts_are_on_g_equals_one() {
         for kind in ZdtKind::ALL {
             let p = Zdt::new(kind);
             let front = p.true_front(200);
             assert!(front.len() / 2 >= 150, "{kind:?}: {}", front.len() / 2);
+            // Each point is what the problem evaluates at a decision vector on g = 1: the
+            // tail x2.. = 0 (for ZDT4 too: 1 + 10 (n-1) + Σ (0 - 10 cos 0) = 1) and x1 giving
+            // its f1. A tail off zero (g > 1) gives a larger f2 at the same f1.
             for pt in front.chunks(2) {
-                assert!((pt[1] - p.front_f2(pt[0])).abs() < 1e-15);
+                let mut x = vec![0.0; p.n_vars()];
+                x[0] = if kind == ZdtKind::Zdt6 {
+                    zdt6_x1(pt[0])
+                } else {
+                    pt[0]
+                };
+                let on = eval(&p, &x);
+                assert!(
+                    (on[0] - pt[0]).abs() < 1e-12 && (on[1] - pt[1]).abs() < 1e-12,
+                    "{kind:?}: {pt:?} vs {on:?}"
+                );
+                x[1] = 0.01;
+                let off = eval(&p, &x);
+                assert!(
+                    off[1] > on[1],
+                    "{kind:?} at f1 = {}: g > 1 is not worse",
+                    pt[0]
+                );
             }
         }
+        // ZDT6's front starts at the smallest f1 any x1 reaches (a scan of 10^5 points).
+        let z6 = Zdt::new(ZdtKind::Zdt6);
+        let scan_min = (0..=100_000)
+            .map(|i| zdt6_f1(i as f64 * 1e-5))
+            .fold(f64::INFINITY, f64::min);
+        let start = z6.true_front(200)[0];
+        assert!(
+            start <= scan_min && scan_min - start < 1e-8,
+            "{start} vs {scan_min}"
+        );
         // ZDT3: five disconnected pieces, the first ends at f1 ≈ 0.0830
         let z3 = Zdt::new(ZdtKind::Zdt3).true_front(1000);
         let gaps = z3
