@@ -37,6 +37,16 @@ fn zdt1_converges_at_small_budget() {
     // a random sample of 5,000 points has IGD ≈ 2; the converged front is within 0.05
     assert!(d < 0.05, "IGD {d}");
     // the history's hypervolume never decreases by much and ends high
+    let hvs: Vec<f64> = r.history.iter().map(|h| h.hypervolume.unwrap()).collect();
+    let worst_drop = hvs
+        .windows(2)
+        .map(|w| (w[0] - w[1]) / w[0])
+        .fold(f64::NEG_INFINITY, f64::max);
+    // measured: at most 2.1e-4 (grid truncation may drop a member that held volume)
+    assert!(
+        worst_drop < 1e-3,
+        "the HV history fell by {worst_drop:e} relative"
+    );
     let hv_end = r.history.last().unwrap().hypervolume.unwrap();
     let hv_exact = hypervolume(&objectives(&r), &r.hv_reference).unwrap();
     assert_eq!(hv_end, hv_exact);
@@ -209,7 +219,14 @@ fn bad_input_is_an_error_not_a_panic() {
     let mut e = CpuEvaluator::new(&p);
     let mut lower = p.lower_bounds().to_vec();
     let upper = p.upper_bounds().to_vec();
-    assert!(m.run(&mut e, &lower[1..], &upper, |_| {}).is_err());
+    let err = m
+        .run(&mut e, &lower[1..], &upper, |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("lower bounds") && err.contains("29 values"),
+        "{err}"
+    );
     lower[3] = 2.0;
     let err = m
         .run(&mut e, &lower, &upper, |_| {})
@@ -220,12 +237,17 @@ fn bad_input_is_an_error_not_a_panic() {
         hv_reference: Some(vec![1.0]),
         ..MopsoConfig::default()
     };
-    assert!(Mopso::new(bad_ref).unwrap().run_problem(&p).is_err());
-    assert!(
-        Mopso::new(MopsoConfig {
-            population: 0,
-            ..MopsoConfig::default()
-        })
-        .is_err()
-    );
+    let err = Mopso::new(bad_ref)
+        .unwrap()
+        .run_problem(&p)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("hv_reference"), "{err}");
+    let err = Mopso::new(MopsoConfig {
+        population: 0,
+        ..MopsoConfig::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("population"), "{err}");
 }
