@@ -1,7 +1,7 @@
 //! Forward kinematics of the paper's Puma560 (Table 1, modified DH): the frame origins at the
 //! first via point of Table 3, and the end frame `0_6T`.
 //!
-//! Check: at q = 0 the upper arm lies along x and the forearm points up, so the wrist centre
+//! Checked (the example fails otherwise): at q = 0 the upper arm lies along x and the forearm points up, so the wrist centre
 //! is at `(a2 + a3, d2 + d3, d4) = (0.4115, 0.1501, 0.4331)` m; the rotation is orthonormal.
 //!
 //! Run: `cargo run --release --example 01_forward_kinematics`
@@ -22,6 +22,13 @@ fn main() {
         l[1].d + l[2].d,
         l[3].d
     );
+    let wrist = [l[2].a_prev + l[3].a_prev, l[1].d + l[2].d, l[3].d];
+    for (i, w) in wrist.iter().enumerate() {
+        assert!(
+            (zero[(i, 3)] - w).abs() < 1e-12,
+            "wrist centre coordinate {i}"
+        );
+    }
 
     let q = [0.5821, -0.3805, -0.8168, 0.6283, -0.9390, 0.2531];
     println!("\nvia point 1 of Table 3, q = {q:?} rad");
@@ -51,5 +58,9 @@ fn main() {
     println!(
         "  |R^T R - I| = {orth:.1e}, det R = {:.12}",
         rot.determinant()
+    );
+    assert!(
+        orth < 1e-12 && (rot.determinant() - 1.0).abs() < 1e-12,
+        "R is a rotation"
     );
 }

@@ -1,6 +1,8 @@
 //! Evaluates a random swarm of the paper's trajectory problem on the GPU backend and prints the
 //! adapter, the set-up times, the time per generation and the first rows next to the float64
-//! CPU evaluation of the same particles.
+//! CPU evaluation of the same particles. Checked (the example fails otherwise): every particle's
+//! objectives are the CPU's within 1e-4 relative and its constraint ratios within 1e-3, the
+//! tolerances of `tests/gpu_parity.rs`.
 //!
 //! `cargo run --release --example 05_gpu_batch -- [particles]` (default 1000)
 
@@ -49,6 +51,23 @@ fn main() -> trajswarm::Result<()> {
     }
     let mut cpu = Evaluations::default();
     CpuEvaluator::new(&problem).evaluate(&x, &mut cpu)?;
+    for (i, (g, c)) in out.objectives.iter().zip(&cpu.objectives).enumerate() {
+        assert!(
+            (g - c).abs() <= 1e-4 * c.abs(),
+            "particle {}: objective gpu {g} cpu {c}",
+            i / 3
+        );
+    }
+    for (i, (g, c)) in out.constraints.iter().zip(&cpu.constraints).enumerate() {
+        let ratio_error = (g - c).abs() / (c + 1.0).max(1.0);
+        assert!(
+            ratio_error <= 1e-3,
+            "constraint {i}: ratio gpu {} cpu {}",
+            g + 1.0,
+            c + 1.0
+        );
+    }
+    println!("all {n} particles: GPU within 1e-4 (objectives) and 1e-3 (ratios) of the CPU");
     for i in 0..n.min(3) {
         println!(
             "particle {i}: S gpu {:.6?}  cpu {:.6?}",

@@ -1,9 +1,10 @@
 //! A custom robot from a TOML file (`examples/robots/arm3.toml`, a 3-joint elbow arm): its
 //! forward kinematics, its gravity torques, and a trajectory through three via points.
 //!
-//! Check: stretched out horizontally (q = [0, 0, 0]) the end frame is 0.4 m out at the shoulder
+//! Checked (the example fails otherwise): stretched out horizontally (q = [0, 0, 0]) the end frame is 0.4 m out at the shoulder
 //! height 0.3 m; the gravity torque on the shoulder is the weight of the upper arm and forearm
-//! times their lever arms: 9.81·(3.0·0.2 + 1.5·(0.4 + 0.175)) = 14.35 N·m (sign by the axis).
+//! times their lever arms: 9.81·(3.0·0.2 + 1.5·(0.4 + 0.175)) = 14.35 N·m (sign by the axis),
+//! on the elbow 9.81·1.5·0.175 = 2.575 N·m; the trajectory is feasible.
 //!
 //! Run: `cargo run --release --example 06_custom_robot_toml`
 
@@ -26,6 +27,9 @@ fn main() -> trajswarm::Result<()> {
         t[(1, 3)],
         t[(2, 3)]
     );
+    for (i, want) in [0.4, 0.0, 0.3].iter().enumerate() {
+        assert!((t[(i, 3)] - want).abs() < 1e-12, "end frame coordinate {i}");
+    }
     let mut ws = RneWorkspace::new(&robot);
     let mut tau = vec![0.0; 3];
     gravity_torque(&robot, &mut ws, &[0.0; 3], &mut tau);
@@ -36,6 +40,18 @@ fn main() -> trajswarm::Result<()> {
         tau[2],
         9.81 * (3.0 * 0.2 + 1.5 * (0.4 + 0.175))
     );
+    let by_hand = [
+        0.0,
+        9.81 * (3.0 * 0.2 + 1.5 * (0.4 + 0.175)),
+        9.81 * 1.5 * 0.175,
+    ];
+    for (j, want) in by_hand.iter().enumerate() {
+        assert!(
+            (tau[j].abs() - want).abs() < 1e-9,
+            "gravity torque {j}: {} vs {want}",
+            tau[j]
+        );
+    }
 
     let via = vec![
         vec![0.0, -0.5, 1.0],
@@ -51,6 +67,7 @@ fn main() -> trajswarm::Result<()> {
         "trajectory dt = [1.5, 2.0] s: S1 = {s1:.3} s, S2 = {s2:.4} rad/s², S3 = {s3:.4} rad/s³, feasible: {}",
         d.feasible
     );
+    assert!(d.feasible, "the trajectory is feasible");
     println!(
         "peak torque ratios: {:?}",
         d.ratios[3]
