@@ -66,8 +66,11 @@ use crate::indicators::hypervolume;
 /// the module docs). The unit is the product of the objectives' units. Errors on a non-finite
 /// value, a wrong length or `k` outside 2..=3.
 pub fn contributions(front: &[f64], k: usize, reference: &[f64]) -> Result<Vec<f64>> {
-    let mut live = Live::new(front, k, reference)?;
-    (0..front.len() / k).map(|i| live.contribution(i)).collect()
+    check(front, k, reference)?;
+    match k {
+        2 => all_contributions(&mut Live::<2>::new(front, reference)),
+        _ => all_contributions(&mut Live::<3>::new(front, reference)),
+    }
 }
 
 /// Indices (ascending) of the `keep` points of `front` (`n × k`, `k = 2` or `3`) left by
@@ -81,18 +84,62 @@ pub fn select_by_contribution(
     reference: &[f64],
     keep: usize,
 ) -> Result<Vec<usize>> {
-    let mut live = Live::new(front, k, reference)?;
+    check(front, k, reference)?;
     let n = front.len() / k;
     if keep >= n {
         return Ok((0..n).collect());
     }
-    let mut extreme = vec![false; n];
-    for j in 0..k {
-        extreme[extreme_of(front, k, j)] = true;
+    let extremes: Vec<usize> = (0..k).map(|j| extreme_of(front, k, j)).collect();
+    match k {
+        2 => greedy(&mut Live::<2>::new(front, reference), &extremes, keep),
+        _ => greedy(&mut Live::<3>::new(front, reference), &extremes, keep),
     }
+}
+
+fn check(front: &[f64], k: usize, reference: &[f64]) -> Result<()> {
+    if !(2..=3).contains(&k) {
+        return Err(Error::invalid(
+            "objectives",
+            format!("hypervolume contributions need 2 or 3 objectives, not {k}"),
+        ));
+    }
+    if reference.len() != k {
+        return Err(Error::invalid(
+            "reference",
+            format!("{} values for {k} objectives", reference.len()),
+        ));
+    }
+    if front.len() % k != 0 {
+        return Err(Error::invalid(
+            "front",
+            format!("{} values is not a multiple of {k} objectives", front.len()),
+        ));
+    }
+    if let Some(i) = front.iter().position(|v| !v.is_finite()) {
+        return Err(Error::invalid("front", format!("value {i} is not finite")));
+    }
+    if let Some(i) = reference.iter().position(|v| !v.is_finite()) {
+        return Err(Error::invalid(format!("reference[{i}]"), "not finite"));
+    }
+    Ok(())
+}
+
+fn all_contributions<const K: usize>(live: &mut Live<K>) -> Result<Vec<f64>> {
+    (0..live.points.len())
+        .map(|i| live.contribution(i))
+        .collect()
+}
+
+/// The lazy greedy removal (module docs); `extremes` are removed last.
+fn greedy<const K: usize>(
+    live: &mut Live<K>,
+    extremes: &[usize],
+    keep: usize,
+) -> Result<Vec<usize>> {
+    let n = live.points.len();
     let mut kept = vec![true; n];
     let mut heap = BinaryHeap::with_capacity(n);
-    for i in (0..n).filter(|&i| !extreme[i]) {
+    for i in (0..n).filter(|i| !extremes.contains(i)) {
         heap.push(Reverse(Entry::new(live.contribution(i)?, i, 0)));
     }
     let (mut left, mut removals) = (n, 0);
@@ -180,64 +227,55 @@ impl Ord for Entry {
     }
 }
 
-/// The live points of a set, sorted once per objective, with the buffers of one contribution.
-struct Live<'a> {
-    f: &'a [f64],
-    k: usize,
-    reference: &'a [f64],
+/// A point in one of the sorted orders: its objectives (packed, so that a scan reads memory in
+/// sequence) and its index.
+#[derive(Clone, Copy, Debug)]
+struct Slot<const K: usize> {
+    f: [f64; K],
+    index: usize,
+}
+
+/// The live points of a set of `K`-objective points, sorted once per objective, with the
+/// buffers of one contribution.
+struct Live<const K: usize> {
+    points: Vec<[f64; K]>,
+    reference: [f64; K],
     /// Inside the reference box and not removed.
     alive: Vec<bool>,
     /// Per objective: the points inside the reference box by (value, index); removed points
     /// stay until compaction.
-    orders: Vec<Vec<usize>>,
+    orders: [Vec<Slot<K>>; K],
     dead: usize,
     /// May be weakly dominated by another point (only these need a witness).
     shadowed: Vec<bool>,
     witness: Vec<Option<usize>>,
-    upper: Vec<f64>,
-    candidates: Vec<usize>,
     corners: Vec<f64>,
 }
 
-impl<'a> Live<'a> {
-    fn new(f: &'a [f64], k: usize, reference: &'a [f64]) -> Result<Self> {
-        if !(2..=3).contains(&k) {
-            return Err(Error::invalid(
-                "objectives",
-                format!("hypervolume contributions need 2 or 3 objectives, not {k}"),
-            ));
-        }
-        if reference.len() != k {
-            return Err(Error::invalid(
-                "reference",
-                format!("{} values for {k} objectives", reference.len()),
-            ));
-        }
-        if f.len() % k != 0 {
-            return Err(Error::invalid(
-                "front",
-                format!("{} values is not a multiple of {k} objectives", f.len()),
-            ));
-        }
-        if let Some(i) = f.iter().chain(reference).position(|v| !v.is_finite()) {
-            return Err(Error::invalid(
-                "front",
-                format!("value {i} (front, then reference) is not finite"),
-            ));
-        }
-        let n = f.len() / k;
-        let row = |i: usize| &f[i * k..(i + 1) * k];
-        let alive: Vec<bool> = (0..n)
-            .map(|i| row(i).iter().zip(reference).all(|(a, r)| a < r))
+impl<const K: usize> Live<K> {
+    /// The set `f` (`n × K`, finite) with reference point `reference` (finite).
+    fn new(f: &[f64], reference: &[f64]) -> Self {
+        let points: Vec<[f64; K]> = f
+            .chunks_exact(K)
+            .map(|p| p.try_into().expect("K values"))
             .collect();
-        let inside: Vec<usize> = (0..n).filter(|&i| alive[i]).collect();
-        let orders = (0..k)
-            .map(|j| {
-                let mut o = inside.clone();
-                o.sort_unstable_by(|&a, &b| row(a)[j].total_cmp(&row(b)[j]).then(a.cmp(&b)));
-                o
+        let reference: [f64; K] = reference.try_into().expect("K values");
+        let alive: Vec<bool> = points
+            .iter()
+            .map(|p| p.iter().zip(&reference).all(|(a, r)| a < r))
+            .collect();
+        let inside: Vec<Slot<K>> = (0..points.len())
+            .filter(|&i| alive[i])
+            .map(|i| Slot {
+                f: points[i],
+                index: i,
             })
             .collect();
+        let orders = std::array::from_fn(|j| {
+            let mut o = inside.clone();
+            o.sort_unstable_by(|a, b| a.f[j].total_cmp(&b.f[j]).then(a.index.cmp(&b.index)));
+            o
+        });
         // weakly dominated by another point: not among the non-dominated first copies, or one
         // of several equal points
         let violations: Vec<f64> = alive
@@ -245,36 +283,29 @@ impl<'a> Live<'a> {
             .map(|&a| if a { 0.0 } else { f64::INFINITY })
             .collect();
         let mut front = Vec::new();
-        NonDominated::default().filter(f, &violations, k, &mut front);
+        NonDominated::default().filter(f, &violations, K, &mut front);
         let mut shadowed = alive.clone();
         for &i in &front {
             shadowed[i] = false;
         }
         let mut sorted = inside;
-        sorted.sort_unstable_by(|&a, &b| lexicographic(row(a), row(b)));
+        sorted.sort_unstable_by(|a, b| lexicographic(&a.f, &b.f));
         for w in sorted.windows(2) {
-            if row(w[0]) == row(w[1]) {
-                shadowed[w[0]] = true;
-                shadowed[w[1]] = true;
+            if w[0].f == w[1].f {
+                shadowed[w[0].index] = true;
+                shadowed[w[1].index] = true;
             }
         }
-        Ok(Self {
-            f,
-            k,
+        Self {
+            witness: vec![None; points.len()],
+            points,
             reference,
             alive,
             orders,
             dead: 0,
             shadowed,
-            witness: vec![None; n],
-            upper: Vec::with_capacity(k),
-            candidates: Vec::new(),
             corners: Vec::new(),
-        })
-    }
-
-    fn row(&self, i: usize) -> &'a [f64] {
-        &self.f[i * self.k..(i + 1) * self.k]
+        }
     }
 
     /// Removes point `i` from the live set.
@@ -287,7 +318,7 @@ impl<'a> Live<'a> {
         if 2 * self.dead > self.orders[0].len() {
             let alive = &self.alive;
             for order in &mut self.orders {
-                order.retain(|&q| alive[q]);
+                order.retain(|s| alive[s.index]);
             }
             self.dead = 0;
         }
@@ -303,60 +334,64 @@ impl<'a> Live<'a> {
         {
             return true;
         }
-        let (k, pp) = (self.k, self.row(p));
+        let pp = self.points[p];
         let order = &self.orders[0];
-        let end = order.partition_point(|&q| self.f[q * k] <= pp[0]);
+        let end = order.partition_point(|s| s.f[0] <= pp[0]);
         let found = order[..end]
             .iter()
-            .copied()
-            .find(|&q| q != p && self.alive[q] && self.row(q).iter().zip(pp).all(|(a, b)| a <= b));
+            .find(|s| {
+                s.index != p && self.alive[s.index] && s.f.iter().zip(&pp).all(|(a, b)| a <= b)
+            })
+            .map(|s| s.index);
         self.witness[p] = found;
         // removals never make a point dominated again
         self.shadowed[p] = found.is_some();
         found.is_some()
     }
 
-    /// The contribution of point `i` among the live points (0 for a removed point).
+    /// The contribution of point `p` among the live points (0 for a removed point).
     fn contribution(&mut self, p: usize) -> Result<f64> {
         if !self.alive[p] || self.is_shadowed(p) {
             return Ok(0.0);
         }
-        let (k, pp) = (self.k, self.row(p));
-        self.upper.clear();
-        self.upper.extend_from_slice(self.reference);
-        self.candidates.clear();
-        for j in 0..k {
+        let pp = self.points[p];
+        // the bounds u_j and the slabs (p_j, u_j) of the sorted orders
+        let mut upper = self.reference;
+        let mut slabs = [(0, 0); K];
+        for j in 0..K {
             let order = &self.orders[j];
-            let start = order.partition_point(|&q| self.f[q * k + j] <= pp[j]);
-            for &q in &order[start..] {
-                if !self.alive[q] {
-                    continue;
-                }
-                let qq = self.row(q);
-                let below = |i: usize| qq[i] <= pp[i];
-                if (0..j).all(below) {
-                    if (j + 1..k).all(below) {
-                        // J(q) = {j}: the slab above q_j is covered
-                        self.upper[j] = qq[j];
-                        break;
-                    }
-                    // j is the first objective of J(q), |J(q)| >= 2
-                    self.candidates.push(q);
+            let start = order.partition_point(|s| s.f[j] <= pp[j]);
+            let mut end = order.len();
+            for (at, s) in order[start..].iter().enumerate() {
+                // J(q) = {j}: the slab above q_j is covered (`&`, not `&&`: one branch per
+                // point, rarely taken)
+                let below = (0..K).fold(true, |all, i| all & (i == j || s.f[i] <= pp[i]));
+                if below && self.alive[s.index] {
+                    upper[j] = s.f[j];
+                    end = start + at;
+                    break;
                 }
             }
+            slabs[j] = (start, end);
         }
+        // the corners with j first in J(q), |J(q)| >= 2, strictly inside [p, u)
         self.corners.clear();
-        for &q in &self.candidates {
-            let qq = self.row(q);
-            if (0..k).all(|i| qq[i].max(pp[i]) < self.upper[i]) {
-                self.corners.extend((0..k).map(|i| qq[i].max(pp[i])));
+        for (j, &(start, end)) in slabs.iter().enumerate().take(K - 1) {
+            for s in &self.orders[j][start..end] {
+                let corner: [f64; K] = std::array::from_fn(|i| s.f[i].max(pp[i]));
+                let inside = (0..K).fold(true, |all, i| {
+                    all & (i >= j || s.f[i] <= pp[i]) & (corner[i] < upper[i])
+                });
+                if inside && self.alive[s.index] {
+                    self.corners.extend_from_slice(&corner);
+                }
             }
         }
-        let cube: f64 = (0..k).map(|i| self.upper[i] - pp[i]).product();
+        let cube: f64 = (0..K).map(|i| upper[i] - pp[i]).product();
         let covered = if self.corners.is_empty() {
             0.0
         } else {
-            hypervolume(&self.corners, &self.upper)?
+            hypervolume(&self.corners, &upper)?
         };
         Ok((cube - covered).max(0.0))
     }
