@@ -2,24 +2,37 @@
 //!
 //! Every iteration *every* particle's new position is offered ([`Archive::update`]), not only
 //! the particles that were non-dominated at some earlier point. The update:
-//! 1. filters the swarm's own constraint-non-dominated set ([`NonDominated`], `O(N log N)` for
-//!    2 or 3 objectives with `N` particles);
-//! 2. merges it with the current members and filters the union again (`O((A + F) log(A + F))`
-//!    for `A` members and a swarm front of `F`); a candidate equal in every objective to a
-//!    member, or to another candidate, is a duplicate and dropped (the member is kept);
-//! 3. if more than `cap` remain, deletes the excess one at a time: the improved variant by
-//!    eq. 53-54 roulette over the adaptive grid of the merged set (a crowded cell first, then a
-//!    uniform member of it; `O(excess · cells)`), the traditional variant uniformly at random.
+//! 1. screens a large batch (4,096 or more offers, 2 or 3 objectives): a
+//!    [`DominanceScreen`] over the feasible members and the front of a strided sample of
+//!    4,096 offers discards every offer that it proves strictly dominated, and every
+//!    infeasible offer once a feasible solution is known, in `O(1)` each. A discarded offer
+//!    could not have survived steps 2-3 and dominates nothing that a survivor does not, so the
+//!    result is exactly that of filtering every offer;
+//! 2. filters the remaining offers' own constraint-non-dominated set ([`NonDominated`],
+//!    `O(N log N)` for 2 or 3 objectives with `N` offers);
+//! 3. merges it with the current members and filters the union again (`O((A + F) log(A + F))`
+//!    for `A` members and an offered front of `F`); an offer equal in every objective to a
+//!    member, or to another offer, is a duplicate and dropped (the member is kept). Only the
+//!    objectives take part; decision vectors and constraint values are copied once, for the
+//!    survivors;
+//! 4. if more than `cap` remain, deletes the excess ([`Truncation`]): by eq. 53-54 roulette
+//!    over the adaptive grid of the merged set (a crowded cell first, then a uniform member of
+//!    it; `O(excess · cells)`, the paper's improved variant), uniformly at random (traditional),
+//!    or one at a time by least crowding distance ([`CrowdingPruner`], deterministic,
+//!    `O(k n log n)`), which keeps the extremes and thins a large archive evenly.
 //!
 //! The members are therefore always mutually constraint-non-dominated, distinct in objective
-//! space and at most `cap`. Once a feasible solution has been offered the archive holds only
-//! feasible ones (a feasible solution constraint-dominates every infeasible one). All buffers
-//! are reused between updates.
+//! space and at most `cap`, in lexicographic order of their objectives. Once a feasible
+//! solution has been offered the archive holds only feasible ones (a feasible solution
+//! constraint-dominates every infeasible one). All buffers are reused between updates.
 
 use super::grid::Grid;
 use super::rng::SwarmRng;
 use super::roulette::DeletionWheel;
-use crate::pareto::NonDominated;
+use crate::pareto::{CrowdingPruner, DominanceScreen, NonDominated};
+
+/// Batches of at least this many offers are screened (step 1 of the update).
+const SCREEN_MIN: usize = 4096;
 
 /// How the archive deletes members above its cap.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,6 +48,9 @@ pub enum Truncation {
     },
     /// Uniformly random members (traditional MOPSO).
     Random,
+    /// The least crowding distance, one member at a time ([`CrowdingPruner`]); draws nothing.
+    /// For a large archive that keeps every non-dominated solution up to a large cap.
+    Crowding,
 }
 
 /// Members stored row-major: decision vectors, objectives, constraint values, violations.
@@ -78,15 +94,29 @@ pub struct Archive {
     n_cons: usize,
     cap: usize,
     members: Rows,
-    pool: Rows,
+    /// The next members, built from `members` and the offers.
+    next: Rows,
     nd: NonDominated,
+    screen: DominanceScreen,
+    /// Offers that passed the screen (indices into the batch).
+    open: Vec<usize>,
+    /// Objectives and violations of the open offers, then of the screen's reference set.
+    open_f: Vec<f64>,
+    open_v: Vec<f64>,
+    /// The open offers' own front (indices into `open`, or into the batch when unscreened).
     front: Vec<usize>,
+    /// Objectives and violations of the members, then of the offered front.
+    pool_f: Vec<f64>,
+    pool_v: Vec<f64>,
+    /// Batch index of every pool entry after the members.
+    pool_source: Vec<usize>,
     survivors: Vec<usize>,
     alive: Vec<bool>,
-    open: Vec<usize>,
+    deletable: Vec<usize>,
     selected_f: Vec<f64>,
     grid: Grid,
     wheel: DeletionWheel,
+    pruner: CrowdingPruner,
 }
 
 impl Archive {
@@ -99,15 +129,23 @@ impl Archive {
             n_cons,
             cap: cap.max(1),
             members: Rows::default(),
-            pool: Rows::default(),
+            next: Rows::default(),
             nd: NonDominated::default(),
+            screen: DominanceScreen::default(),
+            open: Vec::new(),
+            open_f: Vec::new(),
+            open_v: Vec::new(),
             front: Vec::new(),
+            pool_f: Vec::new(),
+            pool_v: Vec::new(),
+            pool_source: Vec::new(),
             survivors: Vec::new(),
             alive: Vec::new(),
-            open: Vec::new(),
+            deletable: Vec::new(),
             selected_f: Vec::new(),
             grid: Grid::default(),
             wheel: DeletionWheel::default(),
+            pruner: CrowdingPruner::default(),
         }
     }
 
@@ -153,7 +191,7 @@ impl Archive {
 
     /// Offers `n` solutions (`x`: `n × n_vars`, `f`: `n × k`, `g`: `n × n_cons`, total
     /// violations `v`: `n`) and keeps the non-dominated ones, at most `cap` (see the module
-    /// docs for the steps and their cost). Truncation draws from `rng`.
+    /// docs for the steps and their cost). Truncation draws from `rng` (not `Crowding`).
     pub fn update(
         &mut self,
         x: &[f64],
@@ -163,46 +201,113 @@ impl Archive {
         truncation: Truncation,
         rng: &mut SwarmRng,
     ) {
-        let dims = (self.n_vars, self.k, self.n_cons);
-        self.nd.filter(f, v, self.k, &mut self.front);
-        self.pool.clear();
-        for i in 0..self.len() {
-            let m = &self.members;
-            self.pool.push_from(dims, &m.x, &m.f, &m.g, &m.v, i);
+        let k = self.k;
+        let screened = self.screen(f, v);
+        // the offered front, as batch indices in `pool_source`
+        self.pool_source.clear();
+        if screened {
+            self.open_f.clear();
+            self.open_v.clear();
+            for &i in &self.open {
+                self.open_f.extend_from_slice(&f[i * k..(i + 1) * k]);
+                self.open_v.push(v[i]);
+            }
+            self.nd
+                .filter(&self.open_f, &self.open_v, k, &mut self.front);
+            self.pool_source
+                .extend(self.front.iter().map(|&j| self.open[j]));
+        } else {
+            self.nd.filter(f, v, k, &mut self.front);
+            self.pool_source.extend_from_slice(&self.front);
         }
-        for &i in &self.front {
-            self.pool.push_from(dims, x, f, g, v, i);
+        self.pool_f.clear();
+        self.pool_f.extend_from_slice(&self.members.f);
+        self.pool_v.clear();
+        self.pool_v.extend_from_slice(&self.members.v);
+        for &i in &self.pool_source {
+            self.pool_f.extend_from_slice(&f[i * k..(i + 1) * k]);
+            self.pool_v.push(v[i]);
         }
         self.nd
-            .filter(&self.pool.f, &self.pool.v, self.k, &mut self.survivors);
+            .filter(&self.pool_f, &self.pool_v, k, &mut self.survivors);
         if self.survivors.len() > self.cap {
             self.truncate(truncation, rng);
         }
-        self.members.clear();
-        for &i in &self.survivors {
-            let p = &self.pool;
-            self.members.push_from(dims, &p.x, &p.f, &p.g, &p.v, i);
+        let dims = (self.n_vars, k, self.n_cons);
+        let held = self.len();
+        self.next.clear();
+        for &s in &self.survivors {
+            if s < held {
+                let m = &self.members;
+                self.next.push_from(dims, &m.x, &m.f, &m.g, &m.v, s);
+            } else {
+                self.next
+                    .push_from(dims, x, f, g, v, self.pool_source[s - held]);
+            }
         }
+        std::mem::swap(&mut self.members, &mut self.next);
+    }
+
+    /// Step 1 of the update: fills `open` with the offers that pass the screen; `false` when
+    /// the batch is not screened (small, or more than 3 objectives, or nothing feasible known).
+    fn screen(&mut self, f: &[f64], v: &[f64]) -> bool {
+        let (k, n) = (self.k, v.len());
+        if n < SCREEN_MIN || !(2..=3).contains(&k) {
+            return false;
+        }
+        // reference set: the feasible members and the feasible front of a strided sample
+        self.open_f.clear();
+        self.open_v.clear();
+        let stride = n / SCREEN_MIN;
+        for i in (0..n).step_by(stride) {
+            if v[i] == 0.0 {
+                self.open_f.extend_from_slice(&f[i * k..(i + 1) * k]);
+                self.open_v.push(0.0);
+            }
+        }
+        self.nd
+            .filter(&self.open_f, &self.open_v, k, &mut self.front);
+        self.selected_f.clear();
+        for &j in &self.front {
+            self.selected_f
+                .extend_from_slice(&self.open_f[j * k..(j + 1) * k]);
+        }
+        let m = &self.members;
+        for i in (0..m.v.len()).filter(|&i| m.v[i] == 0.0) {
+            self.selected_f.extend_from_slice(&m.f[i * k..(i + 1) * k]);
+        }
+        if self.selected_f.is_empty() {
+            return false;
+        }
+        self.screen.build(&self.selected_f, k);
+        self.open.clear();
+        self.open.extend(
+            (0..n).filter(|&i| v[i] == 0.0 && !self.screen.dominated(&f[i * k..(i + 1) * k])),
+        );
+        true
     }
 
     /// Deletes `survivors.len() - cap` of the survivors.
     fn truncate(&mut self, truncation: Truncation, rng: &mut SwarmRng) {
         let n = self.survivors.len();
         let excess = n - self.cap;
+        let k = self.k;
         self.alive.clear();
         self.alive.resize(n, true);
+        if matches!(truncation, Truncation::Grid { .. } | Truncation::Crowding) {
+            self.selected_f.clear();
+            for &i in &self.survivors {
+                self.selected_f
+                    .extend_from_slice(&self.pool_f[i * k..(i + 1) * k]);
+            }
+        }
         match truncation {
             Truncation::Grid {
                 divisions,
                 alpha,
                 sigma,
             } => {
-                self.selected_f.clear();
-                for &i in &self.survivors {
-                    self.selected_f
-                        .extend_from_slice(&self.pool.f[i * self.k..(i + 1) * self.k]);
-                }
-                self.grid.build(&self.selected_f, self.k, divisions, alpha);
+                self.grid.build(&self.selected_f, k, divisions, alpha);
                 self.wheel.reset(self.grid.counts(), sigma);
                 for _ in 0..excess {
                     // eq. 53-54: a cell by roulette, then a uniform member of it
@@ -217,13 +322,17 @@ impl Archive {
                 }
             }
             Truncation::Random => {
-                self.open.clear();
-                self.open.extend(0..n);
+                self.deletable.clear();
+                self.deletable.extend(0..n);
                 for _ in 0..excess {
-                    let j = rng.index(self.open.len());
-                    let s = self.open.swap_remove(j);
+                    let j = rng.index(self.deletable.len());
+                    let s = self.deletable.swap_remove(j);
                     self.alive[s] = false;
                 }
+            }
+            Truncation::Crowding => {
+                let kept = self.pruner.prune(&self.selected_f, k, self.cap);
+                self.alive.copy_from_slice(kept);
             }
         }
         let alive = &self.alive;
@@ -290,6 +399,8 @@ mod tests {
                 },
             ),
             (3, Truncation::Random),
+            (2, Truncation::Crowding),
+            (3, Truncation::Crowding),
             (
                 4,
                 Truncation::Grid {
@@ -376,6 +487,89 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The constraint-non-dominated distinct rows of `rows` by the O(n²) definition: a row is
+    /// kept iff nothing constraint-dominates it and no earlier row has its objectives and
+    /// violation.
+    fn brute_front(rows: &[(Vec<f64>, f64)]) -> Vec<usize> {
+        (0..rows.len())
+            .filter(|&i| {
+                let (fi, vi) = (&rows[i].0, rows[i].1);
+                fi.iter().all(|x| x.is_finite())
+                    && rows.iter().enumerate().all(|(j, (fj, vj))| {
+                        !constrained_dominates(fj, *vj, fi, vi) && !(j < i && fj == fi && *vj == vi)
+                    })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn large_batches_are_screened_exactly() {
+        // batches above SCREEN_MIN: near-simplex points, some far behind the front, some
+        // infeasible, coarse so that duplicates occur; no cap is reached
+        let mut rng = SwarmRng::new(12);
+        for k in [2, 3] {
+            let mut a = Archive::new(1, k, 1, 1_000_000);
+            // every row offered so far (objectives, violation), indexed by its x
+            let mut offered: Vec<(Vec<f64>, f64)> = Vec::new();
+            for batch in 0..3 {
+                // the members so far, then this batch: the brute force's input
+                let mut ids: Vec<usize> = (0..a.len()).map(|i| a.position(i)[0] as usize).collect();
+                let n = SCREEN_MIN + rng.index(2000);
+                let mut f = Vec::with_capacity(n * k);
+                for _ in 0..n {
+                    let p: Vec<f64> = (0..k).map(|_| rng.unit()).collect();
+                    let lift = if rng.index(4) == 0 { 0.0 } else { rng.unit() };
+                    let s = p.iter().sum::<f64>() / (1.0 + lift);
+                    f.extend(p.iter().map(|x| (x / s * 64.0).round() / 64.0));
+                }
+                let g: Vec<f64> = (0..n)
+                    .map(|_| if rng.index(10) == 0 { 0.5 } else { -1.0 })
+                    .collect();
+                let v: Vec<f64> = g.iter().map(|&gi| violation(&[gi])).collect();
+                let x: Vec<f64> = (0..n).map(|i| (offered.len() + i) as f64).collect();
+                ids.extend(offered.len()..offered.len() + n);
+                offered.extend((0..n).map(|i| (f[i * k..(i + 1) * k].to_vec(), v[i])));
+                a.update(&x, &f, &g, &v, Truncation::Crowding, &mut rng);
+                let rows: Vec<(Vec<f64>, f64)> = ids.iter().map(|&i| offered[i].clone()).collect();
+                let mut want: Vec<usize> = brute_front(&rows).iter().map(|&j| ids[j]).collect();
+                want.sort_unstable();
+                let mut got: Vec<usize> = (0..a.len()).map(|i| a.position(i)[0] as usize).collect();
+                got.sort_unstable();
+                assert_eq!(got, want, "k {k}, batch {batch}");
+                for i in 0..a.len() {
+                    let row = &offered[a.position(i)[0] as usize];
+                    assert_eq!((a.objectives(i), a.violation(i)), (row.0.as_slice(), row.1));
+                    assert_eq!(a.constraints(i), &[-1.0]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn crowding_truncation_keeps_the_extremes_and_spreads() {
+        // as grid_truncation_thins_crowded_cells, by crowding distance: the 10 spread points
+        // and both extremes survive, and the run draws nothing
+        let n = 100;
+        let mut f = Vec::new();
+        for i in 0..n {
+            let t = if i < 90 {
+                0.1 * i as f64 / 90.0
+            } else {
+                0.1 + 0.9 * (i - 89) as f64 / 11.0
+            };
+            f.extend_from_slice(&[t, 1.0 - t]);
+        }
+        let x: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let mut rng = SwarmRng::new(2);
+        let mut a = Archive::new(1, 2, 0, 20);
+        a.update(&x, &f, &[], &vec![0.0; n], Truncation::Crowding, &mut rng);
+        assert_eq!(a.len(), 20);
+        let kept: Vec<usize> = (0..20).map(|i| a.position(i)[0] as usize).collect();
+        assert!(kept.contains(&0) && kept.contains(&99));
+        assert_eq!(kept.iter().filter(|&&i| i >= 90).count(), 10);
+        assert_eq!(rng.unit(), SwarmRng::new(2).unit());
     }
 
     #[test]

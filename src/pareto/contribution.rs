@@ -58,6 +58,7 @@ use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
 
 use super::NonDominated;
+use super::ranked::Entry;
 use crate::error::{Error, Result};
 use crate::indicators::hypervolume;
 
@@ -184,47 +185,6 @@ fn lexicographic(a: &[f64], b: &[f64]) -> Ordering {
         .map(|(x, y)| x.partial_cmp(y).unwrap_or(Ordering::Equal))
         .find(|o| o.is_ne())
         .unwrap_or(Ordering::Equal)
-}
-
-/// A heap entry: a contribution computed after `stamp` removals.
-#[derive(Clone, Copy, Debug)]
-struct Entry {
-    value: f64,
-    index: usize,
-    stamp: usize,
-}
-
-impl Entry {
-    fn new(value: f64, index: usize, stamp: usize) -> Self {
-        Self {
-            value,
-            index,
-            stamp,
-        }
-    }
-}
-
-impl PartialEq for Entry {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-
-impl Eq for Entry {}
-
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Entry {
-    /// Value, then index: the least entry is the least contributor with the lowest index.
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.value
-            .total_cmp(&other.value)
-            .then(self.index.cmp(&other.index))
-    }
 }
 
 /// A point in one of the sorted orders: its objectives (packed, so that a scan reads memory in

@@ -1,16 +1,24 @@
 //! Pareto dominance and the non-dominated subset of a set of objective vectors (all objectives
 //! minimised). Used by the problems (their true fronts), the optimiser (personal bests and the
-//! archive) and the reports; it depends on none of them.
+//! archive) and the reports; it depends on none of them (only on [`crate::indicators`] for the
+//! hypervolume).
 //!
 //! * [`dominance`]: Pareto dominance and Deb's constraint-domination.
 //! * [`nondominated`]: the constraint-non-dominated subset, `O(n log n)` for 2 and 3 objectives.
 //! * [`contribution`]: exact hypervolume contributions (2 and 3 objectives) and the subset chosen
 //!   by removing the least contributor repeatedly.
+//! * [`crowding`]: thinning by crowding distance, one point at a time.
+//! * [`screen`]: a constant-time screen for points strictly dominated by a reference set.
 
 pub mod contribution;
+pub mod crowding;
 pub mod dominance;
 pub mod nondominated;
+mod ranked;
+pub mod screen;
 
 pub use contribution::{contributions, select_by_contribution};
+pub use crowding::CrowdingPruner;
 pub use dominance::{constrained_dominates, dominates, violation, weakly_dominates};
 pub use nondominated::NonDominated;
+pub use screen::DominanceScreen;
