@@ -12,7 +12,16 @@
 //! doubly linked list, so a removal unlinks the point and recomputes at most `2k` distances; the
 //! distances wait in a min-heap whose stale entries are skipped by a per-point version. Cost:
 //! `O(k n log n)` for the sorts and the initial heap, then `O(k log n)` per removed point.
-//! Deterministic: no random draws, and the same input gives the same survivors.
+//!
+//! A large excess (more than an eighth of the points, e.g. 10⁶ offers thinned to a few
+//! thousand) is first removed in rounds: each round computes every distance, walks the
+//! quarter of the points (at most the excess) of least distance in order and removes a point
+//! unless a neighbour of it was removed earlier in the same round. A removed point's distance
+//! is therefore current when it goes, no two neighbours go in one round (no holes wider than
+//! one point), and each round costs one sort, `O(n log n)`; a round removes up to a quarter of
+//! the points, so `O(log(n / keep))` rounds bring the excess to an eighth, and the exact
+//! one-at-a-time removal does the rest. Deterministic: no random draws, and the same input
+//! gives the same survivors.
 //!
 //! ## References
 //! K. Deb, A. Pratap, S. Agarwal, T. Meyarivan, "A fast and elitist multiobjective genetic
@@ -40,6 +49,12 @@ pub struct CrowdingPruner {
     version: Vec<usize>,
     alive: Vec<bool>,
     heap: BinaryHeap<Reverse<Entry>>,
+    /// The batch rounds: every point's current distance, the live points by distance,
+    /// whether a neighbour went in this round, and the points so touched.
+    dist: Vec<f64>,
+    ranked: Vec<Entry>,
+    touched: Vec<bool>,
+    changed: Vec<usize>,
 }
 
 impl CrowdingPruner {
@@ -70,31 +85,32 @@ impl CrowdingPruner {
             let range = f(self.order[n - 1], j) - f(self.order[0], j);
             self.scale.push(if range > 0.0 { 1.0 / range } else { 0.0 });
         }
+        let mut left = n;
+        if 8 * (left - keep) > left {
+            self.dist.clear();
+            for i in 0..n {
+                let d = self.distance(objectives, k, i);
+                self.dist.push(d);
+            }
+        }
+        while 8 * (left - keep) > left {
+            left -= self.round(objectives, k, left - keep);
+        }
         self.version.clear();
         self.version.resize(n, 0);
         self.heap.clear();
-        for i in 0..n {
+        for i in (0..n).filter(|&i| self.alive[i]) {
             let d = self.distance(objectives, k, i);
             self.heap.push(Reverse(Entry::new(d, i, 0)));
         }
-        let mut left = n;
         while left > keep {
             let Reverse(e) = self.heap.pop().expect("more points than keep are alive");
             if e.stamp != self.version[e.index] {
                 continue;
             }
             let i = e.index;
-            self.alive[i] = false;
+            self.unlink(k, i);
             left -= 1;
-            for j in 0..k {
-                let (p, q) = (self.prev[j * n + i], self.next[j * n + i]);
-                if p != NONE {
-                    self.next[j * n + p] = q;
-                }
-                if q != NONE {
-                    self.prev[j * n + q] = p;
-                }
-            }
             for j in 0..k {
                 for m in [self.prev[j * n + i], self.next[j * n + i]] {
                     if m != NONE {
@@ -106,6 +122,64 @@ impl CrowdingPruner {
             }
         }
         &self.alive
+    }
+
+    /// One round of batch removal (module docs) of at most `excess` points; returns how many
+    /// were removed.
+    fn round(&mut self, objectives: &[f64], k: usize, excess: usize) -> usize {
+        let n = self.alive.len();
+        self.ranked.clear();
+        self.ranked.extend(
+            (0..n)
+                .filter(|&i| self.alive[i])
+                .map(|i| Entry::new(self.dist[i], i, 0)),
+        );
+        let walk = excess.min(self.ranked.len() / 4).max(1);
+        self.ranked.select_nth_unstable(walk - 1);
+        self.ranked[..walk].sort_unstable();
+        self.touched.clear();
+        self.touched.resize(n, false);
+        self.changed.clear();
+        let mut removed = 0;
+        for r in 0..walk {
+            let i = self.ranked[r].index;
+            if self.touched[i] {
+                continue;
+            }
+            for j in 0..k {
+                for m in [self.prev[j * n + i], self.next[j * n + i]] {
+                    if m != NONE && !self.touched[m] {
+                        self.touched[m] = true;
+                        self.changed.push(m);
+                    }
+                }
+            }
+            self.unlink(k, i);
+            removed += 1;
+        }
+        // only the removed points' neighbours have new distances
+        for c in 0..self.changed.len() {
+            let m = self.changed[c];
+            if self.alive[m] {
+                self.dist[m] = self.distance(objectives, k, m);
+            }
+        }
+        removed
+    }
+
+    /// Removes live point `i` from every objective's list.
+    fn unlink(&mut self, k: usize, i: usize) {
+        let n = self.alive.len();
+        self.alive[i] = false;
+        for j in 0..k {
+            let (p, q) = (self.prev[j * n + i], self.next[j * n + i]);
+            if p != NONE {
+                self.next[j * n + p] = q;
+            }
+            if q != NONE {
+                self.prev[j * n + q] = p;
+            }
+        }
     }
 
     /// Crowding distance of live point `i`.
@@ -128,7 +202,8 @@ mod tests {
     use super::*;
     use crate::mopso::SwarmRng;
 
-    /// The definition: recompute every distance from scratch after each removal.
+    /// The definition, recomputing every distance and neighbour from scratch: batch rounds
+    /// while the excess is above an eighth, then one point at a time.
     fn brute(f: &[f64], k: usize, keep: usize) -> Vec<bool> {
         let n = f.len() / k;
         let mut alive = vec![true; n];
@@ -140,24 +215,57 @@ mod tests {
                 if hi > lo { 1.0 / (hi - lo) } else { 0.0 }
             })
             .collect();
-        while alive.iter().filter(|&&a| a).count() > keep {
-            let live: Vec<usize> = (0..n).filter(|&i| alive[i]).collect();
+        // the live points in the order of objective j
+        let order = |alive: &[bool], j: usize| -> Vec<usize> {
+            let mut o: Vec<usize> = (0..n).filter(|&i| alive[i]).collect();
+            o.sort_by(|&a, &b| f[a * k + j].total_cmp(&f[b * k + j]).then(a.cmp(&b)));
+            o
+        };
+        let distances = |alive: &[bool]| -> Vec<f64> {
             let mut dist = vec![0.0; n];
             for j in 0..k {
-                let mut o = live.clone();
-                o.sort_by(|&a, &b| f[a * k + j].total_cmp(&f[b * k + j]).then(a.cmp(&b)));
+                let o = order(alive, j);
                 dist[o[0]] = f64::INFINITY;
                 dist[o[o.len() - 1]] = f64::INFINITY;
                 for w in o.windows(3) {
                     dist[w[1]] += (f[w[2] * k + j] - f[w[0] * k + j]) * scale[j];
                 }
             }
-            let worst = live
-                .iter()
-                .copied()
-                .min_by(|&a, &b| dist[a].total_cmp(&dist[b]).then(a.cmp(&b)))
-                .unwrap();
-            alive[worst] = false;
+            dist
+        };
+        let by_distance = |alive: &[bool], dist: &[f64]| -> Vec<usize> {
+            let mut live: Vec<usize> = (0..n).filter(|&i| alive[i]).collect();
+            live.sort_by(|&a, &b| dist[a].total_cmp(&dist[b]).then(a.cmp(&b)));
+            live
+        };
+        let mut left = n;
+        while left > keep {
+            let dist = distances(&alive);
+            let ranked = by_distance(&alive, &dist);
+            if 8 * (left - keep) <= left {
+                alive[ranked[0]] = false;
+                left -= 1;
+                continue;
+            }
+            let walk = (left - keep).min(left / 4).max(1);
+            let mut touched = vec![false; n];
+            for &i in &ranked[..walk] {
+                if touched[i] {
+                    continue;
+                }
+                for j in 0..k {
+                    let o = order(&alive, j);
+                    let at = o.iter().position(|&m| m == i).unwrap();
+                    if at > 0 {
+                        touched[o[at - 1]] = true;
+                    }
+                    if at + 1 < o.len() {
+                        touched[o[at + 1]] = true;
+                    }
+                }
+                alive[i] = false;
+                left -= 1;
+            }
         }
         alive
     }
@@ -168,7 +276,7 @@ mod tests {
         let mut pruner = CrowdingPruner::default();
         for case in 0..200 {
             let k = 2 + case % 3;
-            let n = 1 + rng.index(50);
+            let n = 1 + rng.index(if case % 4 == 0 { 400 } else { 50 });
             // integer values: exact sums, many ties
             let f: Vec<f64> = (0..n * k).map(|_| rng.index(10) as f64).collect();
             let keep = rng.index(n + 1);
