@@ -431,6 +431,7 @@ mod tests {
             member([20.0, 0.1, 0.05], 0.0),
         ];
         let result = RunResult {
+            archive: front.clone(),
             front,
             history: vec![],
             evaluations: 4,

@@ -62,6 +62,9 @@ pub struct PlanArgs {
     /// Total evaluations, swarm plus refinement [default: the scenario's, else 40,000].
     #[arg(long, conflicts_with = "paper")]
     budget: Option<usize>,
+    /// Share of the budget the swarm gets before the refinement, in (0, 1] [default: 0.5].
+    #[arg(long, conflicts_with = "paper")]
+    swarm_share: Option<f64>,
     /// Cap of the large archive the front is chosen from [default: 20 × --archive].
     #[arg(long, conflicts_with = "paper")]
     archive_cap: Option<usize>,
@@ -207,6 +210,9 @@ fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<PlanConfig> {
     }
     if args.budget.is_some() {
         p.budget = args.budget;
+    }
+    if let Some(share) = args.swarm_share {
+        p.swarm_share = share;
     }
     if args.paper {
         p.method = Method::Paper;

@@ -184,9 +184,12 @@ impl MopsoConfig {
         self.archive_cap.unwrap_or(self.archive)
     }
 
-    /// The archive's truncation rule: eq. 53-54 grid roulette (improved) or uniform deletion
-    /// (traditional).
+    /// The archive's truncation rule: with `archive_cap`, the least crowding distance (either
+    /// variant); else eq. 53-54 grid roulette (improved) or uniform deletion (traditional).
     pub fn truncation(&self) -> Truncation {
+        if self.archive_cap.is_some() {
+            return Truncation::Crowding;
+        }
         match self.algorithm {
             Variant::Improved => Truncation::Grid {
                 divisions: self.grid_divisions,
