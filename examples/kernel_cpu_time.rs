@@ -70,6 +70,13 @@ fn main() {
         tau[1]
     });
     println!("  rne         {rn:8.1} ns  ({calls} calls)");
-    let trig = best_ns(calls, || Q.iter().map(|&q| black_box(q).sin_cos().0).sum());
+    let trig = best_ns(calls, || {
+        Q.iter()
+            .map(|&q| {
+                let (s, c) = black_box(q).sin_cos();
+                s + c
+            })
+            .sum()
+    });
     println!("  6 sin_cos   {trig:8.1} ns  ({calls} calls of six f64::sin_cos, for scale)");
 }

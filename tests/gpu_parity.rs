@@ -122,7 +122,7 @@ fn gpu_for(ctx: &Arc<GpuContext>, problem: &TrajectoryProblem) -> GpuEvaluator {
 
 fn paper_problem_random_swarms(ctx: &Arc<GpuContext>) {
     let problem = Scenario::paper().problem().expect("paper problem");
-    let mut gpu = gpu_for(&ctx, &problem);
+    let mut gpu = gpu_for(ctx, &problem);
     // One evaluator for all sizes: the swarm buffers grow, then are reused for a smaller swarm.
     for (n, seed) in [(1, 1), (7, 2), (1000, 3), (7, 4)] {
         let e = compare(
@@ -139,7 +139,7 @@ fn paper_problem_random_swarms(ctx: &Arc<GpuContext>) {
 /// on an idle 2-core machine).
 fn twenty_thousand_and_one_particles(ctx: &Arc<GpuContext>) {
     let problem = Scenario::paper().problem().expect("paper problem");
-    let mut gpu = gpu_for(&ctx, &problem);
+    let mut gpu = gpu_for(ctx, &problem);
     let e = compare(
         "paper n=20001",
         &mut gpu,
@@ -158,7 +158,7 @@ fn every_reference_case(ctx: &Arc<GpuContext>) {
         let via: Vec<Vec<f64>> = case["via"].as_array().unwrap().iter().map(floats).collect();
         let problem = paper.with_via(via).expect("problem");
         let dt: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
-        let mut gpu = gpu_for(&ctx, &problem);
+        let mut gpu = gpu_for(ctx, &problem);
         let e = compare(name, &mut gpu, &problem, &dt);
         worst.objective = worst.objective.max(e.objective);
         worst.ratio = worst.ratio.max(e.ratio);
@@ -190,7 +190,7 @@ fn three_joint_arm_with_four_via_points(ctx: &Arc<GpuContext>) {
         .dt_bounds(0.5, 4.0)
         .build()
         .expect("problem");
-    let mut gpu = gpu_for(&ctx, &problem);
+    let mut gpu = gpu_for(ctx, &problem);
     let e = compare("arm3", &mut gpu, &problem, &swarm(&problem, 333, 12));
     eprintln!("3-joint arm, 4 via points, 333 particles: {e:?}");
 }
@@ -206,7 +206,7 @@ fn other_via_counts_and_boundary_conditions(ctx: &Arc<GpuContext>) {
             .torque_samples(200 * (count - 1))
             .build()
             .expect("problem");
-        let mut gpu = gpu_for(&ctx, &problem);
+        let mut gpu = gpu_for(ctx, &problem);
         let e = compare(
             &format!("{count} via"),
             &mut gpu,
@@ -231,7 +231,7 @@ fn other_via_counts_and_boundary_conditions(ctx: &Arc<GpuContext>) {
         .boundary_conditions(bc)
         .build()
         .expect("problem");
-    let mut gpu = gpu_for(&ctx, &problem);
+    let mut gpu = gpu_for(ctx, &problem);
     let e = compare(
         "boundary conditions",
         &mut gpu,
@@ -245,8 +245,8 @@ fn other_via_counts_and_boundary_conditions(ctx: &Arc<GpuContext>) {
 fn split_dispatches_agree_with_one(ctx: &Arc<GpuContext>) {
     let problem = Scenario::paper().problem().expect("paper problem");
     let x = swarm(&problem, 1300, 41);
-    let mut whole = gpu_for(&ctx, &problem);
-    let mut split = gpu_for(&ctx, &problem);
+    let mut whole = gpu_for(ctx, &problem);
+    let mut split = gpu_for(ctx, &problem);
     split.limit_split(256, 512).expect("limit");
     assert_eq!(split.split_caps(), (256, 512));
     let (mut a, mut b) = (Evaluations::default(), Evaluations::default());
@@ -258,7 +258,7 @@ fn split_dispatches_agree_with_one(ctx: &Arc<GpuContext>) {
 /// Bad decision vectors are errors, not panics or NaNs.
 fn bad_decision_vectors_are_errors(ctx: &Arc<GpuContext>) {
     let problem = Scenario::paper().problem().expect("paper problem");
-    let mut gpu = gpu_for(&ctx, &problem);
+    let mut gpu = gpu_for(ctx, &problem);
     let mut out = Evaluations::default();
     for bad in [
         vec![1.0; 4],

@@ -2,7 +2,8 @@
 //! S3 ≈ 2.770 and ≈ 0.4216 at their T and S2 (`REACHABLE`). A run of the paper's improved
 //! MOPSO (Section 4 settings, 200 × 200, archive 100) with B's (C's) T and S2 as objective caps
 //! must find a feasible front inside the caps whose best S3 dominates the paper's point and is
-//! within 5 % of the reachable one (measured over 10 seeds: +1.0…+3.0 % at B, +0.9…+2.6 % at C).
+//! within 5 % of the reachable one (measured over 10 seeds with `cargo run --release --example
+//! capped_study`: +0.5…+3.0 % at B, +0.8…+3.5 % at C; seed 1: +1.1 % and +1.9 %).
 
 use trajswarm::eval::{Capped, CpuEvaluator, ObjectiveCaps};
 use trajswarm::mopso::{Mopso, MopsoConfig};
