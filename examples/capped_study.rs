@@ -18,22 +18,9 @@ use trajswarm::problem::trajectory::TrajectoryProblem;
 use trajswarm::report::paper::{REACHABLE, TABLE4};
 use trajswarm::scenario::Scenario;
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
-fn range(v: &[f64]) -> (f64, f64) {
-    v.iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        })
-}
+#[path = "support/stats.rs"]
+mod stats;
+use stats::{median, range};
 
 /// The objectives of the feasible front members (sorted by S1) of a run with caps on S1 and
 /// S2 (`None`: uncapped), and the front's size.
@@ -102,9 +89,9 @@ fn below_b_and_c(
             "caps at {name} (paper S3 {}, reachable {}): best S3 {:.4} ({b0:.4}-{b1:.4}), {:+.1} % ({e0:+.1}...{e1:+.1} %) over reachable, members dominating the paper's point {} ({d0})\n",
             paper[2],
             reach[2],
-            median(&mut best),
-            median(&mut excess),
-            median(&mut dominating)
+            median(&best),
+            median(&excess),
+            median(&dominating)
         );
     }
     Ok(())
@@ -125,7 +112,7 @@ fn members(problem: &TrajectoryProblem, base: &MopsoConfig) -> trajswarm::Result
         );
         gaps.push(gap);
     }
-    println!("median gap {:+.1} %", median(&mut gaps));
+    println!("median gap {:+.1} %", median(&gaps));
     Ok(())
 }
 

@@ -21,23 +21,9 @@ use trajswarm::problem::dtlz::Dtlz2;
 use trajswarm::problem::zdt::{Zdt, ZdtKind};
 use trajswarm::scenario::Scenario;
 
-fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
-fn range(v: &[f64]) -> (f64, f64) {
-    v.iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        })
-}
+#[path = "support/stats.rs"]
+mod stats;
+use stats::{median, range};
 
 fn objectives(r: &RunResult) -> Vec<f64> {
     r.front.iter().flat_map(|s| s.objectives.clone()).collect()

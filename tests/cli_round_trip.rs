@@ -6,21 +6,9 @@
 
 mod cli_support;
 
-use std::path::PathBuf;
-
-use cli_support::run;
+use cli_support::{run, small_plan, temp_dir};
 use serde_json::Value;
 use trajswarm::scenario::Scenario;
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "trajswarm-round-trip-{name}-{}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn read_json(path: &std::path::Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
@@ -60,27 +48,7 @@ fn rms_sum(t: &[f64], rows: &[Vec<f64>], cols: &[usize]) -> f64 {
 fn plan_select_export_reproduces_the_selected_member() {
     let dir = temp_dir("knee");
     let d = |f: &str| dir.join(f).to_str().unwrap().to_string();
-    let (ok, _, err) = run(
-        &[
-            "plan",
-            "--population",
-            "20",
-            "--iterations",
-            "5",
-            "--archive",
-            "20",
-            "--seed",
-            "2",
-            "--backend",
-            "cpu",
-            "--no-plots",
-            "--out",
-            &d(""),
-        ],
-        "",
-    );
-    assert!(ok, "plan: {err}");
-    let front = read_json(&dir.join("front.json"));
+    let front = small_plan(2, "cpu", &dir);
     let (ok, _, err) = run(
         &[
             "select",

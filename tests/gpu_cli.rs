@@ -9,10 +9,9 @@ mod gpu_support;
 mod cli_support;
 mod quality;
 
-use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use cli_support::run;
+use cli_support::{run, small_plan, temp_dir};
 use gpu_support::floats;
 use serde_json::Value;
 use trajswarm::eval::gpu::{GpuContext, MAX_VIA};
@@ -69,45 +68,13 @@ fn eval_on_the_gpu_answers_like_the_cpu(_: &Arc<GpuContext>) {
     assert!(!ok && err.contains("--table"), "{err}");
 }
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("trajswarm-gpu-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-/// `plan` on the paper scenario at a small pinned budget; returns its `front.json`.
-fn small_plan(backend: &str, dir: &Path) -> Value {
-    let (ok, stdout, stderr) = run(
-        &[
-            "plan",
-            "--population",
-            "20",
-            "--iterations",
-            "5",
-            "--archive",
-            "20",
-            "--seed",
-            "3",
-            "--no-plots",
-            "--backend",
-            backend,
-            "--out",
-            dir.to_str().unwrap(),
-        ],
-        "",
-    );
-    assert!(ok, "{backend}: {stderr}\n{stdout}");
-    let text = std::fs::read_to_string(dir.join("front.json")).expect("front.json");
-    serde_json::from_str(&text).expect("front.json is JSON")
-}
-
 /// A GPU run of `plan` says so in front.json and finds a front as good as the CPU run of the
 /// same seed: the float32 evaluations change the swarm's path, so the fronts differ in detail,
 /// but their normalised hypervolumes agree within 0.5 % (measured on lavapipe: equal to
 /// 6 digits, 1.040976).
 fn plan_on_the_gpu_matches_the_cpu_hypervolume(_: &Arc<GpuContext>) {
     let (gdir, cdir) = (temp_dir("plan-gpu"), temp_dir("plan-cpu"));
-    let (gpu, cpu) = (small_plan("gpu", &gdir), small_plan("cpu", &cdir));
+    let (gpu, cpu) = (small_plan(3, "gpu", &gdir), small_plan(3, "cpu", &cdir));
     let backend = gpu["backend"].as_str().expect("backend");
     assert!(!backend.starts_with("cpu"), "{backend}");
     let choice = gpu["backend_choice"].as_str().expect("backend_choice");

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 /// Runs `trajswarm <args>` with `input` on stdin; returns (success, stdout, stderr).
@@ -27,4 +28,39 @@ pub fn run_with_env(args: &[&str], input: &str, env: &[(&str, &str)]) -> (bool, 
         String::from_utf8(out.stdout).unwrap(),
         String::from_utf8(out.stderr).unwrap(),
     )
+}
+
+/// A fresh path under the temporary folder for the test `name` of this process (removed if it
+/// exists, not created).
+pub fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("trajswarm-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// `trajswarm plan` of the paper scenario at a small pinned budget (20 particles × 5 iterations,
+/// archive 20, no pictures) with `seed` and `--backend backend`, into `dir`; returns its
+/// `front.json`. Panics (a test failure) when the run fails.
+pub fn small_plan(seed: u64, backend: &str, dir: &Path) -> serde_json::Value {
+    let seed = seed.to_string();
+    let args = [
+        "plan",
+        "--population",
+        "20",
+        "--iterations",
+        "5",
+        "--archive",
+        "20",
+        "--seed",
+        &seed,
+        "--no-plots",
+        "--backend",
+        backend,
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    let (ok, stdout, stderr) = run(&args, "");
+    assert!(ok, "plan --backend {backend}: {stderr}\n{stdout}");
+    let text = std::fs::read_to_string(dir.join("front.json")).expect("front.json");
+    serde_json::from_str(&text).expect("front.json is JSON")
 }
