@@ -181,7 +181,10 @@ fn ik_closest_picks_the_source_configuration() {
             Some(s) => assert!((fk_end(&model, &s.q) - t).amax() <= 1e-9),
         }
     }
-    assert!(ik_closest(&model, &nalgebra::Matrix4::identity(), &[0.0; 5]).is_err());
+    let err = ik_closest(&model, &nalgebra::Matrix4::identity(), &[0.0; 5])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("q_ref") && err.contains("got 5"), "{err}");
 }
 
 #[test]
@@ -194,10 +197,12 @@ fn ik_rejects_bad_transforms_and_robots() {
     assert!(err.contains("orthonormal"), "{err}");
     let mut reflect = nalgebra::Matrix4::identity();
     reflect[(2, 2)] = -1.0; // orthogonal, determinant -1
-    assert!(ik_all(&model, &reflect).is_err());
+    let err = ik_all(&model, &reflect).unwrap_err().to_string();
+    assert!(err.contains("determinant +1"), "{err}");
     let mut nan = nalgebra::Matrix4::identity();
     nan[(1, 3)] = f64::NAN;
-    assert!(ik_all(&model, &nan).is_err());
+    let err = ik_all(&model, &nan).unwrap_err().to_string();
+    assert!(err.contains("entry [1][3] is not finite"), "{err}");
     let mut bent = model.clone();
     bent.links[4].a_prev = 0.01; // wrist axes no longer meet
     let err = ik_all(&bent, &nalgebra::Matrix4::identity())

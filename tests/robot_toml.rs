@@ -146,5 +146,6 @@ fn validate_checks_a_model_built_in_code() {
     );
     let mut m = RobotModel::puma560();
     m.links.clear();
-    assert!(m.validate().is_err());
+    let err = m.validate().unwrap_err().to_string();
+    assert!(err.contains("links"), "{err}");
 }
