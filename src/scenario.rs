@@ -589,12 +589,17 @@ mod tests {
         assert_eq!(o["algorithm"].as_str(), Some("improved"));
         for (k, v) in [
             ("population", 200),
-            ("iterations", 200),
             ("archive", 100),
             ("grid_divisions", 5),
+            ("budget", 40_000),
         ] {
             assert_eq!(o[k].as_integer(), Some(v), "{k}");
         }
+        // the paper's 200 iterations are `plan --paper`'s (MopsoConfig's default); the default
+        // method spends the same 40,000 evaluations on swarm and refinement
+        assert!(o.get("iterations").is_none());
+        assert_eq!(crate::mopso::MopsoConfig::default().iterations, 200);
+        assert_eq!(o["method"].as_str(), Some("refined"));
         assert_eq!(o["beta"].as_float(), Some(2.0));
         assert_eq!(o["sigma"].as_float(), Some(2.0));
         let p = s.problem().unwrap();

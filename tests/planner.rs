@@ -1,0 +1,187 @@
+//! The default search of `plan` (`planner::plan`, method "refined"): the budget, reproducibility
+//! across thread counts, refinement that only improves, and the front quality it is for.
+
+use trajswarm::eval::CpuEvaluator;
+use trajswarm::indicators::{hypervolume, igd};
+use trajswarm::pareto::dominates;
+use trajswarm::planner::{Method, PlanConfig, Planned, plan};
+use trajswarm::problem::Problem;
+use trajswarm::problem::zdt::{Zdt, ZdtKind};
+use trajswarm::scenario::Scenario;
+
+fn paper_config() -> (
+    PlanConfig,
+    trajswarm::problem::trajectory::TrajectoryProblem,
+) {
+    let scenario = Scenario::load(None).unwrap();
+    let problem = scenario.problem().unwrap();
+    let config = PlanConfig::from_table(scenario.optimizer_table()).unwrap();
+    (config, problem)
+}
+
+fn run<P: Problem>(config: &PlanConfig, problem: &P) -> Planned {
+    let mut e = CpuEvaluator::new(problem);
+    plan(
+        config,
+        &mut e,
+        problem.lower_bounds(),
+        problem.upper_bounds(),
+        |_| {},
+    )
+    .unwrap()
+}
+
+/// Hypervolume of the feasible front, normalised with ideal [3.75, 0, 0], nadir [35, 3.5, 9] and
+/// reference 1.1 (the project's measure; at most 1.331).
+fn normalised_hv(p: &Planned) -> f64 {
+    let (ideal, nadir) = ([3.75, 0.0, 0.0], [35.0, 3.5, 9.0]);
+    let f: Vec<f64> = p
+        .result
+        .front
+        .iter()
+        .filter(|s| s.feasible())
+        .flat_map(|s| (0..3).map(move |j| (s.objectives[j] - ideal[j]) / (nadir[j] - ideal[j])))
+        .collect();
+    hypervolume(&f, &[1.1; 3]).unwrap()
+}
+
+#[test]
+fn evaluations_never_exceed_the_budget() {
+    let p = Zdt::new(ZdtKind::Zdt1);
+    for budget in [2_000, 3_333, 7_001] {
+        let config = PlanConfig {
+            budget: Some(budget),
+            swarm: trajswarm::mopso::MopsoConfig {
+                population: 40,
+                archive: 30,
+                ..Default::default()
+            },
+            ..PlanConfig::default()
+        };
+        let r = run(&config, &p);
+        assert!(r.result.evaluations <= budget, "{budget}");
+        // the refinement takes what the swarm leaves, up to less than one member's pattern
+        assert!(
+            r.result.evaluations + 33 > budget,
+            "{} of {budget}",
+            r.result.evaluations
+        );
+        assert_eq!(
+            r.result.history.last().unwrap().evaluations,
+            r.result.evaluations
+        );
+        assert_eq!(
+            r.result.evaluations,
+            40 * (r.swarm.iterations + 1) + r.refine.evaluations
+        );
+        assert!(r.refine.rounds > 0 && r.refine.moves > 0);
+        assert_eq!(r.result.front.len(), 30);
+        // the front is part of the archive and nothing in the archive dominates it
+        for s in &r.result.front {
+            assert!(r.result.archive.contains(s));
+            assert!(
+                r.result
+                    .archive
+                    .iter()
+                    .all(|a| !dominates(&a.objectives, &s.objectives))
+            );
+        }
+    }
+    // a budget below the swarm's own evaluations is an error naming it
+    let config = PlanConfig {
+        budget: Some(100),
+        iterations: Some(10),
+        ..PlanConfig::default()
+    };
+    let e = config.resolved_swarm().unwrap_err().to_string();
+    assert!(e.contains("budget"), "{e}");
+}
+
+#[test]
+fn same_seed_same_front_for_any_thread_count() {
+    let (mut config, problem) = paper_config();
+    config.budget = Some(6_000);
+    config.swarm.population = 60;
+    config.swarm.archive = 20;
+    let runs: Vec<Planned> = [1, 2, 3]
+        .iter()
+        .map(|&threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| run(&config, &problem))
+        })
+        .collect();
+    for r in &runs[1..] {
+        assert_eq!(r.result.front, runs[0].result.front);
+        assert_eq!(r.result.archive, runs[0].result.archive);
+        assert_eq!(r.result.history, runs[0].result.history);
+        assert_eq!(r.refine, runs[0].refine);
+    }
+    config.swarm.seed += 1;
+    assert_ne!(run(&config, &problem).result.front, runs[0].result.front);
+}
+
+#[test]
+fn refinement_improves_the_paper_front_and_beats_the_papers_points() {
+    // the default plan (the paper scenario at 40,000 evaluations) against the paper's own
+    // algorithm at the same budget, seed 1
+    let (config, problem) = paper_config();
+    assert_eq!(config.method, Method::Refined);
+    let refined = run(&config, &problem);
+    assert!(refined.result.evaluations <= 40_000);
+    let mut paper = PlanConfig::paper(config.swarm.clone());
+    paper.swarm.archive_cap = None;
+    let paper = run(&paper, &problem);
+    assert_eq!(paper.result.evaluations, 200 * 201);
+    let (hv_refined, hv_paper) = (normalised_hv(&refined), normalised_hv(&paper));
+    // measured: 1.2054 against 1.1931; pymoo's NSGA-II reaches 1.2010, CMOPSO 1.2036 (200 points)
+    assert!(hv_refined > 1.2036, "{hv_refined}");
+    assert!(hv_paper < 1.1950, "{hv_paper}");
+    assert_eq!(refined.result.front.len(), 100);
+    assert!(refined.result.front.iter().all(|s| s.feasible()));
+    // the scenario asks to improve on Table 4's B and C: some member dominates each
+    for t in [[4.876, 1.6688, 3.0157], [9.0883, 0.4932, 0.4656]] {
+        assert!(
+            refined
+                .result
+                .front
+                .iter()
+                .any(|s| dominates(&s.objectives, &t)),
+            "{t:?}"
+        );
+        assert!(
+            !paper
+                .result
+                .front
+                .iter()
+                .any(|s| dominates(&s.objectives, &t))
+        );
+    }
+}
+
+#[test]
+fn refined_zdt1_front_is_close_to_the_true_one() {
+    // population 100 at 25,100 evaluations; measured IGD 3.9e-3 to 4.1e-3 (seeds 1-3) against
+    // pymoo 0.6.2 NSGA-II's 4.8e-3 at the same budget
+    let p = Zdt::new(ZdtKind::Zdt1);
+    let config = PlanConfig {
+        budget: Some(25_100),
+        swarm: trajswarm::mopso::MopsoConfig {
+            population: 100,
+            seed: 3,
+            ..Default::default()
+        },
+        ..PlanConfig::default()
+    };
+    let r = run(&config, &p);
+    let f: Vec<f64> = r
+        .result
+        .front
+        .iter()
+        .flat_map(|s| s.objectives.clone())
+        .collect();
+    let d = igd(&f, &p.true_front(1000), 2).unwrap();
+    assert!(d < 4.8e-3, "IGD {d}");
+}
