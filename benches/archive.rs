@@ -8,6 +8,8 @@
 //!   front by a factor `1 + λ`, `λ` uniform in [0, 0.1] (most dominated, a tenth within 1 %);
 //!   `about`: offers scattered about the front (±1 %, hundreds of thousands mutually
 //!   non-dominated).
+//! * `leaders_prepare_and_200_picks`: the eq. 51-52 grid and leader wheel over 4,000 members
+//!   and one swarm's 200 draws (the improved MOPSO's per-iteration leader work).
 //! * `select_by_contribution`: the reported front cut from a large archive by exact hypervolume
 //!   contribution (2,000 → 100 and 4,000 → 200 mutually non-dominated points on the sphere
 //!   `|f| = 1` and about the simplex, reference 1.1).
@@ -15,24 +17,12 @@
 use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use trajswarm::mopso::SwarmRng;
 use trajswarm::mopso::archive::{Archive, Truncation};
-use trajswarm::pareto::{NonDominated, select_by_contribution};
+use trajswarm::mopso::leader::Leaders;
+use trajswarm::pareto::select_by_contribution;
 
-fn swarm(n: usize, simplex: bool, rng: &mut SwarmRng) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let nv = 5;
-    let x: Vec<f64> = (0..n * nv).map(|_| rng.unit()).collect();
-    let mut f = Vec::with_capacity(3 * n);
-    for _ in 0..n {
-        let p = [rng.unit(), rng.unit(), rng.unit()];
-        if simplex {
-            let s: f64 = p.iter().sum::<f64>() / (1.0 + 0.01 * rng.unit());
-            f.extend(p.iter().map(|v| v / s));
-        } else {
-            f.extend(p);
-        }
-    }
-    let v = vec![0.0; n];
-    (x, f, v)
-}
+#[path = "support/archive_data.rs"]
+mod archive_data;
+use archive_data::{front, offers, simplex_archive, swarm};
 
 fn update(c: &mut Criterion) {
     let mut group = c.benchmark_group("archive_update");
@@ -57,29 +47,12 @@ fn update(c: &mut Criterion) {
     group.finish();
 }
 
-/// `n` offers (5 decision variables, feasible) about the simplex: behind it by a factor
-/// `1 + λ`, `λ` uniform in `[lift_lo, lift_hi)`.
-fn offers(n: usize, lift_lo: f64, lift_hi: f64, rng: &mut SwarmRng) -> (Vec<f64>, Vec<f64>) {
-    let x: Vec<f64> = (0..n * 5).map(|_| rng.unit()).collect();
-    let mut f = Vec::with_capacity(3 * n);
-    for _ in 0..n {
-        let p = [rng.unit(), rng.unit(), rng.unit()];
-        let s = p.iter().sum::<f64>() / (1.0 + rng.uniform(lift_lo, lift_hi));
-        f.extend(p.iter().map(|v| v / s));
-    }
-    (x, f)
-}
-
 fn large_update(c: &mut Criterion) {
     let mut group = c.benchmark_group("large_archive_update");
     group.sample_size(10);
     let n = 1_000_000;
     let mut rng = SwarmRng::new(3);
-    // an archive of 4,000 front points
-    let mut archive = Archive::new(5, 3, 0, 4000);
-    let (x, f) = offers(20_000, 0.0, 0.0, &mut rng);
-    archive.update(&x, &f, &[], &[0.0; 20_000], Truncation::Crowding, &mut rng);
-    assert_eq!(archive.len(), 4000);
+    let archive = simplex_archive(&mut rng);
     let v = vec![0.0; n];
     for (name, lo, hi) in [("behind", 0.0, 0.1), ("about", -0.01, 0.01)] {
         let (x, f) = offers(n, lo, hi, &mut rng);
@@ -98,29 +71,18 @@ fn large_update(c: &mut Criterion) {
     group.finish();
 }
 
-/// `n` mutually non-dominated points on the sphere (`simplex = false`) or about the simplex.
-fn front(n: usize, simplex: bool, rng: &mut SwarmRng) -> Vec<f64> {
-    let mut f = Vec::new();
-    let mut nd = NonDominated::default();
-    let mut keep = Vec::new();
-    while f.len() < 3 * n {
-        let p = [rng.unit(), rng.unit(), rng.unit()];
-        let s = if simplex {
-            p.iter().sum::<f64>() / (1.0 + 0.01 * rng.unit())
-        } else {
-            p.iter().map(|v| v * v).sum::<f64>().sqrt()
-        };
-        f.extend(p.iter().map(|v| v / s));
-        if f.len() == 3 * n {
-            nd.filter(&f.clone(), &vec![0.0; n], 3, &mut keep);
-            keep.sort_unstable();
-            f = keep
-                .iter()
-                .flat_map(|&i| f[3 * i..3 * i + 3].to_vec())
-                .collect();
-        }
-    }
-    f
+/// The improved MOPSO's per-iteration leader work on a large archive: the eq. 51 grid and eq. 52
+/// wheel over 4,000 members, then 200 leader draws (one swarm).
+fn leaders(c: &mut Criterion) {
+    let mut rng = SwarmRng::new(4);
+    let archive = simplex_archive(&mut rng);
+    let mut leaders = Leaders::default();
+    c.bench_function("leaders_prepare_and_200_picks/4000", |b| {
+        b.iter(|| {
+            leaders.prepare(archive.all_objectives(), 3, 5, 0.1, 2.0);
+            (0..200).map(|_| leaders.pick(&mut rng)).sum::<usize>()
+        })
+    });
 }
 
 fn select(c: &mut Criterion) {
@@ -141,5 +103,5 @@ fn select(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, update, large_update, select);
+criterion_group!(benches, update, large_update, leaders, select);
 criterion_main!(benches);

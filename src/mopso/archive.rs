@@ -4,7 +4,7 @@
 //! the particles that were non-dominated at some earlier point. The update:
 //! 1. screens a large batch (4,096 or more offers, 2 or 3 objectives): a
 //!    [`DominanceScreen`] over the feasible members and the front of a strided sample of
-//!    4,096 offers discards every offer that it proves strictly dominated, and every
+//!    16,384 offers discards every offer that it proves strictly dominated, and every
 //!    infeasible offer once a feasible solution is known, in `O(1)` each. A discarded offer
 //!    could not have survived steps 2-3 and dominates nothing that a survivor does not, so the
 //!    result is exactly that of filtering every offer;
@@ -33,6 +33,10 @@ use crate::pareto::{CrowdingPruner, DominanceScreen, NonDominated};
 
 /// Batches of at least this many offers are screened (step 1 of the update).
 const SCREEN_MIN: usize = 4096;
+
+/// Offers in the screen's strided sample (at most; 4 times fewer measured 25 % slower at 10⁶
+/// offers behind a front).
+const SCREEN_SAMPLE: usize = 16_384;
 
 /// How the archive deletes members above its cap.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -258,7 +262,7 @@ impl Archive {
         // reference set: the feasible members and the feasible front of a strided sample
         self.open_f.clear();
         self.open_v.clear();
-        let stride = n / SCREEN_MIN;
+        let stride = n.div_ceil(SCREEN_SAMPLE);
         for i in (0..n).step_by(stride) {
             if v[i] == 0.0 {
                 self.open_f.extend_from_slice(&f[i * k..(i + 1) * k]);
@@ -498,7 +502,8 @@ mod tests {
                 let (fi, vi) = (&rows[i].0, rows[i].1);
                 fi.iter().all(|x| x.is_finite())
                     && rows.iter().enumerate().all(|(j, (fj, vj))| {
-                        !constrained_dominates(fj, *vj, fi, vi) && !(j < i && fj == fi && *vj == vi)
+                        let duplicate_before = j < i && fj == fi && *vj == vi;
+                        !(constrained_dominates(fj, *vj, fi, vi) || duplicate_before)
                     })
             })
             .collect()

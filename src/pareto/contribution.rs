@@ -441,7 +441,7 @@ mod tests {
             for _ in 0..3 {
                 let mut f = simplex_points(&mut rng, n, k);
                 // a few dominated points and a duplicate
-                f.extend_from_slice(&f[..k].to_vec());
+                f.extend_from_within(..k);
                 let shifted: Vec<f64> = f[k..2 * k].iter().map(|v| v + 0.01).collect();
                 f.extend(shifted);
                 let r = vec![1.1; k];
