@@ -552,13 +552,10 @@ mod tests {
         }
     }
 
-    #[test]
-    fn crowding_truncation_keeps_the_extremes_and_spreads() {
-        // as grid_truncation_thins_crowded_cells, by crowding distance: the 10 spread points
-        // and both extremes survive, and the run draws nothing
-        let n = 100;
+    /// A 2-objective front of 100 points: 90 crowded near f1 = 0, 10 spread out.
+    fn crowded_front() -> Vec<f64> {
         let mut f = Vec::new();
-        for i in 0..n {
+        for i in 0..100 {
             let t = if i < 90 {
                 0.1 * i as f64 / 90.0
             } else {
@@ -566,6 +563,15 @@ mod tests {
             };
             f.extend_from_slice(&[t, 1.0 - t]);
         }
+        f
+    }
+
+    #[test]
+    fn crowding_truncation_keeps_the_extremes_and_spreads() {
+        // as grid_truncation_thins_crowded_cells, by crowding distance: the 10 spread points
+        // and both extremes survive, and the run draws nothing
+        let n = 100;
+        let f = crowded_front();
         let x: Vec<f64> = (0..n).map(|i| i as f64).collect();
         let mut rng = SwarmRng::new(2);
         let mut a = Archive::new(1, 2, 0, 20);
@@ -627,15 +633,7 @@ mod tests {
     fn grid_truncation_thins_crowded_cells() {
         // 2-objective front: 90 points crowded near f1 = 0, 10 spread out; cap 20
         let n = 100;
-        let mut f = Vec::new();
-        for i in 0..n {
-            let t = if i < 90 {
-                0.1 * i as f64 / 90.0
-            } else {
-                0.1 + 0.9 * (i - 89) as f64 / 11.0
-            };
-            f.extend_from_slice(&[t, 1.0 - t]);
-        }
+        let f = crowded_front();
         let x: Vec<f64> = (0..n).map(|i| i as f64).collect();
         let v = vec![0.0; n];
         let mut spread_kept = [0usize; 2];

@@ -8,6 +8,11 @@
 //! `floor(n_d (f_i - LB_i) / (UB_i - LB_i))`, clamped to `0..n_d` (a zero range puts every
 //! member in division 0). Only occupied cells are stored, in increasing order of their
 //! mixed-radix cell number, each with its member list.
+//!
+//! Cost: a rebuild is one pass over the `n` members and one sort of their `(cell, member)`
+//! pairs, `O(n log n)`; a leader draw (eq. 52, [`super::leader`]) is a binary search over the
+//! occupied cells. So the leader roulette scales to a large archive (`benches/archive.rs`,
+//! `leaders_prepare_and_200_picks/4000`: the grid over 4,000 members and one swarm's draws).
 
 /// The adaptive grid and its occupied cells. Rebuilt in place (its buffers are reused).
 #[derive(Clone, Debug, Default)]

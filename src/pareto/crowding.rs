@@ -287,22 +287,4 @@ mod tests {
             );
         }
     }
-
-    #[test]
-    fn thins_the_crowded_part_and_keeps_the_extremes() {
-        // 2 objectives: 90 points crowded near f1 = 0, 10 spread out; keep 20
-        let mut f = Vec::new();
-        for i in 0..100 {
-            let t = if i < 90 {
-                0.1 * i as f64 / 90.0
-            } else {
-                0.1 + 0.9 * (i - 89) as f64 / 11.0
-            };
-            f.extend_from_slice(&[t, 1.0 - t]);
-        }
-        let alive = CrowdingPruner::default().prune(&f, 2, 20).to_vec();
-        assert_eq!(alive.iter().filter(|&&a| a).count(), 20);
-        assert!(alive[0] && alive[99]);
-        assert!((90..100).all(|i| alive[i]), "the spread points survive");
-    }
 }
