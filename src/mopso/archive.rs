@@ -4,7 +4,7 @@
 //! the particles that were non-dominated at some earlier point. The update:
 //! 1. screens a large batch (4,096 or more offers, 2 or 3 objectives): a
 //!    [`DominanceScreen`] over the feasible members and the front of a strided sample of
-//!    4,096 offers discards every offer that it proves strictly dominated, and every
+//!    16,384 offers discards every offer that it proves strictly dominated, and every
 //!    infeasible offer once a feasible solution is known, in `O(1)` each. A discarded offer
 //!    could not have survived steps 2-3 and dominates nothing that a survivor does not, so the
 //!    result is exactly that of filtering every offer;
@@ -33,6 +33,10 @@ use crate::pareto::{CrowdingPruner, DominanceScreen, NonDominated};
 
 /// Batches of at least this many offers are screened (step 1 of the update).
 const SCREEN_MIN: usize = 4096;
+
+/// Offers in the screen's strided sample (at most; 4 times fewer measured 25 % slower at 10⁶
+/// offers behind a front).
+const SCREEN_SAMPLE: usize = 16_384;
 
 /// How the archive deletes members above its cap.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -258,7 +262,7 @@ impl Archive {
         // reference set: the feasible members and the feasible front of a strided sample
         self.open_f.clear();
         self.open_v.clear();
-        let stride = n / SCREEN_MIN;
+        let stride = n.div_ceil(SCREEN_SAMPLE);
         for i in (0..n).step_by(stride) {
             if v[i] == 0.0 {
                 self.open_f.extend_from_slice(&f[i * k..(i + 1) * k]);
@@ -498,7 +502,8 @@ mod tests {
                 let (fi, vi) = (&rows[i].0, rows[i].1);
                 fi.iter().all(|x| x.is_finite())
                     && rows.iter().enumerate().all(|(j, (fj, vj))| {
-                        !constrained_dominates(fj, *vj, fi, vi) && !(j < i && fj == fi && *vj == vi)
+                        let duplicate_before = j < i && fj == fi && *vj == vi;
+                        !(constrained_dominates(fj, *vj, fi, vi) || duplicate_before)
                     })
             })
             .collect()
@@ -547,13 +552,10 @@ mod tests {
         }
     }
 
-    #[test]
-    fn crowding_truncation_keeps_the_extremes_and_spreads() {
-        // as grid_truncation_thins_crowded_cells, by crowding distance: the 10 spread points
-        // and both extremes survive, and the run draws nothing
-        let n = 100;
+    /// A 2-objective front of 100 points: 90 crowded near f1 = 0, 10 spread out.
+    fn crowded_front() -> Vec<f64> {
         let mut f = Vec::new();
-        for i in 0..n {
+        for i in 0..100 {
             let t = if i < 90 {
                 0.1 * i as f64 / 90.0
             } else {
@@ -561,6 +563,15 @@ mod tests {
             };
             f.extend_from_slice(&[t, 1.0 - t]);
         }
+        f
+    }
+
+    #[test]
+    fn crowding_truncation_keeps_the_extremes_and_spreads() {
+        // as grid_truncation_thins_crowded_cells, by crowding distance: the 10 spread points
+        // and both extremes survive, and the run draws nothing
+        let n = 100;
+        let f = crowded_front();
         let x: Vec<f64> = (0..n).map(|i| i as f64).collect();
         let mut rng = SwarmRng::new(2);
         let mut a = Archive::new(1, 2, 0, 20);
@@ -622,15 +633,7 @@ mod tests {
     fn grid_truncation_thins_crowded_cells() {
         // 2-objective front: 90 points crowded near f1 = 0, 10 spread out; cap 20
         let n = 100;
-        let mut f = Vec::new();
-        for i in 0..n {
-            let t = if i < 90 {
-                0.1 * i as f64 / 90.0
-            } else {
-                0.1 + 0.9 * (i - 89) as f64 / 11.0
-            };
-            f.extend_from_slice(&[t, 1.0 - t]);
-        }
+        let f = crowded_front();
         let x: Vec<f64> = (0..n).map(|i| i as f64).collect();
         let v = vec![0.0; n];
         let mut spread_kept = [0usize; 2];
