@@ -633,4 +633,126 @@ mod tests {
             }
         }
     }
+
+    /// A serial chain of `n` joints: the Puma560's links in turn, the copies past the sixth
+    /// with a twist of their own (so chains of any length have general `α` as well as
+    /// `0, ±π/2`), and the limits repeated likewise.
+    fn chain(n: usize) -> RobotModel {
+        let puma = RobotModel::puma560();
+        let mut robot = puma.clone();
+        robot.links = (0..n)
+            .map(|i| {
+                let mut l = puma.links[i % 6].clone();
+                if i >= 6 {
+                    l.alpha_prev = 0.3 + 0.4 * i as f64;
+                    l.a_prev = 0.1;
+                }
+                l
+            })
+            .collect();
+        let lim = &puma.limits;
+        let rep = |v: &[f64]| (0..n).map(|i| v[i % 6]).collect::<Vec<f64>>();
+        robot.limits = JointLimits {
+            angle: rep(&lim.angle),
+            velocity: rep(&lim.velocity),
+            acceleration: rep(&lim.acceleration),
+            torque: rep(&lim.torque),
+        };
+        robot.validate().expect("a valid chain");
+        robot
+    }
+
+    /// Each lane path forced in turn (AVX-512, AVX2, portable: whichever this CPU runs) gives
+    /// bit-identical batches, and every row equals the scalar path within 1e-12 relative:
+    /// ragged batches (1, 7, 9, 1,001 rows), robots of 1, 3, 6 and 8 joints, 2 to 32 via
+    /// points, intervals at both bounds, and monotone via points, whose angle maxima lie
+    /// exactly at the last via point (a span end).
+    #[test]
+    fn lane_paths_are_bit_identical_and_match_the_scalar_path() {
+        use crate::trajectory::lanes::{SimdPath, with_simd_path};
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(16);
+        let paths: Vec<SimdPath> = SimdPath::ALL
+            .into_iter()
+            .filter(|p| p.runs_here())
+            .collect();
+        let cases = [
+            (1, 2, 1, false),
+            (1, 9, 7, true),
+            (3, 5, 9, false),
+            (6, 6, 1001, false),
+            (6, 32, 9, false),
+            (8, 17, 7, true),
+            (8, 3, 9, false),
+        ];
+        for (n, vias, rows, monotone) in cases {
+            let via: Vec<Vec<f64>> = (0..vias)
+                .map(|k| {
+                    (0..n)
+                        .map(|_| {
+                            if monotone {
+                                0.1 + 0.2 * k as f64
+                            } else {
+                                rng.random_range(-2.0..2.0)
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let p = TrajectoryProblem::builder(chain(n), via).build().unwrap();
+            let (m, c) = (p.n_vars(), p.n_constraints());
+            let (lo, hi) = PAPER_DT_BOUNDS;
+            let xs: Vec<f64> = (0..rows * m)
+                .map(|i| match (i / m) % 4 {
+                    0 => lo,
+                    1 => hi,
+                    2 => [lo, hi][i % 2],
+                    _ => rng.random_range(lo..hi),
+                })
+                .collect();
+            let mut ws = p.workspace();
+            let run = |path, ws: &mut TrajectoryWorkspace| {
+                let (mut o, mut g) = (vec![0.0; rows * 3], vec![0.0; rows * c]);
+                with_simd_path(path, || p.evaluate_batch(&xs, ws, &mut o, &mut g));
+                (o, g)
+            };
+            let (ob, cb) = run(paths[0], &mut ws);
+            for &path in &paths[1..] {
+                let (o, g) = run(path, &mut ws);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+                assert_eq!(
+                    bits(&o),
+                    bits(&ob),
+                    "{path:?} objectives, n {n}, {vias} vias"
+                );
+                assert_eq!(
+                    bits(&g),
+                    bits(&cb),
+                    "{path:?} constraints, n {n}, {vias} vias"
+                );
+            }
+            let (mut o, mut g) = (vec![0.0; 3], vec![0.0; c]);
+            for r in 0..rows {
+                p.evaluate(&xs[r * m..(r + 1) * m], &mut ws, &mut o, &mut g);
+                let batch = ob[r * 3..].iter().zip(&o);
+                for (a, b) in batch.chain(cb[r * c..].iter().zip(&g)) {
+                    // Objectives, and constraints as ratios g + 1.
+                    let scale = a.abs().max(1.0);
+                    assert!(
+                        (a - b).abs() <= 1e-12 * scale,
+                        "row {r}, n {n}, {vias} vias: {a} vs {b}"
+                    );
+                }
+            }
+            if monotone {
+                // The angle maximum of every joint is the last via point (a span end).
+                let d = p.evaluate_details(&xs[..m]).unwrap();
+                let t_end = d.times[m];
+                assert!(d.kinematic.angle.t_at.iter().all(|t| *t == t_end));
+                let last = 0.1 + 0.2 * (vias - 1) as f64;
+                let at_end = |a: &f64| (a - last).abs() <= 1e-12 * last;
+                assert!(d.kinematic.angle.max_abs.iter().all(at_end));
+            }
+        }
+    }
 }

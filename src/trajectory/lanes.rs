@@ -312,19 +312,82 @@ pub(crate) fn sample_torques_lanes(
     ls: &mut LaneScratch,
     out: &mut [JointMaxima],
 ) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        let fma = std::arch::is_x86_feature_detected!("fma");
-        if fma && std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F and FMA (just detected).
-            return unsafe { sample_avx512(splines, sampling, dynamics, ls, out) };
+    match SimdPath::current() {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `current` returns only a path the CPU supports (AVX-512F and FMA).
+        SimdPath::Avx512 => unsafe { sample_avx512(splines, sampling, dynamics, ls, out) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above (AVX2 and FMA).
+        SimdPath::Avx2 => unsafe { sample_avx2(splines, sampling, dynamics, ls, out) },
+        _ => sample_generic::<Portable>(splines, sampling, dynamics, ls, out),
+    }
+}
+
+/// The instruction set the lane code runs with: the best the CPU has, chosen at run time.
+/// Every path does the same IEEE operations in the same order (fused multiply-adds are
+/// `f64::mul_add` everywhere), so the results do not depend on the path; a test forces each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimdPath {
+    /// AVX-512F with FMA (x86-64).
+    Avx512,
+    /// AVX2 with FMA (x86-64).
+    Avx2,
+    /// Any CPU: the compiler's baseline target.
+    Portable,
+}
+
+impl SimdPath {
+    /// Every path, best first.
+    pub const ALL: [SimdPath; 3] = [SimdPath::Avx512, SimdPath::Avx2, SimdPath::Portable];
+
+    /// Whether this CPU can run the path.
+    pub fn runs_here(self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            match self {
+                SimdPath::Avx512 => has!("avx512f") && has!("fma"),
+                SimdPath::Avx2 => has!("avx2") && has!("fma"),
+                SimdPath::Portable => true,
+            }
         }
-        if fma && std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 and FMA (just detected).
-            return unsafe { sample_avx2(splines, sampling, dynamics, ls, out) };
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            self == SimdPath::Portable
         }
     }
-    sample_generic::<Portable>(splines, sampling, dynamics, ls, out)
+
+    /// The best path this CPU has.
+    pub fn detected() -> SimdPath {
+        let best = SimdPath::ALL.into_iter().find(|p| p.runs_here());
+        best.unwrap_or(SimdPath::Portable)
+    }
+
+    /// The path the lane code takes now: [`SimdPath::detected`], or in tests the one forced
+    /// on this thread by [`with_simd_path`].
+    fn current() -> SimdPath {
+        #[cfg(test)]
+        if let Some(p) = FORCED_PATH.get() {
+            return p;
+        }
+        SimdPath::detected()
+    }
+}
+
+#[cfg(test)]
+thread_local! {
+    static FORCED_PATH: std::cell::Cell<Option<SimdPath>> = const { std::cell::Cell::new(None) };
+}
+
+/// Runs `f` with the lane code of this thread forced onto `path` (tests only: CI's machine
+/// has AVX-512, so the other paths would never run). Panics if the CPU lacks `path`.
+#[cfg(test)]
+pub(crate) fn with_simd_path<R>(path: SimdPath, f: impl FnOnce() -> R) -> R {
+    assert!(path.runs_here(), "this CPU cannot run {path:?}");
+    let before = FORCED_PATH.replace(Some(path));
+    let r = f();
+    FORCED_PATH.set(before);
+    r
 }
 
 #[cfg(target_arch = "x86_64")]
