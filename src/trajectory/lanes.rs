@@ -305,7 +305,7 @@ impl LaneScratch {
 /// `sampling` and refines them, into each lane's maxima `out` (reset first): what
 /// [`crate::trajectory::torque_maxima_into`] does for one (same samples, same peak choice,
 /// same steps). Uses AVX-512 or AVX2 code when the CPU has it (same results).
-pub(crate) fn sample_torques_lanes(
+pub fn sample_torques_lanes(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
     dynamics: &mut LaneDynamics,
