@@ -20,10 +20,13 @@ use crate::error::{Error, Result};
 use crate::problem::Problem;
 use crate::robot::{JointLimits, RneWorkspace, RobotModel, rne};
 use crate::trajectory::constraints::kinematic_maxima_with;
-use crate::trajectory::lanes::{LANES, LaneDynamics, LaneScratch, sample_torques_lanes};
+use crate::trajectory::lanes::{
+    LANES, LaneDynamics, LaneScratch, Lanes, fit_lanes, sample_torques_lanes,
+};
 use crate::trajectory::{
-    BoundaryConditions, JointMaxima, KinematicMaxima, Objectives, QuinticBSpline, TorqueSampling,
-    TorqueScratch, check_finite, kinematic_maxima_into, objectives_into, torque_maxima_into,
+    BoundaryConditions, JointMaxima, KinematicMaxima, LaneFit, Objectives, QuinticBSpline,
+    TorqueSampling, TorqueScratch, check_finite, check_times, kinematic_maxima_into,
+    objectives_into, torque_maxima_into,
 };
 
 /// The paper's bounds on each time interval \[s\] (Section 4).
@@ -179,6 +182,9 @@ pub struct TrajectoryWorkspace {
 #[derive(Clone, Debug)]
 struct BatchWorkspace {
     times: Vec<f64>,
+    /// Via times per lane, `m + 1` rows.
+    lane_times: Vec<Lanes>,
+    fit: LaneFit<LANES>,
     splines: Vec<QuinticBSpline>,
     valid: [bool; LANES],
     dynamics: LaneDynamics,
@@ -401,6 +407,8 @@ impl Problem for TrajectoryProblem {
             rne: RneWorkspace::new(&self.robot),
             batch: BatchWorkspace {
                 times: Vec::with_capacity(self.m + 1),
+                lane_times: vec![[0.0; LANES]; self.m + 1],
+                fit: LaneFit::default(),
                 splines: vec![spline.clone(); LANES],
                 valid: [false; LANES],
                 dynamics: LaneDynamics::new(&self.robot),
@@ -458,12 +466,26 @@ impl Problem for TrajectoryProblem {
                 // Lanes past the last row repeat it (results discarded).
                 let x = &group[lane.min(rows - 1) * m..][..m];
                 fill_times(x, &mut b.times);
-                b.valid[lane] = x.iter().all(|d| d.is_finite() && *d > 0.0)
-                    && b.splines[lane]
-                        .refit(&b.times, &self.via, &self.boundary)
-                        .is_ok();
+                b.valid[lane] =
+                    x.iter().all(|d| d.is_finite() && *d > 0.0) && check_times(&b.times).is_ok();
                 if !b.valid[lane] {
                     // Any valid trajectory keeps the lane busy; its result is discarded.
+                    fill_times(&self.lower, &mut b.times);
+                }
+                for (row, t) in b.lane_times.iter_mut().zip(&b.times) {
+                    row[lane] = *t;
+                }
+            }
+            // The via points and boundary conditions were checked when the problem was built.
+            let regular = fit_lanes(&mut b.fit, &b.lane_times, &self.via, self.n, &self.boundary);
+            for lane in 0..LANES {
+                b.times.clear();
+                b.times.extend(b.lane_times.iter().map(|row| row[lane]));
+                if regular[lane] {
+                    b.splines[lane].set_from_lanes(&b.fit, lane, &b.times);
+                } else {
+                    // A singular fit (as QuinticBSpline::refit reports it): no trajectory.
+                    b.valid[lane] = false;
                     fill_times(&self.lower, &mut b.times);
                     b.splines[lane]
                         .refit(&b.times, &self.via, &self.boundary)

@@ -34,6 +34,7 @@
 //! Multi-Objective Particle Swarm Optimization Algorithm", *Sensors* 2024, 24, 7663,
 //! doi:10.3390/s24237663. L. Piegl, W. Tiller, *The NURBS Book*, 2nd ed., algorithm A2.3.
 
+use super::fit::LaneFit;
 use crate::error::{Error, Result};
 
 /// Degree of the spline (quintic).
@@ -97,204 +98,27 @@ pub(crate) fn check_finite(name: &str, v: &[f64], n: usize) -> Result<()> {
     Ok(())
 }
 
-/// LU factorisation with partial pivoting of a banded square matrix (`kl` sub-, `ku`
-/// super-diagonals), stored densely but eliminated only inside the band; the row interchanges
-/// are applied to the right-hand side during the solve, as in LAPACK `gbtrf`/`gbtrs`, so the
-/// upper factor has bandwidth `kl + ku`. Reusable: [`BandedLu::reset`] keeps the allocation.
-#[derive(Clone, Debug, Default)]
-pub struct BandedLu {
-    n: usize,
-    kl: usize,
-    ku: usize,
-    a: Vec<f64>,
-    piv: Vec<usize>,
-}
-
-impl BandedLu {
-    /// Clears to an `n × n` zero matrix with the given bandwidths (no allocation if the capacity
-    /// suffices).
-    pub fn reset(&mut self, n: usize, kl: usize, ku: usize) {
-        self.n = n;
-        self.kl = kl;
-        self.ku = ku;
-        self.a.clear();
-        self.a.resize(n * n, 0.0);
-        self.piv.clear();
-        self.piv.resize(n, 0);
+/// Checks via times for a fit: at least 2, finite and strictly increasing (the error names
+/// the first offending entry).
+pub(crate) fn check_times(times: &[f64]) -> Result<()> {
+    if times.len() < 2 {
+        return Err(Error::invalid(
+            "times",
+            format!("at least 2 via times are needed, got {}", times.len()),
+        ));
     }
-
-    /// Sets entry `(i, j)`, which must lie inside the band.
-    pub fn set(&mut self, i: usize, j: usize, v: f64) {
-        debug_assert!(
-            j + self.kl >= i && j <= i + self.ku,
-            "entry outside the band"
-        );
-        self.a[i * self.n + j] = v;
-    }
-
-    /// Factorises in place. Fails if a pivot is exactly zero (singular matrix).
-    pub fn factor(&mut self) -> Result<()> {
-        let (n, kl) = (self.n, self.kl);
-        let width = self.kl + self.ku;
-        let a = &mut self.a;
-        for k in 0..n {
-            let last_row = (k + kl).min(n - 1);
-            let last_col = (k + width).min(n - 1);
-            let mut p = k;
-            for i in k + 1..=last_row {
-                if a[i * n + k].abs() > a[p * n + k].abs() {
-                    p = i;
-                }
-            }
-            self.piv[k] = p;
-            let pivot = a[p * n + k];
-            if pivot == 0.0 || !pivot.is_finite() {
-                return Err(Error::invalid(
-                    "times",
-                    "the spline collocation matrix is singular (coincident or non-finite times)",
-                ));
-            }
-            if p != k {
-                for j in k..=last_col {
-                    a.swap(k * n + j, p * n + j);
-                }
-            }
-            let inv = 1.0 / pivot;
-            for i in k + 1..=last_row {
-                let l = a[i * n + k] * inv;
-                a[i * n + k] = l;
-                if l != 0.0 {
-                    for j in k + 1..=last_col {
-                        a[i * n + j] -= l * a[k * n + j];
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Solves `A X = B` in place for `nrhs` right-hand sides; `b` is `n × nrhs`, row-major.
-    pub fn solve(&self, b: &mut [f64], nrhs: usize) {
-        let (n, kl) = (self.n, self.kl);
-        let width = self.kl + self.ku;
-        let a = &self.a;
-        for k in 0..n {
-            let p = self.piv[k];
-            if p != k {
-                for c in 0..nrhs {
-                    b.swap(k * nrhs + c, p * nrhs + c);
-                }
-            }
-            for i in k + 1..=(k + kl).min(n - 1) {
-                let l = a[i * n + k];
-                for c in 0..nrhs {
-                    b[i * nrhs + c] -= l * b[k * nrhs + c];
-                }
-            }
-        }
-        for k in (0..n).rev() {
-            for j in k + 1..=(k + width).min(n - 1) {
-                let u = a[k * n + j];
-                for c in 0..nrhs {
-                    b[k * nrhs + c] -= u * b[j * nrhs + c];
-                }
-            }
-            let inv = 1.0 / a[k * n + k];
-            for c in 0..nrhs {
-                b[k * nrhs + c] *= inv;
-            }
+    for (j, w) in times.windows(2).enumerate() {
+        if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
+            return Err(Error::invalid(
+                format!("times[{}]", j + 1),
+                format!(
+                    "times must be finite and strictly increasing ({} after {})",
+                    w[1], w[0]
+                ),
+            ));
         }
     }
-}
-
-/// Derivatives 0..=5 of the six degree-5 basis functions `N_{span-5..=span}` at `u`, using the
-/// polynomial pieces of knot span `span` (`knots[span] <= u <= knots[span+1]`, evaluated also at
-/// the span's ends). `ders[k][r]` is `d^k N_{span-5+r} / du^k`. The NURBS Book, algorithm A2.3
-/// (the de Boor–Cox recurrence eq. 34 and its derivatives eq. 41 with the factor `(k-l+1)`).
-///
-/// Every division of A2.3 is by a knot difference; `inv` holds their reciprocals
-/// (`inv[a·N_COEF + d] = 1 / (knots[a+d] - knots[a])`, see [`reciprocal_differences`]), so the
-/// evaluation itself is division-free.
-fn basis_derivatives(
-    knots: &[f64],
-    inv: &[f64],
-    span: usize,
-    u: f64,
-    ders: &mut [[f64; N_COEF]; N_COEF],
-) {
-    const P: usize = DEGREE;
-    let mut ndu = [[0.0f64; N_COEF]; N_COEF];
-    let mut left = [0.0f64; N_COEF];
-    let mut right = [0.0f64; N_COEF];
-    ndu[0][0] = 1.0;
-    for j in 1..=P {
-        left[j] = u - knots[span + 1 - j];
-        right[j] = knots[span + j] - u;
-        let mut saved = 0.0;
-        for r in 0..j {
-            // Lower triangle: reciprocal of knots[span+r+1] - knots[span+1-j+r] (= right+left).
-            ndu[j][r] = inv[(span + 1 + r - j) * N_COEF + j];
-            let temp = ndu[r][j - 1] * ndu[j][r];
-            ndu[r][j] = saved + right[r + 1] * temp;
-            saved = left[j - r] * temp;
-        }
-        ndu[j][j] = saved;
-    }
-    for j in 0..=P {
-        ders[0][j] = ndu[j][P];
-    }
-    let mut a = [[0.0f64; N_COEF]; 2];
-    for r in 0..=P {
-        let (mut s1, mut s2) = (0usize, 1usize);
-        a[0][0] = 1.0;
-        for k in 1..=P {
-            let mut d = 0.0;
-            let rk = r as isize - k as isize;
-            let pk = P - k;
-            if r >= k {
-                let rk = rk as usize;
-                a[s2][0] = a[s1][0] * ndu[pk + 1][rk];
-                d = a[s2][0] * ndu[rk][pk];
-            }
-            let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
-            let j2 = if r <= pk + 1 { k - 1 } else { P - r };
-            for j in j1..=j2 {
-                let idx = (rk + j as isize) as usize;
-                a[s2][j] = (a[s1][j] - a[s1][j - 1]) * ndu[pk + 1][idx];
-                d += a[s2][j] * ndu[idx][pk];
-            }
-            if r <= pk {
-                a[s2][k] = -a[s1][k - 1] * ndu[pk + 1][r];
-                d += a[s2][k] * ndu[r][pk];
-            }
-            ders[k][r] = d;
-            std::mem::swap(&mut s1, &mut s2);
-        }
-    }
-    let mut f = P as f64;
-    for (k, row) in ders.iter_mut().enumerate().skip(1) {
-        for v in row.iter_mut() {
-            *v *= f;
-        }
-        f *= (P - k) as f64;
-    }
-}
-
-/// Fills `inv[a·N_COEF + d] = 1 / (knots[a+d] - knots[a])` for `d = 1..=DEGREE` (0 where the
-/// difference is zero or beyond the end: never used as a divisor by a non-empty span).
-fn reciprocal_differences(knots: &[f64], inv: &mut Vec<f64>) {
-    inv.clear();
-    inv.resize(knots.len() * N_COEF, 0.0);
-    for a in 0..knots.len() {
-        for d in 1..=DEGREE {
-            if let Some(&k) = knots.get(a + d) {
-                let diff = k - knots[a];
-                if diff > 0.0 {
-                    inv[a * N_COEF + d] = 1.0 / diff;
-                }
-            }
-        }
-    }
+    Ok(())
 }
 
 /// The quintic interpolating B-spline of all joints over one set of via times (paper eq. 33-44),
@@ -304,14 +128,8 @@ fn reciprocal_differences(knots: &[f64], inv: &mut Vec<f64>) {
 pub struct QuinticBSpline {
     n_joints: usize,
     times: Vec<f64>,
-    knots: Vec<f64>,
-    ctrl: Vec<f64>,
-    coef: Vec<f64>,
-    lu: BandedLu,
-    /// Reciprocal knot differences (see [`reciprocal_differences`]).
-    inv: Vec<f64>,
-    /// Basis derivatives at each span start (`m` entries).
-    span_ders: Vec<[[f64; N_COEF]; N_COEF]>,
+    /// Knots, control points and span coefficients, with the fit's scratch.
+    fit: LaneFit<1>,
 }
 
 impl QuinticBSpline {
@@ -335,12 +153,7 @@ impl QuinticBSpline {
         Self {
             n_joints,
             times: Vec::new(),
-            knots: Vec::new(),
-            ctrl: Vec::new(),
-            coef: Vec::new(),
-            lu: BandedLu::default(),
-            inv: Vec::new(),
-            span_ders: Vec::new(),
+            fit: LaneFit::default(),
         }
     }
 
@@ -351,99 +164,38 @@ impl QuinticBSpline {
         if n == 0 {
             return Err(Error::invalid("via", "at least one joint is needed"));
         }
-        if times.len() < 2 {
-            return Err(Error::invalid(
-                "times",
-                format!("at least 2 via times are needed, got {}", times.len()),
-            ));
-        }
+        check_times(times)?;
         let m = times.len() - 1;
-        for (j, w) in times.windows(2).enumerate() {
-            if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
-                return Err(Error::invalid(
-                    format!("times[{}]", j + 1),
-                    format!(
-                        "times must be finite and strictly increasing ({} after {})",
-                        w[1], w[0]
-                    ),
-                ));
-            }
-        }
         check_finite("via", via, (m + 1) * n)?;
         bc.validate(n)?;
 
         self.times.clear();
         self.times.extend_from_slice(times);
-        self.knots.clear();
-        self.knots.extend(std::iter::repeat_n(times[0], DEGREE + 1));
-        self.knots.extend_from_slice(&times[1..m]);
-        self.knots.extend(std::iter::repeat_n(times[m], DEGREE + 1));
-
-        // Collocation matrix (eq. 39, 40, 42), banded with 3 sub- and 3 super-diagonals.
-        let size = m + DEGREE;
-        self.lu.reset(size, 3, 3);
-        reciprocal_differences(&self.knots, &mut self.inv);
-        // Basis derivatives at each span start t_j (span j+5); they give the start rows, the
-        // interpolation rows and, after the solve, the span polynomials.
-        self.span_ders.clear();
-        self.span_ders.resize(m, [[0.0; N_COEF]; N_COEF]);
-        for (span, ders) in self.span_ders.iter_mut().enumerate() {
-            basis_derivatives(&self.knots, &self.inv, span + DEGREE, times[span], ders);
+        if self.fit.fit(times.as_chunks::<1>().0, via, n, bc)[0] {
+            Ok(())
+        } else {
+            Err(super::fit::singular())
         }
-        let put_row = |lu: &mut BandedLu, row: usize, first_col: usize, vals: &[f64]| {
-            for (r, &v) in vals.iter().enumerate() {
-                let col = first_col + r;
-                // Entries outside the band are zero in exact arithmetic (basis functions that
-                // vanish at the row's time).
-                if col < size && col + 3 >= row && col <= row + 3 {
-                    lu.set(row, col, v);
-                }
-            }
+    }
+
+    /// Takes lane `lane` of a lane fit of this spline's joint count at the via times `times`
+    /// (that lane's times, as given to [`LaneFit::fit`], which reported it regular): the
+    /// spline [`QuinticBSpline::refit`] gives for them, bit for bit.
+    pub(crate) fn set_from_lanes<const L: usize>(
+        &mut self,
+        fit: &LaneFit<L>,
+        lane: usize,
+        times: &[f64],
+    ) {
+        self.times.clear();
+        self.times.extend_from_slice(times);
+        let take = |dst: &mut Vec<[f64; 1]>, src: &[[f64; L]]| {
+            dst.clear();
+            dst.extend(src.iter().map(|v| [v[lane]]));
         };
-        for (row, d) in self.span_ders[0].iter().take(3).enumerate() {
-            put_row(&mut self.lu, row, 0, d);
-        }
-        for (j, ders) in self.span_ders.iter().enumerate().skip(1) {
-            put_row(&mut self.lu, j + 2, j, &ders[0]);
-        }
-        let mut ders = [[0.0; N_COEF]; N_COEF];
-        let last_span = m + DEGREE - 1;
-        basis_derivatives(&self.knots, &self.inv, last_span, times[m], &mut ders);
-        for (row, order) in [(m + 2, 2), (m + 3, 1), (m + 4, 0)] {
-            put_row(&mut self.lu, row, m - 1, &ders[order]);
-        }
-        self.lu.factor()?;
-
-        // Right-hand sides, one column per joint, in the row order above.
-        let ctrl = &mut self.ctrl;
-        ctrl.clear();
-        ctrl.resize(size * n, 0.0);
-        ctrl[..n].copy_from_slice(&via[..n]);
-        ctrl[n..2 * n].copy_from_slice(&bc.start_velocity);
-        ctrl[2 * n..3 * n].copy_from_slice(&bc.start_acceleration);
-        ctrl[3 * n..(m + 2) * n].copy_from_slice(&via[n..m * n]);
-        ctrl[(m + 2) * n..(m + 3) * n].copy_from_slice(&bc.end_acceleration);
-        ctrl[(m + 3) * n..(m + 4) * n].copy_from_slice(&bc.end_velocity);
-        ctrl[(m + 4) * n..].copy_from_slice(&via[m * n..]);
-        self.lu.solve(ctrl, n);
-
-        // Per-span Taylor coefficients at the span start: c_k = q^(k)(t_j) / k!.
-        const INV_FACT: [f64; N_COEF] = [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0];
-        self.coef.clear();
-        self.coef.resize(m * n * N_COEF, 0.0);
-        for (span, ders) in self.span_ders.iter().enumerate() {
-            for joint in 0..n {
-                let c = &mut self.coef[(span * n + joint) * N_COEF..][..N_COEF];
-                for (k, ck) in c.iter_mut().enumerate() {
-                    let mut acc = 0.0;
-                    for (r, &d) in ders[k].iter().enumerate() {
-                        acc += d * self.ctrl[(span + r) * n + joint];
-                    }
-                    *ck = acc * INV_FACT[k];
-                }
-            }
-        }
-        Ok(())
+        take(&mut self.fit.knots, &fit.knots);
+        take(&mut self.fit.ctrl, &fit.ctrl);
+        take(&mut self.fit.coef, &fit.coef);
     }
 
     /// Number of joints `n`.
@@ -483,18 +235,18 @@ impl QuinticBSpline {
 
     /// Knot vector in physical time \[s\], `m + 11` values (eq. 36-38 times `T`, plus `t_0`).
     pub fn knots(&self) -> &[f64] {
-        &self.knots
+        self.fit.knots.as_flattened()
     }
 
     /// Control points, `(m + 5) × n` row-major \[rad\] (the same for the `u` and `t` knot vectors).
     pub fn control_points(&self) -> &[f64] {
-        &self.ctrl
+        self.fit.ctrl.as_flattened()
     }
 
     /// Taylor coefficients of span `span`, joint `joint`: `q(t_span + s) = Σ_k c_k s^k`, `s` \[s\].
     pub fn span_coefficients(&self, span: usize, joint: usize) -> &[f64; N_COEF] {
         let start = (span * self.n_joints + joint) * N_COEF;
-        self.coef[start..start + N_COEF]
+        self.fit.coef.as_flattened()[start..start + N_COEF]
             .try_into()
             .expect("slice of N_COEF coefficients")
     }
@@ -535,7 +287,7 @@ impl QuinticBSpline {
         qdd: &mut [f64],
     ) {
         let n = self.n_joints;
-        let coef = &self.coef[span * n * N_COEF..(span + 1) * n * N_COEF];
+        let coef = &self.fit.coef.as_flattened()[span * n * N_COEF..(span + 1) * n * N_COEF];
         for (j, c) in coef.chunks_exact(N_COEF).enumerate() {
             let c: &[f64; N_COEF] = c.try_into().expect("N_COEF coefficients");
             let [p, v, a, _] = eval_poly(c, s);
@@ -613,6 +365,17 @@ pub struct Samples {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::trajectory::fit::{basis_derivatives, reciprocal_differences};
+
+    /// `basis_derivatives` for one lane on plain knots.
+    fn scalar_ders(knots: &[f64], span: usize, u: f64) -> [[f64; N_COEF]; N_COEF] {
+        let knots = knots.as_chunks::<1>().0;
+        let mut inv = Vec::new();
+        reciprocal_differences(knots, &mut inv);
+        let mut ders = [[[0.0]; N_COEF]; N_COEF];
+        basis_derivatives(knots, &inv, span, [u], &mut ders);
+        ders.map(|row| row.map(|v| v[0]))
+    }
 
     /// Paper eq. 43 end rows (with the errata) for the knot vector of `times`.
     #[test]
@@ -626,11 +389,8 @@ mod tests {
             k
         };
         let m = 5;
-        let mut ders = [[0.0; N_COEF]; N_COEF];
-        let mut inv = Vec::new();
-        reciprocal_differences(&u, &mut inv);
         // Start rows with knots in u (derivatives d/du).
-        basis_derivatives(&u, &inv, 5, 0.0, &mut ders);
+        let ders = scalar_ders(&u, 5, 0.0);
         let cs = 5.0 / (u[6] - u[1]);
         assert!((ders[1][0] + cs).abs() < 1e-12 && (ders[1][1] - cs).abs() < 1e-12);
         let as1 = 20.0 / ((u[6] - u[2]) * (u[6] - u[1]));
@@ -639,7 +399,7 @@ mod tests {
         assert!((ders[2][1] + as1 + as3).abs() < 1e-9 * as1);
         assert!((ders[2][2] - as3).abs() < 1e-9 * as3);
         // End rows.
-        basis_derivatives(&u, &inv, m + 4, 1.0, &mut ders);
+        let ders = scalar_ders(&u, m + 4, 1.0);
         let ce = 5.0 / (u[m + 9] - u[m + 4]);
         assert!((ders[1][5] - ce).abs() < 1e-9 * ce && (ders[1][4] + ce).abs() < 1e-9 * ce);
         let ae1 = 20.0 / ((u[m + 8] - u[m + 4]) * (u[m + 8] - u[m + 3]));
@@ -655,11 +415,8 @@ mod tests {
         let knots = [
             0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 0.5, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
         ];
-        let mut ders = [[0.0; N_COEF]; N_COEF];
-        let mut inv = Vec::new();
-        reciprocal_differences(&knots, &mut inv);
         for (span, u) in [(5, 0.1), (6, 0.35), (7, 0.9), (7, 1.0)] {
-            basis_derivatives(&knots, &inv, span, u, &mut ders);
+            let ders = scalar_ders(&knots, span, u);
             let sum: f64 = ders[0].iter().sum();
             assert!((sum - 1.0).abs() < 1e-14);
             for d in &ders[1..] {
@@ -667,38 +424,6 @@ mod tests {
                 let scale: f64 = d.iter().map(|x| x.abs()).sum();
                 assert!(s.abs() < 1e-10 * scale.max(1.0));
             }
-        }
-    }
-
-    #[test]
-    fn banded_lu_solves_a_pivoting_system() {
-        // Needs pivoting: zero on the first diagonal entry.
-        let a = [
-            [0.0, 2.0, 1.0, 0.0],
-            [1.0, 1.0, 0.0, 3.0],
-            [4.0, 0.5, 2.0, 1.0],
-            [0.0, 1.0, 5.0, 2.0],
-        ];
-        let mut lu = BandedLu::default();
-        lu.reset(4, 2, 3);
-        for (i, row) in a.iter().enumerate() {
-            for (j, &v) in row.iter().enumerate() {
-                if j + 2 >= i {
-                    lu.set(i, j, v);
-                }
-            }
-        }
-        lu.factor().unwrap();
-        let x = [1.0, -2.0, 0.5, 3.0, 2.0, 1.0, -1.0, 0.25];
-        let mut b = [0.0; 8];
-        for i in 0..4 {
-            for c in 0..2 {
-                b[i * 2 + c] = (0..4).map(|j| a[i][j] * x[j * 2 + c]).sum();
-            }
-        }
-        lu.solve(&mut b, 2);
-        for (bi, xi) in b.iter().zip(x) {
-            assert!((bi - xi).abs() < 1e-12, "{bi} vs {xi}");
         }
     }
 

@@ -15,11 +15,12 @@
 //! refinement of the maxima ([`crate::trajectory::constraints`]) runs in lanes as well.
 
 use super::bspline::eval_poly;
-use super::bspline::{N_COEF, QuinticBSpline};
+use super::bspline::{BoundaryConditions, N_COEF, QuinticBSpline};
 use super::constraints::{
     Bracket, JointMaxima, PeakChoice, TorqueSampling, bernstein_bounds, derivative_coefficients,
     is_peak,
 };
+use super::fit::LaneFit;
 use crate::robot::{LinkConst, RobotModel};
 
 /// Trajectories evaluated together.
@@ -320,6 +321,48 @@ pub fn sample_torques_lanes(
         // SAFETY: as above (AVX2 and FMA).
         SimdPath::Avx2 => unsafe { sample_avx2(splines, sampling, dynamics, ls, out) },
         _ => sample_generic::<Portable>(splines, sampling, dynamics, ls, out),
+    }
+}
+
+/// Fits [`LANES`] splines at once ([`LaneFit::fit`], same arguments) in the AVX-512 or AVX2
+/// code when the CPU has it (same results).
+pub(crate) fn fit_lanes(
+    fit: &mut LaneFit<LANES>,
+    times: &[Lanes],
+    via: &[f64],
+    n: usize,
+    bc: &BoundaryConditions,
+) -> [bool; LANES] {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,fma")]
+    fn avx512(
+        f: &mut LaneFit<LANES>,
+        t: &[Lanes],
+        v: &[f64],
+        n: usize,
+        bc: &BoundaryConditions,
+    ) -> [bool; LANES] {
+        f.fit(t, v, n, bc)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn avx2(
+        f: &mut LaneFit<LANES>,
+        t: &[Lanes],
+        v: &[f64],
+        n: usize,
+        bc: &BoundaryConditions,
+    ) -> [bool; LANES] {
+        f.fit(t, v, n, bc)
+    }
+    match SimdPath::current() {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `current` returns only a path the CPU supports (AVX-512F and FMA).
+        SimdPath::Avx512 => unsafe { avx512(fit, times, via, n, bc) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above (AVX2 and FMA).
+        SimdPath::Avx2 => unsafe { avx2(fit, times, via, n, bc) },
+        _ => fit.fit(times, via, n, bc),
     }
 }
 

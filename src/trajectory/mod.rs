@@ -11,15 +11,16 @@
 
 mod bspline;
 pub mod constraints;
+mod fit;
 pub mod lanes;
 pub mod objectives;
 
 pub(crate) use bspline::check_finite;
-pub use bspline::{
-    BandedLu, BoundaryConditions, DEGREE, N_COEF, QuinticBSpline, Samples, eval_poly,
-};
+pub(crate) use bspline::check_times;
+pub use bspline::{BoundaryConditions, DEGREE, N_COEF, QuinticBSpline, Samples, eval_poly};
 pub use constraints::{
     JointMaxima, KinematicMaxima, TorqueSampling, TorqueScratch, kinematic_maxima_into,
     torque_maxima_into,
 };
+pub use fit::{BandedLu, LaneFit};
 pub use objectives::{Objectives, objectives, objectives_into};
