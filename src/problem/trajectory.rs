@@ -5,7 +5,8 @@
 //! (eq. 45-47, [`crate::trajectory::objectives()`]). Constraints (eq. 48), `4 n` values
 //! `g = ratio - 1 <= 0`, ordered `[angle j1..jn, velocity j1..jn, acceleration j1..jn,
 //! torque j1..jn]`, where `ratio_j = max_{t ∈ [0, T]} |x_j(t)| / limit_j`
-//! ([`crate::trajectory::constraints`]: exact kinematic maxima, sampled and refined torque
+//! ([`crate::trajectory::kinematic_maxima`]: exact kinematic maxima;
+//! [`crate::trajectory::torque_maxima`]: sampled and refined torque
 //! maxima from [`crate::robot::rne`]).
 //!
 //! ## What a GPU backend mirrors
@@ -19,7 +20,7 @@
 use crate::error::{Error, Result};
 use crate::problem::Problem;
 use crate::robot::{JointLimits, RneWorkspace, RobotModel, rne};
-use crate::trajectory::constraints::kinematic_maxima_with;
+use crate::trajectory::kinematic_maxima::kinematic_maxima_with;
 use crate::trajectory::lanes::{
     LANES, LaneDynamics, LaneScratch, Lanes, fit_lanes, sample_torques_lanes,
 };
@@ -649,7 +650,7 @@ mod tests {
         for (lane, spline) in b.splines.iter().enumerate() {
             for span in 0..m {
                 for j in 0..p.n {
-                    let scalar = crate::trajectory::constraints::span_bounds(spline, span, j);
+                    let scalar = crate::trajectory::kinematic_maxima::span_bounds(spline, span, j);
                     assert_eq!(b.lanes.kinematic_bounds(p.n, span, j, lane), scalar);
                 }
             }

@@ -35,6 +35,7 @@
 //! doi:10.3390/s24237663. L. Piegl, W. Tiller, *The NURBS Book*, 2nd ed., algorithm A2.3.
 
 use super::fit::LaneFit;
+use super::poly::eval_poly;
 use crate::error::{Error, Result};
 
 /// Degree of the spline (quintic).
@@ -335,16 +336,6 @@ impl QuinticBSpline {
         self.sample(&ts, out);
         out.t = ts;
     }
-}
-
-/// Value and first three derivatives of `Σ c_k s^k` at `s` (Horner).
-#[inline]
-pub fn eval_poly(c: &[f64; N_COEF], s: f64) -> [f64; 4] {
-    let q = ((((c[5] * s + c[4]) * s + c[3]) * s + c[2]) * s + c[1]) * s + c[0];
-    let qd = (((5.0 * c[5] * s + 4.0 * c[4]) * s + 3.0 * c[3]) * s + 2.0 * c[2]) * s + c[1];
-    let qdd = ((20.0 * c[5] * s + 12.0 * c[4]) * s + 6.0 * c[3]) * s + 2.0 * c[2];
-    let qddd = (60.0 * c[5] * s + 24.0 * c[4]) * s + 6.0 * c[3];
-    [q, qd, qdd, qddd]
 }
 
 /// Sampled trajectory: times and per-sample joint vectors, row-major (`len × n`).

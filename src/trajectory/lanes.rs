@@ -12,15 +12,13 @@
 //! [`LaneDynamics`] is the Newton–Euler recursion of [`crate::robot::rne`] (paper eq. 24-32, the
 //! same steps in the same order) on lanes, with a polynomial `sin/cos`
 //! ([`sin_cos_lanes`]); tests hold it to [`crate::robot::rne`] at 1e-12 relative. The
-//! refinement of the maxima ([`crate::trajectory::constraints`]) runs in lanes as well.
+//! refinement of the maxima ([`crate::trajectory::torque_maxima`]) runs in lanes as well.
 
-use super::bspline::eval_poly;
 use super::bspline::{BoundaryConditions, N_COEF, QuinticBSpline};
-use super::constraints::{
-    Bracket, JointMaxima, PeakChoice, TorqueSampling, bernstein_bounds, derivative_coefficients,
-    is_peak,
-};
 use super::fit::LaneFit;
+use super::kinematic_maxima::JointMaxima;
+use super::poly::{bernstein_bounds, derivative_coefficients, eval_poly};
+use super::torque_maxima::{Bracket, PeakChoice, TorqueSampling, is_peak};
 use crate::robot::{LinkConst, RobotModel};
 
 /// Trajectories evaluated together.
@@ -270,7 +268,7 @@ pub struct LaneScratch {
     /// those of `q̇` (5) and `q̈` (4), in the local time of the span.
     coef: Vec<Lanes>,
     /// `bounds[(span·n + joint)·3 + quantity][lane]`: the Bernstein bounds of `q`, `q̇`, `q̈`
-    /// ([`crate::trajectory::constraints`]), for the kinematic maxima.
+    /// ([`crate::trajectory::kinematic_maxima`]), for the kinematic maxima.
     bounds: Vec<Lanes>,
     h: Vec<Lanes>,
     t0: Vec<Lanes>,
@@ -289,7 +287,7 @@ pub struct LaneScratch {
 
 impl LaneScratch {
     /// The bounds of `q`, `q̇`, `q̈` of `joint` on `span` in `lane` from the last sampling, as
-    /// [`crate::trajectory::constraints`] computes them for one trajectory (bit for bit).
+    /// [`crate::trajectory::kinematic_maxima`] computes them for one trajectory (bit for bit).
     pub(crate) fn kinematic_bounds(
         &self,
         n: usize,
@@ -627,7 +625,7 @@ fn sample_generic<I: PeakMask>(
     refine_lanes(splines, sampling, dynamics, ls, out);
 }
 
-/// The refinement of [`crate::trajectory::constraints`] (same brackets, same steps) with one
+/// The refinement of [`crate::trajectory::torque_maxima`] (same brackets, same steps) with one
 /// lane Newton–Euler call per joint and step for all lanes, instead of one scalar call per
 /// lane. A lane whose refinement of a joint has stopped rides along (its result unused).
 #[inline(always)]

@@ -10,17 +10,18 @@
 //! doi:10.3390/s24237663.
 
 mod bspline;
-pub mod constraints;
 mod fit;
+pub mod kinematic_maxima;
 pub mod lanes;
 pub mod objectives;
+mod poly;
+pub mod torque_maxima;
 
 pub(crate) use bspline::check_finite;
 pub(crate) use bspline::check_times;
-pub use bspline::{BoundaryConditions, DEGREE, N_COEF, QuinticBSpline, Samples, eval_poly};
-pub use constraints::{
-    JointMaxima, KinematicMaxima, TorqueSampling, TorqueScratch, kinematic_maxima_into,
-    torque_maxima_into,
-};
+pub use bspline::{BoundaryConditions, DEGREE, N_COEF, QuinticBSpline, Samples};
 pub use fit::{BandedLu, LaneFit};
+pub use kinematic_maxima::{JointMaxima, KinematicMaxima, kinematic_maxima_into};
 pub use objectives::{Objectives, objectives, objectives_into};
+pub use poly::eval_poly;
+pub use torque_maxima::{TorqueSampling, TorqueScratch, torque_maxima_into};

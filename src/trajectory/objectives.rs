@@ -10,7 +10,8 @@
 //! Gauss–Legendre quadrature per span (exact to degree 7) gives the integrals exactly up to
 //! rounding.
 
-use super::bspline::{N_COEF, QuinticBSpline, eval_poly};
+use super::bspline::{N_COEF, QuinticBSpline};
+use super::poly::eval_poly;
 
 /// 4-point Gauss–Legendre nodes on `[-1, 1]`.
 const GL_X: [f64; 4] = [
