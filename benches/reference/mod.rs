@@ -161,8 +161,8 @@ impl Reference {
             self.knots[m + P + k] = times[m];
         }
         self.knots[P + 1..m + P].copy_from_slice(&times[1..m]);
-        for span in 0..m {
-            basis_ders(&self.knots, span + P, times[span], &mut self.ders[span]);
+        for (span, (ders, t)) in self.ders.iter_mut().zip(times.iter()).take(m).enumerate() {
+            basis_ders(&self.knots, span + P, *t, ders);
         }
         basis_ders(&self.knots, m + P - 1, times[m], &mut self.ders[m]);
         // Banded matrix: row i holds columns i-3..=i+3 at a[i*7 + (col - i + 3)].

@@ -128,7 +128,8 @@ pub(crate) fn check_times(times: &[f64]) -> Result<()> {
 #[derive(Clone, Debug)]
 pub struct QuinticBSpline {
     n_joints: usize,
-    times: Vec<f64>,
+    /// Via times \[s\] (one lane, as the fit takes them).
+    times: Vec<[f64; 1]>,
     /// Knots, control points and span coefficients, with the fit's scratch.
     fit: LaneFit<1>,
 }
@@ -171,8 +172,8 @@ impl QuinticBSpline {
         bc.validate(n)?;
 
         self.times.clear();
-        self.times.extend_from_slice(times);
-        if self.fit.fit(times.as_chunks::<1>().0, via, n, bc)[0] {
+        self.times.extend(times.iter().map(|&t| [t]));
+        if self.fit.fit(&self.times, via, n, bc)[0] {
             Ok(())
         } else {
             Err(super::fit::singular())
@@ -189,7 +190,7 @@ impl QuinticBSpline {
         times: &[f64],
     ) {
         self.times.clear();
-        self.times.extend_from_slice(times);
+        self.times.extend(times.iter().map(|&t| [t]));
         let take = |dst: &mut Vec<[f64; 1]>, src: &[[f64; L]]| {
             dst.clear();
             dst.extend(src.iter().map(|v| [v[lane]]));
@@ -211,17 +212,17 @@ impl QuinticBSpline {
 
     /// The via times `t_0..=t_m` \[s\].
     pub fn times(&self) -> &[f64] {
-        &self.times
+        self.times.as_flattened()
     }
 
     /// Start time `t_0` \[s\].
     pub fn start_time(&self) -> f64 {
-        self.times[0]
+        self.times[0][0]
     }
 
     /// End time `t_m` \[s\].
     pub fn end_time(&self) -> f64 {
-        self.times[self.times.len() - 1]
+        self.times[self.times.len() - 1][0]
     }
 
     /// Total duration `T = t_m - t_0` \[s\] (objective S1, eq. 45).
@@ -231,7 +232,7 @@ impl QuinticBSpline {
 
     /// Length of span `j`, `t_{j+1} - t_j` \[s\].
     pub fn span_length(&self, span: usize) -> f64 {
-        self.times[span + 1] - self.times[span]
+        self.times[span + 1][0] - self.times[span][0]
     }
 
     /// Knot vector in physical time \[s\], `m + 11` values (eq. 36-38 times `T`, plus `t_0`).
@@ -257,7 +258,7 @@ impl QuinticBSpline {
     pub fn span_of(&self, t: f64) -> usize {
         let m = self.n_spans();
         // partition_point: number of inner knots t_1..t_{m-1} that are <= t.
-        self.times[1..m].partition_point(|&tk| tk <= t)
+        self.times[1..m].partition_point(|&[tk]| tk <= t)
     }
 
     /// Joint angles, velocities, accelerations and jerks at time `t` \[s\] (clamped to `[t_0, t_m]`
@@ -265,7 +266,7 @@ impl QuinticBSpline {
     /// [rad/s³].
     pub fn state(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], qddd: &mut [f64]) {
         let span = self.span_of(t);
-        let s = t - self.times[span];
+        let s = t - self.times[span][0];
         for j in 0..self.n_joints {
             let c = self.span_coefficients(span, j);
             let d = eval_poly(c, s);
@@ -360,11 +361,11 @@ mod tests {
 
     /// `basis_derivatives` for one lane on plain knots.
     fn scalar_ders(knots: &[f64], span: usize, u: f64) -> [[f64; N_COEF]; N_COEF] {
-        let knots = knots.as_chunks::<1>().0;
+        let knots: Vec<[f64; 1]> = knots.iter().map(|&k| [k]).collect();
         let mut inv = Vec::new();
-        reciprocal_differences(knots, &mut inv);
+        reciprocal_differences(&knots, &mut inv);
         let mut ders = [[[0.0]; N_COEF]; N_COEF];
-        basis_derivatives(knots, &inv, span, [u], &mut ders);
+        basis_derivatives(&knots, &inv, span, [u], &mut ders);
         ders.map(|row| row.map(|v| v[0]))
     }
 

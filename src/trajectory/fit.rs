@@ -183,9 +183,12 @@ impl BandedLu {
         }
     }
 
-    /// Solves `A X = B` in place for `nrhs` right-hand sides; `b` is `n × nrhs`, row-major.
+    /// Solves `A X = B` in place for `nrhs` right-hand sides; `b` is `n × nrhs`, row-major
+    /// (allocating a copy: the fit itself uses [`BandedLu::solve_lanes`]).
     pub fn solve(&self, b: &mut [f64], nrhs: usize) {
-        self.solve_lanes(b.as_chunks_mut::<1>().0, nrhs);
+        let mut lanes: Vec<[f64; 1]> = b.iter().map(|&x| [x]).collect();
+        self.solve_lanes(&mut lanes, nrhs);
+        b.copy_from_slice(lanes.as_flattened());
     }
 }
 
