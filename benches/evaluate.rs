@@ -16,10 +16,12 @@ use trajswarm::eval::{CpuEvaluator, Evaluations, Evaluator};
 use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
 use trajswarm::scenario::Scenario;
-use trajswarm::trajectory::lanes::{LANES, LaneDynamics, LaneScratch, sample_torques_lanes};
+use trajswarm::trajectory::lanes::{
+    LANES, LaneDynamics, LaneScratch, Lanes, fit_lanes, sample_torques_lanes,
+};
 use trajswarm::trajectory::{
-    BoundaryConditions, JointMaxima, KinematicMaxima, Objectives, QuinticBSpline, TorqueSampling,
-    kinematic_maxima_into, objectives_into,
+    BoundaryConditions, JointMaxima, KinematicMaxima, LaneFit, Objectives, QuinticBSpline,
+    TorqueSampling, kinematic_maxima_into, objectives_into,
 };
 
 fn swarm(n: usize, lo: &[f64], hi: &[f64]) -> Vec<f64> {
@@ -94,8 +96,9 @@ fn reference_bench(c: &mut Criterion, problem: &TrajectoryProblem, all: usize) {
 }
 
 /// One group per stage of the batch path, 1 thread, on 8 random trajectories of the paper
-/// problem (throughput: 8 evaluations per iteration): the fit, the objectives, the exact
-/// kinematic maxima, the lane sampling with Newton–Euler, and sampling plus refinement.
+/// problem (throughput: 8 evaluations per iteration): the fit (one trajectory at a time, and
+/// the 8 in lanes as the batch path does), the objectives, the exact kinematic maxima, the
+/// lane sampling with Newton–Euler, and sampling plus refinement.
 fn stages(c: &mut Criterion, problem: &TrajectoryProblem) {
     let m = problem.n_vars();
     let n = problem.n_joints();
@@ -124,6 +127,13 @@ fn stages(c: &mut Criterion, problem: &TrajectoryProblem) {
                 s.refit(t, problem.via(), &bc).expect("fit");
             }
         })
+    });
+    let lane_times: Vec<Lanes> = (0..=m)
+        .map(|k| std::array::from_fn(|l| times[l][k]))
+        .collect();
+    let mut fit = LaneFit::<LANES>::default();
+    group.bench_function("fit_lanes", |b| {
+        b.iter(|| fit_lanes(&mut fit, &lane_times, problem.via(), n, &bc))
     });
     let mut obj = Objectives::default();
     group.bench_function("objectives", |b| {

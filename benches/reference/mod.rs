@@ -3,8 +3,8 @@
 //!
 //! Per group of 8 intervals vectors it does the work of
 //! [`trajswarm::problem::TrajectoryProblem`]'s batch path, all of it in lanes (structure of
-//! arrays, one trajectory per lane): the knots and the basis derivatives (The NURBS Book
-//! A2.3), the banded collocation system (eq. 39-44) eliminated across the lanes without
+//! arrays, one trajectory per lane): the knots and the basis derivatives (the crate's lane
+//! [`trajswarm::trajectory::basis_derivatives`], The NURBS Book A2.3), the banded collocation system (eq. 39-44) eliminated across the lanes without
 //! pivoting (the B-spline collocation matrix does not need it for these intervals; the crate
 //! pivots), the span Taylor coefficients, the 4-point Gauss–Legendre objectives (eq. 45-47),
 //! and at the `K·m + 1` torque samples the spline (Horner) and the crate's lane Newton–Euler
@@ -19,6 +19,8 @@
 use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
 use trajswarm::trajectory::lanes::{LANES, LaneDynamics, Lanes};
+use trajswarm::trajectory::objectives::{GL_W, GL_X};
+use trajswarm::trajectory::{basis_derivatives, reciprocal_differences};
 
 const P: usize = 5;
 const NC: usize = P + 1;
@@ -34,10 +36,6 @@ fn map2(a: Lanes, b: Lanes, f: impl Fn(f64, f64) -> f64) -> Lanes {
 #[inline(always)]
 fn fma(a: Lanes, b: Lanes, c: Lanes) -> Lanes {
     std::array::from_fn(|l| a[l].mul_add(b[l], c[l]))
-}
-#[inline(always)]
-fn sub(a: Lanes, b: Lanes) -> Lanes {
-    map2(a, b, |x, y| x - y)
 }
 #[inline(always)]
 fn mul(a: Lanes, b: Lanes) -> Lanes {
@@ -58,6 +56,7 @@ pub struct Reference {
     dynamics: LaneDynamics,
     times: Vec<Lanes>,
     knots: Vec<Lanes>,
+    inv: Vec<Lanes>,
     a: Vec<Lanes>,
     rhs: Vec<Lanes>,
     ders: Vec<[[Lanes; NC]; NC]>,
@@ -90,6 +89,7 @@ impl Reference {
             dynamics: LaneDynamics::new(p.robot()),
             times: vec![splat(0.0); m + 1],
             knots: vec![splat(0.0); m + 1 + 2 * P],
+            inv: Vec::new(),
             a: vec![splat(0.0); size * 7],
             rhs: vec![splat(0.0); size * n],
             ders: vec![[[splat(0.0); NC]; NC]; m + 1],
@@ -161,10 +161,17 @@ impl Reference {
             self.knots[m + P + k] = times[m];
         }
         self.knots[P + 1..m + P].copy_from_slice(&times[1..m]);
+        reciprocal_differences(&self.knots, &mut self.inv);
         for (span, (ders, t)) in self.ders.iter_mut().zip(times.iter()).take(m).enumerate() {
-            basis_ders(&self.knots, span + P, *t, ders);
+            basis_derivatives(&self.knots, &self.inv, span + P, *t, ders);
         }
-        basis_ders(&self.knots, m + P - 1, times[m], &mut self.ders[m]);
+        basis_derivatives(
+            &self.knots,
+            &self.inv,
+            m + P - 1,
+            times[m],
+            &mut self.ders[m],
+        );
         // Banded matrix: row i holds columns i-3..=i+3 at a[i*7 + (col - i + 3)].
         let size = m + P;
         self.a.iter_mut().for_each(|v| *v = splat(0.0));
@@ -222,18 +229,6 @@ impl Reference {
         }
         // Span Taylor coefficients and the Gauss–Legendre objectives.
         const INV_FACT: [f64; NC] = [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0];
-        const GL_X: [f64; 4] = [
-            -0.861_136_311_594_052_6,
-            -0.339_981_043_584_856_3,
-            0.339_981_043_584_856_3,
-            0.861_136_311_594_052_6,
-        ];
-        const GL_W: [f64; 4] = [
-            0.347_854_845_137_453_9,
-            0.652_145_154_862_546_1,
-            0.652_145_154_862_546_1,
-            0.347_854_845_137_453_9,
-        ];
         self.integrals.iter_mut().for_each(|v| *v = [splat(0.0); 2]);
         for span in 0..m {
             let half = self.h[span].map(|h| 0.5 * h);
@@ -332,70 +327,6 @@ impl Reference {
         self.q[0] = total;
         self.q[1] = s2;
         self.q[2] = s3;
-    }
-}
-
-/// Derivatives 0..=5 of the 6 basis functions of knot span `span` at `u`, per lane (The NURBS
-/// Book A2.3, as the crate's scalar version).
-#[inline(always)]
-fn basis_ders(knots: &[Lanes], span: usize, u: Lanes, ders: &mut [[Lanes; NC]; NC]) {
-    let mut ndu = [[splat(0.0); NC]; NC];
-    let mut left = [splat(0.0); NC];
-    let mut right = [splat(0.0); NC];
-    ndu[0][0] = splat(1.0);
-    for j in 1..=P {
-        left[j] = sub(u, knots[span + 1 - j]);
-        right[j] = sub(knots[span + j], u);
-        let mut saved = splat(0.0);
-        for r in 0..j {
-            // Reciprocal of the knot difference (0 for a repeated knot: the term vanishes).
-            ndu[j][r] = map2(right[r + 1], left[j - r], |a, b| {
-                let d = a + b;
-                if d > 0.0 { 1.0 / d } else { 0.0 }
-            });
-            let temp = mul(ndu[r][j - 1], ndu[j][r]);
-            ndu[r][j] = fma(right[r + 1], temp, saved);
-            saved = mul(left[j - r], temp);
-        }
-        ndu[j][j] = saved;
-    }
-    for j in 0..=P {
-        ders[0][j] = ndu[j][P];
-    }
-    let mut a = [[splat(0.0); NC]; 2];
-    for r in 0..=P {
-        let (mut s1, mut s2) = (0usize, 1usize);
-        a[0][0] = splat(1.0);
-        for k in 1..=P {
-            let mut d = splat(0.0);
-            let rk = r as isize - k as isize;
-            let pk = P - k;
-            if r >= k {
-                let rk = rk as usize;
-                a[s2][0] = mul(a[s1][0], ndu[pk + 1][rk]);
-                d = mul(a[s2][0], ndu[rk][pk]);
-            }
-            let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
-            let j2 = if r <= pk + 1 { k - 1 } else { P - r };
-            for j in j1..=j2 {
-                let idx = (rk + j as isize) as usize;
-                a[s2][j] = mul(sub(a[s1][j], a[s1][j - 1]), ndu[pk + 1][idx]);
-                d = fma(a[s2][j], ndu[idx][pk], d);
-            }
-            if r <= pk {
-                a[s2][k] = mul(a[s1][k - 1].map(|x| -x), ndu[pk + 1][r]);
-                d = fma(a[s2][k], ndu[r][pk], d);
-            }
-            ders[k][r] = d;
-            std::mem::swap(&mut s1, &mut s2);
-        }
-    }
-    let mut f = P as f64;
-    for (k, row) in ders.iter_mut().enumerate().skip(1) {
-        for v in row.iter_mut() {
-            *v = v.map(|x| x * f);
-        }
-        f *= (P - k) as f64;
     }
 }
 

@@ -210,7 +210,7 @@ pub(super) fn singular() -> crate::error::Error {
 /// (`inv[a·N_COEF + d] = 1 / (knots[a+d] - knots[a])`, see [`reciprocal_differences`]), so the
 /// evaluation itself is division-free.
 #[inline(always)]
-pub(super) fn basis_derivatives<const L: usize>(
+pub fn basis_derivatives<const L: usize>(
     knots: &[V<L>],
     inv: &[V<L>],
     span: usize,
@@ -282,7 +282,7 @@ pub(super) fn basis_derivatives<const L: usize>(
 /// where the difference is not positive or beyond the end: never used as a divisor by a
 /// non-empty span).
 #[inline(always)]
-pub(super) fn reciprocal_differences<const L: usize>(knots: &[V<L>], inv: &mut Vec<V<L>>) {
+pub fn reciprocal_differences<const L: usize>(knots: &[V<L>], inv: &mut Vec<V<L>>) {
     inv.clear();
     inv.resize(knots.len() * N_COEF, [0.0; L]);
     for a in 0..knots.len() {

@@ -324,7 +324,7 @@ pub fn sample_torques_lanes(
 
 /// Fits [`LANES`] splines at once ([`LaneFit::fit`], same arguments) in the AVX-512 or AVX2
 /// code when the CPU has it (same results).
-pub(crate) fn fit_lanes(
+pub fn fit_lanes(
     fit: &mut LaneFit<LANES>,
     times: &[Lanes],
     via: &[f64],

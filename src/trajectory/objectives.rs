@@ -14,14 +14,14 @@ use super::bspline::{N_COEF, QuinticBSpline};
 use super::poly::eval_poly;
 
 /// 4-point Gauss–Legendre nodes on `[-1, 1]`.
-const GL_X: [f64; 4] = [
+pub const GL_X: [f64; 4] = [
     -0.861_136_311_594_052_6,
     -0.339_981_043_584_856_3,
     0.339_981_043_584_856_3,
     0.861_136_311_594_052_6,
 ];
 /// 4-point Gauss–Legendre weights.
-const GL_W: [f64; 4] = [
+pub const GL_W: [f64; 4] = [
     0.347_854_845_137_453_9,
     0.652_145_154_862_546_1,
     0.652_145_154_862_546_1,
