@@ -447,9 +447,10 @@ impl Problem for TrajectoryProblem {
         self.write_constraints(&ws.kinematic, &ws.torque, constraints);
     }
 
-    /// The batched path: groups of [`LANES`] trajectories share the structure-of-arrays torque
-    /// sampling and refinement ([`crate::trajectory::lanes`]); fits, objectives and kinematic
-    /// maxima run per trajectory. Each row's result is independent of the batch
+    /// The batched path: groups of [`LANES`] trajectories share the structure-of-arrays spline
+    /// fit (bit-identical to [`QuinticBSpline::refit`]), torque sampling and refinement
+    /// ([`crate::trajectory::lanes`]); objectives and kinematic maxima run per trajectory.
+    /// Each row's result is independent of the batch
     /// (the lanes never mix), and agrees with [`Problem::evaluate`] to rounding (the lane
     /// `sin/cos` and Newton–Euler are tested against the scalar ones at 1e-12).
     fn evaluate_batch(

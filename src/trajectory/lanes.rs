@@ -9,6 +9,10 @@
 //! correctly rounded library call elsewhere), so the results are the same IEEE operations in
 //! the same order on every CPU and do not depend on which path ran.
 //!
+//! The spline fit runs in lanes too ([`fit_lanes`], the lane case of
+//! [`crate::trajectory::LaneFit`]). [`SimdPath`] names the instruction set chosen at run time;
+//! tests force each one and compare the results bit for bit.
+//!
 //! [`LaneDynamics`] is the Newton–Euler recursion of [`crate::robot::rne`] (paper eq. 24-32, the
 //! same steps in the same order) on lanes, with a polynomial `sin/cos`
 //! ([`sin_cos_lanes`]); tests hold it to [`crate::robot::rne`] at 1e-12 relative. The
