@@ -5,7 +5,8 @@
 //! (eq. 45-47, [`crate::trajectory::objectives()`]). Constraints (eq. 48), `4 n` values
 //! `g = ratio - 1 <= 0`, ordered `[angle j1..jn, velocity j1..jn, acceleration j1..jn,
 //! torque j1..jn]`, where `ratio_j = max_{t ∈ [0, T]} |x_j(t)| / limit_j`
-//! ([`crate::trajectory::constraints`]: exact kinematic maxima, sampled and refined torque
+//! ([`crate::trajectory::kinematic_maxima`]: exact kinematic maxima;
+//! [`crate::trajectory::torque_maxima`]: sampled and refined torque
 //! maxima from [`crate::robot::rne`]).
 //!
 //! ## What a GPU backend mirrors
@@ -19,11 +20,14 @@
 use crate::error::{Error, Result};
 use crate::problem::Problem;
 use crate::robot::{JointLimits, RneWorkspace, RobotModel, rne};
-use crate::trajectory::constraints::kinematic_maxima_with;
-use crate::trajectory::lanes::{LANES, LaneDynamics, LaneScratch, sample_torques_lanes};
+use crate::trajectory::kinematic_maxima::kinematic_maxima_with;
+use crate::trajectory::lanes::{
+    LANES, LaneDynamics, LaneScratch, Lanes, fit_lanes, sample_torques_lanes,
+};
 use crate::trajectory::{
-    BoundaryConditions, JointMaxima, KinematicMaxima, Objectives, QuinticBSpline, TorqueSampling,
-    TorqueScratch, check_finite, kinematic_maxima_into, objectives_into, torque_maxima_into,
+    BoundaryConditions, JointMaxima, KinematicMaxima, LaneFit, Objectives, QuinticBSpline,
+    TorqueSampling, TorqueScratch, check_finite, check_times, kinematic_maxima_into,
+    objectives_into, torque_maxima_into,
 };
 
 /// The paper's bounds on each time interval \[s\] (Section 4).
@@ -179,6 +183,9 @@ pub struct TrajectoryWorkspace {
 #[derive(Clone, Debug)]
 struct BatchWorkspace {
     times: Vec<f64>,
+    /// Via times per lane, `m + 1` rows.
+    lane_times: Vec<Lanes>,
+    fit: LaneFit<LANES>,
     splines: Vec<QuinticBSpline>,
     valid: [bool; LANES],
     dynamics: LaneDynamics,
@@ -401,6 +408,8 @@ impl Problem for TrajectoryProblem {
             rne: RneWorkspace::new(&self.robot),
             batch: BatchWorkspace {
                 times: Vec::with_capacity(self.m + 1),
+                lane_times: vec![[0.0; LANES]; self.m + 1],
+                fit: LaneFit::default(),
                 splines: vec![spline.clone(); LANES],
                 valid: [false; LANES],
                 dynamics: LaneDynamics::new(&self.robot),
@@ -438,9 +447,10 @@ impl Problem for TrajectoryProblem {
         self.write_constraints(&ws.kinematic, &ws.torque, constraints);
     }
 
-    /// The batched path: groups of [`LANES`] trajectories share the structure-of-arrays torque
-    /// sampling and refinement ([`crate::trajectory::lanes`]); fits, objectives and kinematic
-    /// maxima run per trajectory. Each row's result is independent of the batch
+    /// The batched path: groups of [`LANES`] trajectories share the structure-of-arrays spline
+    /// fit (bit-identical to [`QuinticBSpline::refit`]), torque sampling and refinement
+    /// ([`crate::trajectory::lanes`]); objectives and kinematic maxima run per trajectory.
+    /// Each row's result is independent of the batch
     /// (the lanes never mix), and agrees with [`Problem::evaluate`] to rounding (the lane
     /// `sin/cos` and Newton–Euler are tested against the scalar ones at 1e-12).
     fn evaluate_batch(
@@ -458,12 +468,26 @@ impl Problem for TrajectoryProblem {
                 // Lanes past the last row repeat it (results discarded).
                 let x = &group[lane.min(rows - 1) * m..][..m];
                 fill_times(x, &mut b.times);
-                b.valid[lane] = x.iter().all(|d| d.is_finite() && *d > 0.0)
-                    && b.splines[lane]
-                        .refit(&b.times, &self.via, &self.boundary)
-                        .is_ok();
+                b.valid[lane] =
+                    x.iter().all(|d| d.is_finite() && *d > 0.0) && check_times(&b.times).is_ok();
                 if !b.valid[lane] {
                     // Any valid trajectory keeps the lane busy; its result is discarded.
+                    fill_times(&self.lower, &mut b.times);
+                }
+                for (row, t) in b.lane_times.iter_mut().zip(&b.times) {
+                    row[lane] = *t;
+                }
+            }
+            // The via points and boundary conditions were checked when the problem was built.
+            let regular = fit_lanes(&mut b.fit, &b.lane_times, &self.via, self.n, &self.boundary);
+            for lane in 0..LANES {
+                b.times.clear();
+                b.times.extend(b.lane_times.iter().map(|row| row[lane]));
+                if regular[lane] {
+                    b.splines[lane].set_from_lanes(&b.fit, lane, &b.times);
+                } else {
+                    // A singular fit (as QuinticBSpline::refit reports it): no trajectory.
+                    b.valid[lane] = false;
                     fill_times(&self.lower, &mut b.times);
                     b.splines[lane]
                         .refit(&b.times, &self.via, &self.boundary)
@@ -627,9 +651,131 @@ mod tests {
         for (lane, spline) in b.splines.iter().enumerate() {
             for span in 0..m {
                 for j in 0..p.n {
-                    let scalar = crate::trajectory::constraints::span_bounds(spline, span, j);
+                    let scalar = crate::trajectory::kinematic_maxima::span_bounds(spline, span, j);
                     assert_eq!(b.lanes.kinematic_bounds(p.n, span, j, lane), scalar);
                 }
+            }
+        }
+    }
+
+    /// A serial chain of `n` joints: the Puma560's links in turn, the copies past the sixth
+    /// with a twist of their own (so chains of any length have general `α` as well as
+    /// `0, ±π/2`), and the limits repeated likewise.
+    fn chain(n: usize) -> RobotModel {
+        let puma = RobotModel::puma560();
+        let mut robot = puma.clone();
+        robot.links = (0..n)
+            .map(|i| {
+                let mut l = puma.links[i % 6].clone();
+                if i >= 6 {
+                    l.alpha_prev = 0.3 + 0.4 * i as f64;
+                    l.a_prev = 0.1;
+                }
+                l
+            })
+            .collect();
+        let lim = &puma.limits;
+        let rep = |v: &[f64]| (0..n).map(|i| v[i % 6]).collect::<Vec<f64>>();
+        robot.limits = JointLimits {
+            angle: rep(&lim.angle),
+            velocity: rep(&lim.velocity),
+            acceleration: rep(&lim.acceleration),
+            torque: rep(&lim.torque),
+        };
+        robot.validate().expect("a valid chain");
+        robot
+    }
+
+    /// Each lane path forced in turn (AVX-512, AVX2, portable: whichever this CPU runs) gives
+    /// bit-identical batches, and every row equals the scalar path within 1e-12 relative:
+    /// ragged batches (1, 7, 9, 1,001 rows), robots of 1, 3, 6 and 8 joints, 2 to 32 via
+    /// points, intervals at both bounds, and monotone via points, whose angle maxima lie
+    /// exactly at the last via point (a span end).
+    #[test]
+    fn lane_paths_are_bit_identical_and_match_the_scalar_path() {
+        use crate::trajectory::lanes::{SimdPath, with_simd_path};
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(16);
+        let paths: Vec<SimdPath> = SimdPath::ALL
+            .into_iter()
+            .filter(|p| p.runs_here())
+            .collect();
+        let cases = [
+            (1, 2, 1, false),
+            (1, 9, 7, true),
+            (3, 5, 9, false),
+            (6, 6, 1001, false),
+            (6, 32, 9, false),
+            (8, 17, 7, true),
+            (8, 3, 9, false),
+        ];
+        for (n, vias, rows, monotone) in cases {
+            let via: Vec<Vec<f64>> = (0..vias)
+                .map(|k| {
+                    (0..n)
+                        .map(|_| {
+                            if monotone {
+                                0.1 + 0.2 * k as f64
+                            } else {
+                                rng.random_range(-2.0..2.0)
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let p = TrajectoryProblem::builder(chain(n), via).build().unwrap();
+            let (m, c) = (p.n_vars(), p.n_constraints());
+            let (lo, hi) = PAPER_DT_BOUNDS;
+            let xs: Vec<f64> = (0..rows * m)
+                .map(|i| match (i / m) % 4 {
+                    0 => lo,
+                    1 => hi,
+                    2 => [lo, hi][i % 2],
+                    _ => rng.random_range(lo..hi),
+                })
+                .collect();
+            let mut ws = p.workspace();
+            let run = |path, ws: &mut TrajectoryWorkspace| {
+                let (mut o, mut g) = (vec![0.0; rows * 3], vec![0.0; rows * c]);
+                with_simd_path(path, || p.evaluate_batch(&xs, ws, &mut o, &mut g));
+                (o, g)
+            };
+            let (ob, cb) = run(paths[0], &mut ws);
+            for &path in &paths[1..] {
+                let (o, g) = run(path, &mut ws);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+                assert_eq!(
+                    bits(&o),
+                    bits(&ob),
+                    "{path:?} objectives, n {n}, {vias} vias"
+                );
+                assert_eq!(
+                    bits(&g),
+                    bits(&cb),
+                    "{path:?} constraints, n {n}, {vias} vias"
+                );
+            }
+            let (mut o, mut g) = (vec![0.0; 3], vec![0.0; c]);
+            for r in 0..rows {
+                p.evaluate(&xs[r * m..(r + 1) * m], &mut ws, &mut o, &mut g);
+                let batch = ob[r * 3..].iter().zip(&o);
+                for (a, b) in batch.chain(cb[r * c..].iter().zip(&g)) {
+                    // Objectives, and constraints as ratios g + 1.
+                    let scale = a.abs().max(1.0);
+                    assert!(
+                        (a - b).abs() <= 1e-12 * scale,
+                        "row {r}, n {n}, {vias} vias: {a} vs {b}"
+                    );
+                }
+            }
+            if monotone {
+                // The angle maximum of every joint is the last via point (a span end).
+                let d = p.evaluate_details(&xs[..m]).unwrap();
+                let t_end = d.times[m];
+                assert!(d.kinematic.angle.t_at.iter().all(|t| *t == t_end));
+                let last = 0.1 + 0.2 * (vias - 1) as f64;
+                let at_end = |a: &f64| (a - last).abs() <= 1e-12 * last;
+                assert!(d.kinematic.angle.max_abs.iter().all(at_end));
             }
         }
     }

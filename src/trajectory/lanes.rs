@@ -9,17 +9,20 @@
 //! correctly rounded library call elsewhere), so the results are the same IEEE operations in
 //! the same order on every CPU and do not depend on which path ran.
 //!
+//! The spline fit runs in lanes too ([`fit_lanes`], the lane case of
+//! [`crate::trajectory::LaneFit`]). [`SimdPath`] names the instruction set chosen at run time;
+//! tests force each one and compare the results bit for bit.
+//!
 //! [`LaneDynamics`] is the Newton–Euler recursion of [`crate::robot::rne`] (paper eq. 24-32, the
 //! same steps in the same order) on lanes, with a polynomial `sin/cos`
 //! ([`sin_cos_lanes`]); tests hold it to [`crate::robot::rne`] at 1e-12 relative. The
-//! refinement of the maxima ([`crate::trajectory::constraints`]) runs in lanes as well.
+//! refinement of the maxima ([`crate::trajectory::torque_maxima`]) runs in lanes as well.
 
-use super::bspline::eval_poly;
-use super::bspline::{N_COEF, QuinticBSpline};
-use super::constraints::{
-    Bracket, JointMaxima, PeakChoice, TorqueSampling, bernstein_bounds, derivative_coefficients,
-    is_peak,
-};
+use super::bspline::{BoundaryConditions, N_COEF, QuinticBSpline};
+use super::fit::LaneFit;
+use super::kinematic_maxima::JointMaxima;
+use super::poly::{bernstein_bounds, derivative_coefficients, eval_poly};
+use super::torque_maxima::{Bracket, PeakChoice, TorqueSampling, is_peak};
 use crate::robot::{LinkConst, RobotModel};
 
 /// Trajectories evaluated together.
@@ -269,7 +272,7 @@ pub struct LaneScratch {
     /// those of `q̇` (5) and `q̈` (4), in the local time of the span.
     coef: Vec<Lanes>,
     /// `bounds[(span·n + joint)·3 + quantity][lane]`: the Bernstein bounds of `q`, `q̇`, `q̈`
-    /// ([`crate::trajectory::constraints`]), for the kinematic maxima.
+    /// ([`crate::trajectory::kinematic_maxima`]), for the kinematic maxima.
     bounds: Vec<Lanes>,
     h: Vec<Lanes>,
     t0: Vec<Lanes>,
@@ -288,7 +291,7 @@ pub struct LaneScratch {
 
 impl LaneScratch {
     /// The bounds of `q`, `q̇`, `q̈` of `joint` on `span` in `lane` from the last sampling, as
-    /// [`crate::trajectory::constraints`] computes them for one trajectory (bit for bit).
+    /// [`crate::trajectory::kinematic_maxima`] computes them for one trajectory (bit for bit).
     pub(crate) fn kinematic_bounds(
         &self,
         n: usize,
@@ -305,26 +308,131 @@ impl LaneScratch {
 /// `sampling` and refines them, into each lane's maxima `out` (reset first): what
 /// [`crate::trajectory::torque_maxima_into`] does for one (same samples, same peak choice,
 /// same steps). Uses AVX-512 or AVX2 code when the CPU has it (same results).
-pub(crate) fn sample_torques_lanes(
+pub fn sample_torques_lanes(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
     dynamics: &mut LaneDynamics,
     ls: &mut LaneScratch,
     out: &mut [JointMaxima],
 ) {
+    match SimdPath::current() {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `current` returns only a path the CPU supports (AVX-512F and FMA).
+        SimdPath::Avx512 => unsafe { sample_avx512(splines, sampling, dynamics, ls, out) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above (AVX2 and FMA).
+        SimdPath::Avx2 => unsafe { sample_avx2(splines, sampling, dynamics, ls, out) },
+        _ => sample_generic::<Portable>(splines, sampling, dynamics, ls, out),
+    }
+}
+
+/// Fits [`LANES`] splines at once ([`LaneFit::fit`], same arguments) in the AVX-512 or AVX2
+/// code when the CPU has it (same results).
+pub fn fit_lanes(
+    fit: &mut LaneFit<LANES>,
+    times: &[Lanes],
+    via: &[f64],
+    n: usize,
+    bc: &BoundaryConditions,
+) -> [bool; LANES] {
     #[cfg(target_arch = "x86_64")]
-    {
-        let fma = std::arch::is_x86_feature_detected!("fma");
-        if fma && std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F and FMA (just detected).
-            return unsafe { sample_avx512(splines, sampling, dynamics, ls, out) };
+    #[target_feature(enable = "avx512f,fma")]
+    fn avx512(
+        f: &mut LaneFit<LANES>,
+        t: &[Lanes],
+        v: &[f64],
+        n: usize,
+        bc: &BoundaryConditions,
+    ) -> [bool; LANES] {
+        f.fit(t, v, n, bc)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn avx2(
+        f: &mut LaneFit<LANES>,
+        t: &[Lanes],
+        v: &[f64],
+        n: usize,
+        bc: &BoundaryConditions,
+    ) -> [bool; LANES] {
+        f.fit(t, v, n, bc)
+    }
+    match SimdPath::current() {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `current` returns only a path the CPU supports (AVX-512F and FMA).
+        SimdPath::Avx512 => unsafe { avx512(fit, times, via, n, bc) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above (AVX2 and FMA).
+        SimdPath::Avx2 => unsafe { avx2(fit, times, via, n, bc) },
+        _ => fit.fit(times, via, n, bc),
+    }
+}
+
+/// The instruction set the lane code runs with: the best the CPU has, chosen at run time.
+/// Every path does the same IEEE operations in the same order (fused multiply-adds are
+/// `f64::mul_add` everywhere), so the results do not depend on the path; a test forces each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SimdPath {
+    /// AVX-512F with FMA (x86-64).
+    Avx512,
+    /// AVX2 with FMA (x86-64).
+    Avx2,
+    /// Any CPU: the compiler's baseline target.
+    Portable,
+}
+
+impl SimdPath {
+    /// Every path, best first.
+    pub const ALL: [SimdPath; 3] = [SimdPath::Avx512, SimdPath::Avx2, SimdPath::Portable];
+
+    /// Whether this CPU can run the path.
+    pub fn runs_here(self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            match self {
+                SimdPath::Avx512 => has!("avx512f") && has!("fma"),
+                SimdPath::Avx2 => has!("avx2") && has!("fma"),
+                SimdPath::Portable => true,
+            }
         }
-        if fma && std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 and FMA (just detected).
-            return unsafe { sample_avx2(splines, sampling, dynamics, ls, out) };
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            self == SimdPath::Portable
         }
     }
-    sample_generic::<Portable>(splines, sampling, dynamics, ls, out)
+
+    /// The best path this CPU has.
+    pub fn detected() -> SimdPath {
+        let best = SimdPath::ALL.into_iter().find(|p| p.runs_here());
+        best.unwrap_or(SimdPath::Portable)
+    }
+
+    /// The path the lane code takes now: [`SimdPath::detected`], or in tests the one forced
+    /// on this thread by [`with_simd_path`].
+    fn current() -> SimdPath {
+        #[cfg(test)]
+        if let Some(p) = FORCED_PATH.get() {
+            return p;
+        }
+        SimdPath::detected()
+    }
+}
+
+#[cfg(test)]
+thread_local! {
+    static FORCED_PATH: std::cell::Cell<Option<SimdPath>> = const { std::cell::Cell::new(None) };
+}
+
+/// Runs `f` with the lane code of this thread forced onto `path` (tests only: CI's machine
+/// has AVX-512, so the other paths would never run). Panics if the CPU lacks `path`.
+#[cfg(test)]
+pub(crate) fn with_simd_path<R>(path: SimdPath, f: impl FnOnce() -> R) -> R {
+    assert!(path.runs_here(), "this CPU cannot run {path:?}");
+    let before = FORCED_PATH.replace(Some(path));
+    let r = f();
+    FORCED_PATH.set(before);
+    r
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -521,7 +629,7 @@ fn sample_generic<I: PeakMask>(
     refine_lanes(splines, sampling, dynamics, ls, out);
 }
 
-/// The refinement of [`crate::trajectory::constraints`] (same brackets, same steps) with one
+/// The refinement of [`crate::trajectory::torque_maxima`] (same brackets, same steps) with one
 /// lane Newton–Euler call per joint and step for all lanes, instead of one scalar call per
 /// lane. A lane whose refinement of a joint has stopped rides along (its result unused).
 #[inline(always)]
