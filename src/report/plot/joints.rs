@@ -5,6 +5,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::ticks::linear_axis;
 use super::{
     CAPTION_PX, DESC_PX, DrawResult, Figure, TICK_PX, VIA_GREY, colour, finite_min_max,
     padded_range, significant, tick,
@@ -42,8 +43,10 @@ pub struct TorquePlot<'a> {
     pub limits: &'a JointLimits,
 }
 
-/// One joint under several solutions, angle/velocity/acceleration/jerk in 2 × 2 panels (paper
-/// Fig. 7: joint 2 before optimisation (E) and after (C)).
+/// One joint under several solutions: angle, velocity, acceleration and jerk in 2 × 2 panels
+/// (paper Fig. 7: joint 2 before optimisation (E) and after (C)), and below them the torque,
+/// scaled to the curves, with the limit line(s) near them, each solution's peak `|τ|` as a dot
+/// and its peak `|τ| / limit` in the caption (E's joint-2 torque is what makes it infeasible).
 #[derive(Clone, Debug)]
 pub struct JointComparison<'a> {
     /// Figure title.
@@ -77,6 +80,21 @@ struct Panel<'a> {
     /// Dots `(t, value, colour)`.
     dots: Vec<(f64, f64, RGBColor)>,
     legend: bool,
+    /// Scale the value axis to the curves and draw only the limit lines near them (the other
+    /// side's line would squash the curves), so that a small excess stays visible.
+    focus: bool,
+}
+
+/// The limit lines `±l` of `limits` a panel draws: all of them, or with `focus` those within
+/// a quarter of the data's extent `[lo, hi]` from it.
+fn shown_limits(limits: &[(f64, String)], data: (f64, f64), focus: bool) -> Vec<(f64, &str)> {
+    let (lo, hi) = data;
+    let reach = 0.25 * (hi - lo);
+    limits
+        .iter()
+        .flat_map(|(l, label)| [(*l, label.as_str()), (-*l, label.as_str())])
+        .filter(|(v, _)| !focus || (lo - reach..=hi + reach).contains(v))
+        .collect()
 }
 
 /// Groups equal limits: `[(0.876, "j1,2,4"), (1.598, "j3"), ...]` for joints 1-based.
@@ -111,26 +129,30 @@ impl Panel<'_> {
         let ys = self
             .curves
             .iter()
-            .flat_map(|c| c.points.iter().map(|p| p.1));
-        let lims = self.limits.iter().flat_map(|(l, _)| [*l, -*l]);
-        let yr = padded_range(ys.chain(lims).chain(self.dots.iter().map(|d| d.1)));
+            .flat_map(|c| c.points.iter().map(|p| p.1))
+            .chain(self.dots.iter().map(|d| d.1));
+        let data = finite_min_max(ys.clone()).unwrap_or((-1.0, 1.0));
+        let shown = shown_limits(&self.limits, data, self.focus);
+        let yr = padded_range(ys.chain(shown.iter().map(|l| l.0)));
         let (y0, y1) = (yr.start, yr.end);
+        let (x_axis, xt) = linear_axis(x0..x1, 10);
+        let (y_axis, yt) = linear_axis(yr, 9);
         let mut chart = ChartBuilder::on(area)
             .margin(12)
             .caption(&self.caption, ("sans-serif", CAPTION_PX - 2))
             .x_label_area_size(46)
             .y_label_area_size(72)
-            .build_cartesian_2d(x0..x1, yr)?;
+            .build_cartesian_2d(x_axis, y_axis)?;
+        let (xl, yl) = (|v: &f64| xt.label(v), |v: &f64| yt.label(v));
         chart
             .configure_mesh()
             .x_desc("time t [s]")
             .y_desc(self.y_desc.as_str())
             .axis_desc_style(("sans-serif", DESC_PX))
             .label_style(("sans-serif", TICK_PX))
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
+            .x_label_formatter(&xl)
+            .y_label_formatter(&yl)
             .light_line_style(RGBColor(238, 238, 238))
-            .max_light_lines(2)
             .draw()?;
         for &t in self.via_times {
             chart.draw_series(LineSeries::new([(t, y0), (t, y1)], VIA_GREY.mix(0.7)))?;
@@ -139,13 +161,16 @@ impl Panel<'_> {
         let text = TextStyle::from(("sans-serif", TICK_PX).into_font())
             .color(&self.limit_colour)
             .pos(Pos::new(HPos::Right, VPos::Bottom));
-        // Labels of neighbouring limits are staggered leftwards so that they do not overlap.
-        for (k, (l, label)) in self.limits.iter().enumerate() {
-            for v in [*l, -*l] {
-                chart.draw_series(DashedLineSeries::new([(x0, v), (x1, v)], 8, 5, lim_style))?;
+        // Each limit is labelled on its first line drawn; labels of neighbouring limits are
+        // staggered leftwards so that they do not overlap.
+        let mut labelled: Vec<&str> = Vec::new();
+        for &(v, label) in &shown {
+            chart.draw_series(DashedLineSeries::new([(x0, v), (x1, v)], 8, 5, lim_style))?;
+            if !labelled.contains(&label) {
+                let x = x1 - (x1 - x0) * 0.3 * labelled.len() as f64;
+                chart.draw_series([Text::new(label.to_string(), (x, v), text.clone())])?;
+                labelled.push(label);
             }
-            let x = x1 - (x1 - x0) * 0.3 * k as f64;
-            chart.draw_series([Text::new(label.clone(), (x, *l), text.clone())])?;
         }
         for c in &self.curves {
             let style = c.colour.stroke_width(2);
@@ -232,6 +257,7 @@ impl Figure for JointCurves<'_> {
                 via_times: self.via_times,
                 dots,
                 legend: k == 0,
+                focus: false,
             }
             .draw(area)?;
         }
@@ -271,6 +297,7 @@ impl Figure for TorquePlot<'_> {
                 via_times: self.via_times,
                 dots: Vec::new(),
                 legend: false,
+                focus: false,
             }
             .draw(area)?;
         }
@@ -278,60 +305,107 @@ impl Figure for TorquePlot<'_> {
     }
 }
 
+impl JointComparison<'_> {
+    /// Panel `k` (`(a)`, `(b)`, …) of quantity `quantity`, the caption followed by `note`.
+    fn panel(&self, k: usize, quantity: Quantity, note: &str) -> Panel<'_> {
+        let j = self.joint;
+        let curves = self
+            .solutions
+            .iter()
+            .enumerate()
+            .map(|(s, (label, tr, _))| Curve {
+                label: Some(label.clone()),
+                colour: colour(s),
+                points: tr.joint(quantity, j).collect(),
+            })
+            .collect();
+        let dots = match quantity {
+            Quantity::Angle => self
+                .solutions
+                .iter()
+                .enumerate()
+                .flat_map(|(s, (_, _, times))| via_dots(times, self.via_points, j, colour(s)))
+                .collect(),
+            // Each solution's largest |τ_j|, where it occurs.
+            Quantity::Torque => self
+                .solutions
+                .iter()
+                .enumerate()
+                .filter_map(|(s, (_, tr, _))| {
+                    let peak = tr
+                        .joint(quantity, j)
+                        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
+                    Some((peak.0, peak.1, colour(s)))
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
+        let limit = quantity.limits(self.limits).and_then(|l| l.get(j)).copied();
+        Panel {
+            caption: format!(
+                "({}) joint {} {}{note}",
+                (b'a' + k as u8) as char,
+                j + 1,
+                quantity.axis_label()
+            ),
+            y_desc: quantity.axis_label(),
+            curves,
+            limits: limit
+                .filter(|l| l.is_finite())
+                .map(|l| vec![(l.abs(), format!("±{} limit", tick(&l.abs())))])
+                .unwrap_or_default(),
+            limit_colour: if quantity == Quantity::Torque {
+                RGBColor(200, 30, 30)
+            } else {
+                RGBColor(90, 90, 90)
+            },
+            via_times: &[],
+            dots,
+            legend: k == 0,
+            focus: quantity == Quantity::Torque,
+        }
+    }
+
+    /// Each solution's peak `|τ_j| / limit_j` over its samples, as `"E 100.4 %, …"` (the legend
+    /// text up to its first space); empty without a finite torque limit.
+    fn torque_peaks(&self) -> String {
+        let Some(limit) = self.limits.torque.get(self.joint).filter(|l| l.is_finite()) else {
+            return String::new();
+        };
+        let parts: Vec<String> = self
+            .solutions
+            .iter()
+            .map(|(label, tr, _)| {
+                let peak = tr
+                    .joint(Quantity::Torque, self.joint)
+                    .map(|p| p.1.abs())
+                    .fold(0.0, f64::max);
+                let name = label.split(' ').next().unwrap_or(label);
+                format!("{name} {:.1} %", 100.0 * peak / limit.abs())
+            })
+            .collect();
+        format!("; peak |τ| / limit: {}", parts.join(", "))
+    }
+}
+
 impl Figure for JointComparison<'_> {
     fn size(&self) -> (u32, u32) {
-        (1400, 1000)
+        (1400, 1400)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let body = root.titled(&self.title, ("sans-serif", CAPTION_PX + 4))?;
-        let j = self.joint;
-        for (k, (area, quantity)) in body
+        let h = body.dim_in_pixel().1;
+        let (top, bottom) = body.split_vertically(h * 2 / 3);
+        for (k, (area, quantity)) in top
             .split_evenly((2, 2))
             .iter()
             .zip(Quantity::KINEMATIC)
             .enumerate()
         {
-            let curves = self
-                .solutions
-                .iter()
-                .enumerate()
-                .map(|(s, (label, tr, _))| Curve {
-                    label: Some(label.clone()),
-                    colour: colour(s),
-                    points: tr.joint(quantity, j).collect(),
-                })
-                .collect();
-            let dots = if quantity == Quantity::Angle {
-                self.solutions
-                    .iter()
-                    .enumerate()
-                    .flat_map(|(s, (_, _, times))| via_dots(times, self.via_points, j, colour(s)))
-                    .collect()
-            } else {
-                Vec::new()
-            };
-            let limit = quantity.limits(self.limits).and_then(|l| l.get(j)).copied();
-            Panel {
-                caption: format!(
-                    "({}) joint {} {}",
-                    ['a', 'b', 'c', 'd'][k],
-                    j + 1,
-                    quantity.axis_label()
-                ),
-                y_desc: quantity.axis_label(),
-                curves,
-                limits: limit
-                    .filter(|l| l.is_finite())
-                    .map(|l| vec![(l.abs(), format!("±{} limit", tick(&l.abs())))])
-                    .unwrap_or_default(),
-                limit_colour: RGBColor(90, 90, 90),
-                via_times: &[],
-                dots,
-                legend: k == 0,
-            }
-            .draw(area)?;
+            self.panel(k, quantity, "").draw(area)?;
         }
-        Ok(())
+        self.panel(4, Quantity::Torque, &self.torque_peaks())
+            .draw(&bottom)
     }
 }

@@ -16,6 +16,7 @@ mod arm;
 mod convergence;
 mod front;
 mod joints;
+mod ticks;
 
 pub use arm::{ArmPoses, arm_polyline, write_arm_gif};
 pub use convergence::{ConvergencePlot, HvCurve};
@@ -28,7 +29,6 @@ use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::coord::ranged3d::Cartesian3d;
-use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor;
 
@@ -182,11 +182,16 @@ type EdgeKey = (i32, i32);
 /// labels (plotters draws no 3-D axis titles itself): the horizontal axes' titles beyond the
 /// middle of their edge, away from the picture centre; the vertical (`y`) axis title above the
 /// top of its edge. `ranges` are the chart's `x, y, z` ranges.
-pub(crate) fn title_3d_axes<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian3d<RangedCoordf64, RangedCoordf64, RangedCoordf64>>,
+pub(crate) fn title_3d_axes<DB: DrawingBackend, X, Y, Z>(
+    chart: &mut ChartContext<'_, DB, Cartesian3d<X, Y, Z>>,
     ranges: [Range<f64>; 3],
     titles: [&str; 3],
-) -> DrawResult<DB> {
+) -> DrawResult<DB>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+    Z: Ranged<ValueType = f64>,
+{
     let coord = chart.as_coord_spec();
     let depth = |p: &[f64; 3]| coord.projected_depth(&p[0], &p[1], &p[2]);
     let px = |p: &[f64; 3]| coord.translate(&(p[0], p[1], p[2]));
