@@ -1,5 +1,6 @@
 //! What a person waits for after a plan: the pictures of one solution (joint curves, torques,
-//! the arm figure and its 60-frame GIF), one figure alone, and a 1 kHz export of the paper's C.
+//! the arm figure and its real-time GIF, 92 frames for C), one figure alone, and a 1 kHz export
+//! of the paper's C.
 //! Target: all pictures of a plan in well under a few seconds.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -17,8 +18,15 @@ fn bench(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("solution_figures/png+gif", |b| {
         b.iter(|| {
-            write_solution_figures(&dir, &problem, "C", &TIMES_C, extensions(false))
-                .expect("figures")
+            write_solution_figures(
+                &dir,
+                &problem,
+                "C",
+                &TIMES_C,
+                Some("Table 2"),
+                extensions(false),
+            )
+            .expect("figures")
         })
     });
     let traj = trajswarm::report::export::sample_uniform(&problem, &TIMES_C, 601).expect("samples");

@@ -15,9 +15,12 @@ use crate::robot::{FkWorkspace, fk_frames};
 
 /// Samples per curve in the joint pictures (odd: the middle sample is at `T / 2`).
 const CURVE_SAMPLES: usize = 601;
-/// Frames of the arm animation, and the delay between them [ms] (about 4 s in all).
-const GIF_FRAMES: usize = 60;
-const GIF_DELAY_MS: u32 = 70;
+/// The arm animation plays in real time, a frame every `GIF_FRAME_S` seconds of the motion,
+/// with at most `GIF_MAX_FRAMES` frames (longer motions get fewer frames per second), and holds
+/// the end pose `GIF_HOLD_MS` before it loops.
+const GIF_FRAME_S: f64 = 0.1;
+const GIF_MAX_FRAMES: usize = 200;
+const GIF_HOLD_MS: u32 = 1000;
 /// Length of the flange stub drawn along `z_n` \[m\].
 const FLANGE: f64 = 0.06;
 
@@ -69,13 +72,15 @@ fn arm_lines(
 }
 
 /// Pictures of one solution with via times `times` \[s\], named `*_{name}`: joint curves (Fig. 6),
-/// torques, the arm at start/middle/end (Fig. 8) and an animated GIF of the motion. Returns the
-/// paths written.
+/// torques, the arm at start/middle/end (Fig. 8) and an animated GIF of the motion in real
+/// time. `limits_source` names where the limits come from in the torque title (`"Table 2"` on
+/// the paper scenario), if anywhere. Returns the paths written.
 pub fn write_solution_figures(
     dir: &Path,
     problem: &TrajectoryProblem,
     name: &str,
     times: &[f64],
+    limits_source: Option<&str>,
     exts: &[&str],
 ) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
@@ -96,7 +101,10 @@ pub fn write_solution_figures(
     };
     save_all(&curves, dir, &format!("joints_{name}"), exts, &mut written)?;
     let torques = TorquePlot {
-        title: format!("joint torques (Newton–Euler), solution {name}, limits of Table 2 dashed"),
+        title: format!(
+            "joint torques (Newton–Euler), solution {name}, limits{} dashed",
+            limits_source.map_or(String::new(), |s| format!(" of {s}"))
+        ),
         trajectory: &traj,
         via_times: times,
         limits,
@@ -119,7 +127,7 @@ pub fn write_solution_figures(
     let at = |i: usize| traj.t[i];
     let poses = ArmPoses {
         title: format!(
-            "{}: solution {name}, flange path in grey",
+            "{}: solution {name}, flange path in grey, base frame at the origin",
             problem.robot().name
         ),
         poses: vec![
@@ -134,11 +142,12 @@ pub fn write_solution_figures(
     };
     save_all(&poses, dir, &format!("arm_{name}"), exts, &mut written)?;
 
-    let movie = sample_uniform(problem, times, GIF_FRAMES)?;
+    let intervals = ((t_end - traj.t[0]) / GIF_FRAME_S).ceil() as usize;
+    let movie = sample_uniform(problem, times, intervals.clamp(1, GIF_MAX_FRAMES - 1) + 1)?;
     let frames = arm_lines(problem, &movie, &(0..movie.len()).collect::<Vec<_>>());
     let gif = dir.join(format!("arm_{name}.gif"));
     let caption = format!("{}, solution {name}", problem.robot().name);
-    write_arm_gif(&gif, &caption, &frames, &movie.t, GIF_DELAY_MS)?;
+    write_arm_gif(&gif, &caption, &frames, &movie.t, GIF_HOLD_MS)?;
     written.push(gif);
     Ok(written)
 }
@@ -255,9 +264,10 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let p = Scenario::paper().problem().unwrap();
         let mut written =
-            write_solution_figures(&dir, &p, "C", &TIMES_C, extensions(false)).unwrap();
+            write_solution_figures(&dir, &p, "C", &TIMES_C, Some("Table 2"), extensions(true))
+                .unwrap();
         written.extend(
-            write_solution_figures(&dir, &p, "fig8", &TIMES_FIG8, extensions(false)).unwrap(),
+            write_solution_figures(&dir, &p, "fig8", &TIMES_FIG8, None, extensions(false)).unwrap(),
         );
         let pair = vec![
             ("E (before)".to_string(), TIMES_E.to_vec()),
@@ -281,7 +291,37 @@ mod tests {
         }];
         written
             .extend(write_front(&dir, "paper points", series, marks, extensions(false)).unwrap());
-        assert_eq!(written.len(), 4 + 4 + 2 + 1);
+        assert_eq!(written.len(), 7 + 4 + 2 + 1);
+        let svg = |name: &str| std::fs::read_to_string(dir.join(name)).unwrap();
+        assert!(svg("torques_C.svg").contains("solution C, limits of Table 2 dashed"));
+        // The GIFs play in real time: delays before the held end pose add up to T.
+        for (name, times) in [("C", TIMES_C), ("fig8", TIMES_FIG8)] {
+            let delays = crate::report::plot::read_gif_delays(&dir.join(format!("arm_{name}.gif")));
+            let played: u32 = delays[..delays.len() - 1]
+                .iter()
+                .map(|&d| u32::from(d))
+                .sum();
+            let t_end = times[times.len() - 1];
+            assert!(
+                (f64::from(played) / 100.0 - t_end).abs() <= 0.005,
+                "{name}: {played} cs"
+            );
+            assert_eq!(delays.len(), (t_end / GIF_FRAME_S).ceil() as usize + 1);
+        }
+        // Joint 2's torque panel shows why E is infeasible: its peak |τ2| over the limit,
+        // within 0.1 % of the evaluator's refined maximum (ratio 1.0045).
+        let compare = svg("joint2_compare.svg");
+        assert!(
+            compare.contains("(e) joint 2 torque [N·m]"),
+            "no torque panel"
+        );
+        let at = compare.find("E 1").expect("E's torque peak") + 2;
+        let peak: f64 = compare[at..].split(' ').next().unwrap().parse().unwrap();
+        let ratio = p.evaluate_times(&TIMES_E).unwrap().ratios[3][1];
+        assert!(
+            peak > 100.0 && (peak - 100.0 * ratio).abs() < 0.1,
+            "{peak} vs {ratio}"
+        );
         for path in &written {
             assert!(
                 std::fs::metadata(path).unwrap().len() > 1000,

@@ -150,11 +150,13 @@ pub fn write_all(
 
     let chosen = knee(primary.result)?;
     let knee_times = problem.times_from_dt(&chosen.x)?;
+    let limits_source = paper.then_some("Table 2");
     written.extend(write_solution_figures(
         dir,
         problem,
         "knee",
         &knee_times,
+        limits_source,
         exts,
     )?);
 

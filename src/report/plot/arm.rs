@@ -70,9 +70,15 @@ impl Figure for ArmPoses {
 /// Size of the animation frames [px].
 const GIF_SIZE: (u32, u32) = (600, 540);
 
-/// Writes an animated GIF of the arm: one frame per polyline in `frames` (at the times `t` \[s\],
-/// shown in the caption), `delay_ms` between frames (GIF resolution 10 ms), the flange path so
-/// far in grey, looping forever.
+/// Writes an animated GIF of the arm: one frame per polyline in `frames`, frame `i` drawn at
+/// time `t[i]` \[s\] (printed on it) and shown until `t[i + 1]`, so that the motion plays in
+/// real time; the last frame (the end pose) is held `hold_ms` before the loop starts again. The
+/// flange path so far is drawn in grey.
+///
+/// GIF delays are whole centiseconds: frame `i` gets `round(100 (t[i+1] - t[0])) - round(100
+/// (t[i] - t[0]))`, so the delays up to the last frame add up to the motion's duration within
+/// 5 ms. Frames less than 10 ms apart are an error (a zero delay would play at a viewer's
+/// default speed instead).
 ///
 /// Frames are drawn into an RGB buffer and mapped onto a fixed 256-colour palette (a 6×6×6
 /// colour cube and a 40-step grey ramp), which is much faster than the adaptive quantisation of
@@ -82,7 +88,7 @@ pub fn write_arm_gif(
     title: &str,
     frames: &[Vec<[f64; 3]>],
     t: &[f64],
-    delay_ms: u32,
+    hold_ms: u32,
 ) -> Result<()> {
     if frames.len() != t.len() || frames.is_empty() {
         return Err(Error::invalid(
@@ -94,6 +100,7 @@ pub fn write_arm_gif(
             ),
         ));
     }
+    let delays = frame_delays(t, hold_ms)?;
     register_font();
     let cube = Cube::around(frames.iter().flatten());
     let failed = |e: String| Error::io(path, std::io::Error::other(e));
@@ -109,11 +116,15 @@ pub fn write_arm_gif(
     let mut rgb = vec![0u8; (w * h * 3) as usize];
     let mut indexed = vec![0u8; (w * h) as usize];
     let mut trace = Vec::with_capacity(frames.len());
-    for (frame, &ti) in frames.iter().zip(t) {
+    let duration = t[t.len() - 1] - t[0];
+    for ((frame, &ti), &delay) in frames.iter().zip(t).zip(&delays) {
         if let Some(&tip) = frame.last() {
             trace.push(tip);
         }
-        let caption = format!("{title}   t = {ti:.2} s");
+        let caption = format!(
+            "{title}   t = {:.2} of {duration:.2} s, real time",
+            ti - t[0]
+        );
         let pose = [(String::new(), frame.clone())];
         {
             let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
@@ -126,10 +137,32 @@ pub fn write_arm_gif(
             *c = palette_index(px[0], px[1], px[2]);
         }
         let mut f = gif::Frame::from_indexed_pixels(w as u16, h as u16, &indexed, None);
-        f.delay = (delay_ms / 10).clamp(1, u16::MAX as u32) as u16;
+        f.delay = delay;
         encoder.write_frame(&f).map_err(|e| failed(e.to_string()))?;
     }
     Ok(())
+}
+
+/// GIF frame delays [cs] for frames at times `t` \[s\] (see [`write_arm_gif`]): real time up
+/// to the last frame, which is held `hold_ms` (at least 10 ms).
+fn frame_delays(t: &[f64], hold_ms: u32) -> Result<Vec<u16>> {
+    let cs = |ti: f64| (100.0 * (ti - t[0])).round();
+    let mut delays = Vec::with_capacity(t.len());
+    for w in t.windows(2) {
+        let d = cs(w[1]) - cs(w[0]);
+        if !(1.0..=f64::from(u16::MAX)).contains(&d) {
+            return Err(Error::invalid(
+                "animation",
+                format!(
+                    "frames at {} s and {} s: the GIF needs 10 ms to 655 s between frames",
+                    w[0], w[1]
+                ),
+            ));
+        }
+        delays.push(d as u16);
+    }
+    delays.push((hold_ms / 10).clamp(1, u32::from(u16::MAX)) as u16);
+    Ok(delays)
 }
 
 /// The fixed palette: indices 0..216 the colour cube `(r, g, b) ∈ {0, 51, …, 255}³`, 216..256
@@ -215,12 +248,6 @@ fn draw_scene<DB: DrawingBackend>(
         .z_labels(5)
         .max_light_lines(1)
         .draw()?;
-    // The base: a post from the base origin down to the floor of the box, and a triangle.
-    let floor = [0.0, 0.0, cube.range(2).start];
-    chart.draw_series(LineSeries::new(
-        [to_plot(&[0.0; 3]), to_plot(&floor)],
-        RGBColor(90, 90, 90).stroke_width(7),
-    ))?;
     if path.len() > 1 {
         chart.draw_series(LineSeries::new(
             path.iter().map(to_plot),
@@ -244,7 +271,24 @@ fn draw_scene<DB: DrawingBackend>(
                 .map(|p| Circle::new(to_plot(p), 4, BLACK.filled())),
         )?;
     }
-    chart.draw_series([TriangleMarker::new(to_plot(&[0.0; 3]), 8, BLACK.filled())])?;
+    // The base frame {0} at the origin, as the model defines it (nothing below it is modelled):
+    // its x, y and z axes in red, green and blue, drawn over the poses.
+    let axis_len = 0.3 * cube.half;
+    let base_axes = [
+        ("x0", [axis_len, 0.0, 0.0], RGBColor(200, 30, 30)),
+        ("y0", [0.0, axis_len, 0.0], RGBColor(30, 150, 30)),
+        ("z0", [0.0, 0.0, axis_len], RGBColor(30, 60, 200)),
+    ];
+    let label = TextStyle::from(("sans-serif", TICK_PX).into_font());
+    for (name, end, c) in base_axes {
+        chart.draw_series(LineSeries::new(
+            [to_plot(&[0.0; 3]), to_plot(&end)],
+            c.stroke_width(3),
+        ))?;
+        chart.draw_series([
+            EmptyElement::at(to_plot(&end)) + Text::new(name, (3, -3), label.clone().color(&c))
+        ])?;
+    }
     let ranges = [cube.range(0), cube.range(2), (-yr.end)..(-yr.start)];
     title_3d_axes(&mut chart, ranges, ["x [m]", "z [m]", "y [m]"])?;
     if poses.iter().any(|p| !p.0.is_empty()) {
@@ -301,6 +345,30 @@ mod tests {
             assert!((got - want).abs() < 1e-12, "{got} vs {want}");
         }
         assert_eq!(line[0], [0.0; 3]);
+    }
+
+    /// Frame delays play the motion in real time: read back from the GIF, the delays before
+    /// the last frame add up to the motion's duration within 5 ms, and the last is the hold.
+    #[test]
+    fn gif_delays_add_up_to_the_motion_duration() {
+        let t = [0.5, 1.734, 3.0, 3.833, 4.94, 6.5];
+        let frames: Vec<Vec<[f64; 3]>> = (0..t.len())
+            .map(|i| vec![[0.0; 3], [0.1 * i as f64, 0.2, 0.3]])
+            .collect();
+        let path = std::env::temp_dir().join(format!("trajswarm-gif-{}.gif", std::process::id()));
+        write_arm_gif(&path, "motion", &frames, &t, 800).unwrap();
+        let delays = super::super::read_gif_delays(&path);
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(delays.len(), t.len());
+        let played: u32 = delays[..t.len() - 1].iter().map(|&d| u32::from(d)).sum();
+        let duration = t[t.len() - 1] - t[0];
+        assert!(
+            (f64::from(played) / 100.0 - duration).abs() <= 0.005,
+            "{delays:?}"
+        );
+        assert_eq!(delays[t.len() - 1], 80);
+        assert!(frame_delays(&[0.0, 0.004], 0).is_err());
+        assert!(write_arm_gif(&path, "x", &frames, &t[..2], 0).is_err());
     }
 
     #[test]

@@ -175,6 +175,19 @@ pub(crate) fn significant(v: f64, n: i32) -> String {
     }
 }
 
+/// The frame delays [cs] of a GIF file (for tests of the animation's timing).
+#[cfg(test)]
+pub(crate) fn read_gif_delays(path: &Path) -> Vec<u16> {
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::Indexed);
+    let mut dec = opts.read_info(std::fs::File::open(path).unwrap()).unwrap();
+    let mut delays = Vec::new();
+    while let Some(frame) = dec.read_next_frame().unwrap() {
+        delays.push(frame.delay);
+    }
+    delays
+}
+
 /// Sort key of a 3-D box edge: (projected depth, vertical position on the picture).
 type EdgeKey = (i32, i32);
 
@@ -474,9 +487,9 @@ mod tests {
             })
             .collect();
         let gif = dir.join("arm.gif");
-        write_arm_gif(&gif, "motion", &frames, &[0.0, 1.0, 2.0, 3.0, 4.0], 80).unwrap();
+        write_arm_gif(&gif, "motion", &frames, &[0.0, 1.0, 2.0, 3.0, 4.0], 800).unwrap();
         assert!(std::fs::metadata(&gif).unwrap().len() > 1000);
-        assert!(write_arm_gif(&gif, "motion", &frames, &[0.0], 80).is_err());
+        assert!(write_arm_gif(&gif, "motion", &frames, &[0.0], 800).is_err());
         if std::env::var_os("TRAJSWARM_PLOT_DIR").is_none() {
             std::fs::remove_dir_all(&dir).unwrap();
         }
