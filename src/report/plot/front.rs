@@ -297,7 +297,11 @@ mod tests {
                     let t = fig.axis_ticks(i, min);
                     let r = fig.axis_range(i);
                     assert!(t.values.len() >= 3, "axis {i}: {:?}", t.labels);
-                    assert!(t.values.iter().all(|v| r.contains(v)), "{r:?} {:?}", t.values);
+                    assert!(
+                        t.values.iter().all(|v| r.contains(v)),
+                        "{r:?} {:?}",
+                        t.values
+                    );
                 }
             }
         }
