@@ -16,6 +16,7 @@ mod arm;
 mod convergence;
 mod front;
 mod joints;
+mod ticks;
 
 pub use arm::{ArmPoses, arm_polyline, write_arm_gif};
 pub use convergence::{ConvergencePlot, HvCurve};
@@ -28,7 +29,6 @@ use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::coord::ranged3d::Cartesian3d;
-use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor;
 
@@ -175,6 +175,19 @@ pub(crate) fn significant(v: f64, n: i32) -> String {
     }
 }
 
+/// The frame delays [cs] of a GIF file (for tests of the animation's timing).
+#[cfg(test)]
+pub(crate) fn read_gif_delays(path: &Path) -> Vec<u16> {
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::Indexed);
+    let mut dec = opts.read_info(std::fs::File::open(path).unwrap()).unwrap();
+    let mut delays = Vec::new();
+    while let Some(frame) = dec.read_next_frame().unwrap() {
+        delays.push(frame.delay);
+    }
+    delays
+}
+
 /// Sort key of a 3-D box edge: (projected depth, vertical position on the picture).
 type EdgeKey = (i32, i32);
 
@@ -182,11 +195,16 @@ type EdgeKey = (i32, i32);
 /// labels (plotters draws no 3-D axis titles itself): the horizontal axes' titles beyond the
 /// middle of their edge, away from the picture centre; the vertical (`y`) axis title above the
 /// top of its edge. `ranges` are the chart's `x, y, z` ranges.
-pub(crate) fn title_3d_axes<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian3d<RangedCoordf64, RangedCoordf64, RangedCoordf64>>,
+pub(crate) fn title_3d_axes<DB: DrawingBackend, X, Y, Z>(
+    chart: &mut ChartContext<'_, DB, Cartesian3d<X, Y, Z>>,
     ranges: [Range<f64>; 3],
     titles: [&str; 3],
-) -> DrawResult<DB> {
+) -> DrawResult<DB>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+    Z: Ranged<ValueType = f64>,
+{
     let coord = chart.as_coord_spec();
     let depth = |p: &[f64; 3]| coord.projected_depth(&p[0], &p[1], &p[2]);
     let px = |p: &[f64; 3]| coord.translate(&(p[0], p[1], p[2]));
@@ -469,9 +487,9 @@ mod tests {
             })
             .collect();
         let gif = dir.join("arm.gif");
-        write_arm_gif(&gif, "motion", &frames, &[0.0, 1.0, 2.0, 3.0, 4.0], 80).unwrap();
+        write_arm_gif(&gif, "motion", &frames, &[0.0, 1.0, 2.0, 3.0, 4.0], 800).unwrap();
         assert!(std::fs::metadata(&gif).unwrap().len() > 1000);
-        assert!(write_arm_gif(&gif, "motion", &frames, &[0.0], 80).is_err());
+        assert!(write_arm_gif(&gif, "motion", &frames, &[0.0], 800).is_err());
         if std::env::var_os("TRAJSWARM_PLOT_DIR").is_none() {
             std::fs::remove_dir_all(&dir).unwrap();
         }
