@@ -76,7 +76,7 @@ fn normalised_hv(front: &[Solution]) -> f64 {
 fn excesses(
     problem: &TrajectoryProblem,
     base: &PlanConfig,
-    front: &[Solution],
+    members: &[Solution],
     sample: usize,
     cap_budget: usize,
 ) -> trajswarm::Result<Vec<f64>> {
@@ -86,9 +86,9 @@ fn excesses(
     capped.swarm.seed = 99;
     capped.improve_on.clear();
     let mut out = Vec::new();
-    for j in 0..sample.min(front.len()) {
-        let i = j * (front.len() - 1) / (sample.max(2) - 1);
-        let p = &front[i].objectives;
+    for j in 0..sample.min(members.len()) {
+        let i = j * (members.len() - 1) / (sample.max(2) - 1);
+        let p = &members[i].objectives;
         let (capped_front, _) = front(problem, &capped, Some((p[0], p[1])))?;
         let best = capped_front
             .iter()
