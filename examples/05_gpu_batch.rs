@@ -28,10 +28,12 @@ fn main() -> trajswarm::Result<()> {
         t.elapsed().as_secs_f64()
     );
     let t = Instant::now();
-    ctx.pipelines()?;
-    println!("pipelines compiled in {:.2} s", t.elapsed().as_secs_f64());
     let problem = Scenario::paper().problem()?;
     let mut gpu = GpuEvaluator::for_problem(ctx, &problem)?;
+    println!(
+        "pipelines compiled for the problem's shape in {:.2} s",
+        t.elapsed().as_secs_f64()
+    );
     let (lo, hi) = (problem.lower_bounds(), problem.upper_bounds());
     let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
     let x: Vec<f64> = (0..n * lo.len())

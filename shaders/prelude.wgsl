@@ -2,17 +2,23 @@
 // src/eval/gpu/shaders.rs; WGSL has no #include).
 //
 // Keep in sync with src/eval/gpu/layout.rs: `Params`, `Link` and the constants below have
-// Rust twins (`GpuParams`, `GpuLink`, `MAX_JOINTS`, `MAX_VIA`); a test checks the sizes by naga
-// reflection.
+// Rust twins (`GpuParams`, `GpuLink`, `MAX_JOINTS`, `MAX_VIA`, `LANES`); a test checks them by
+// naga reflection.
 //
 // Pipeline per generation (one kernel per file, in this order):
-//   spline_solve.wgsl  per particle:        knots from dt, collocation solve, per-span Taylor
-//                                           coefficients, objectives S1..S3 (eq. 46-47)
-//   sample_rne.wgsl    per particle x span: q, qd, qdd at the samples, Newton-Euler torques,
-//                                           refined per-span maxima of |q|,|qd|,|qdd|,|tau|
-//   reduce.wgsl        per particle:        maxima over spans -> g = max/limit - 1 (eq. 48)
+//   spline_solve.wgsl  per particle:           knots from dt, collocation solve, per-span Taylor
+//                                              coefficients, objectives S1..S3 (eq. 46-47)
+//   sample_rne.wgsl    one workgroup per particle, one invocation per torque sample: Newton-Euler
+//                                              torques, per-joint max |tau| and the bracket of
+//                                              the best sampled peak by workgroup reductions
+//   refine.wgsl        per (particle, joint):  two parabolic steps on that bracket, exact
+//                                              kinematic maxima, g = max/limit - 1 (eq. 48)
+//
+// The problem's sizes are pipeline-overridable constants (set by the host through
+// PipelineCompilationOptions::constants, one pipeline per problem shape), so every loop over
+// joints, spans or samples has a trip count fixed when the pipeline is made.
 
-/// Most joints a robot may have (private arrays are sized by it).
+/// Most joints a robot may have (arrays are sized by it).
 const MAX_JOINTS: u32 = 8u;
 /// Most via points (m + 1); m = MAX_VIA - 1 time intervals.
 const MAX_VIA: u32 = 32u;
@@ -20,19 +26,20 @@ const MAX_VIA: u32 = 32u;
 const MAX_CTRL: u32 = 36u;
 /// Most unknowns of the collocation system: m - 1.
 const MAX_UNKNOWNS: u32 = 30u;
-/// Threads per workgroup of every stage.
-const WORKGROUP: u32 = 64u;
+/// Invocations per workgroup of every stage.
+const LANES: u32 = 32u;
 
-/// Problem sizes and gravity. Twin: `GpuParams`.
+/// Joints n (1..=MAX_JOINTS).
+override N_JOINTS: u32;
+/// Time intervals m = via points - 1 (1..MAX_VIA).
+override N_SPANS: u32;
+/// Torque sample intervals per knot span (samples at tau = k / K, k = 0..K-1, plus t_m).
+override SAMPLES_PER_SPAN: u32;
+/// Parabolic refinement steps on the best sampled torque peak of each joint.
+override REFINE_STEPS: u32;
+
+/// Gravity. Twin: `GpuParams`.
 struct Params {
-    /// Joints n (1..=MAX_JOINTS).
-    n_joints: u32,
-    /// Time intervals m = via points - 1 (1..MAX_VIA).
-    n_spans: u32,
-    /// Sample intervals per knot span for the maxima (samples at tau = k / S, k = 0..=S).
-    samples_per_span: u32,
-    /// Floats per (particle, span) in the coefficient buffer: 1 + 6 n.
-    coeff_stride: u32,
     /// Gravity in the base frame [m/s^2] (w unused).
     gravity: vec4<f32>,
 }
@@ -51,12 +58,24 @@ struct Link {
     inertia_off: vec4<f32>,
 }
 
-/// Floats per particle in the output: 3 objectives then 4 n constraint values.
-fn out_stride(n: u32) -> u32 {
-    return 3u + 4u * n;
+/// Floats per (particle, span) in the coefficient buffer: h, then 6 Taylor coefficients per
+/// joint.
+fn coeff_stride() -> u32 {
+    return 1u + 6u * N_JOINTS;
 }
 
-/// Floats per (particle, span) in the partial-maxima buffer.
-fn partial_stride(n: u32) -> u32 {
-    return 4u * n;
+/// Floats per particle in the output: 3 objectives then 4 n constraint values.
+fn out_stride() -> u32 {
+    return 3u + 4u * N_JOINTS;
+}
+
+/// Torque samples per particle: K per span, plus the end point t_m.
+fn n_samples() -> u32 {
+    return N_SPANS * SAMPLES_PER_SPAN + 1u;
+}
+
+/// Index of this workgroup in a 2-D dispatch (x fastest), which lifts the 65,535-workgroup
+/// limit of one dimension.
+fn flat_workgroup(wg: vec3<u32>, nwg: vec3<u32>) -> u32 {
+    return wg.y * nwg.x + wg.x;
 }

@@ -8,17 +8,16 @@
 // CPU twin: crate::trajectory::QuinticBSpline + the objectives of
 // crate::problem::trajectory::TrajectoryProblem.
 
-@group(0) @binding(0) var<uniform> params: Params;
 /// Via points, (m + 1) x n, row-major [rad], then per joint the boundary conditions
 /// (qd(0) [rad/s], qdd(0) [rad/s^2], qd(T), qdd(T)).
-@group(0) @binding(1) var<storage, read> via: array<f32>;
+@group(0) @binding(0) var<storage, read> via: array<f32>;
 /// This batch's decision vectors: particles x m time intervals [s].
-@group(0) @binding(2) var<storage, read> x: array<f32>;
+@group(0) @binding(1) var<storage, read> x: array<f32>;
 /// Per (particle, span): h [s], then n x 6 Taylor coefficients a_k of q(tau) = sum a_k tau^k,
 /// tau = (t - t_s) / h in [0, 1].
-@group(0) @binding(3) var<storage, read_write> coeffs: array<f32>;
-/// This batch's output rows (objectives written here, constraints by reduce.wgsl).
-@group(0) @binding(4) var<storage, read_write> out_rows: array<f32>;
+@group(0) @binding(2) var<storage, read_write> coeffs: array<f32>;
+/// This batch's output rows (objectives written here, constraints by refine.wgsl).
+@group(0) @binding(3) var<storage, read_write> out_rows: array<f32>;
 
 /// Time of the via points t_0 = 0 .. t_m = T [s].
 var<private> times: array<f32, MAX_VIA>;
@@ -128,12 +127,16 @@ fn ders_at_span_start(s: i32, m: i32) -> array<array<f32, 6>, 6> {
     return ders;
 }
 
-@compute @workgroup_size(WORKGROUP)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let m = i32(params.n_spans);
-    let nj = params.n_joints;
-    let n_particles = arrayLength(&x) / params.n_spans;
-    let p = gid.x;
+@compute @workgroup_size(LANES)
+fn main(
+    @builtin(workgroup_id) wg: vec3<u32>,
+    @builtin(num_workgroups) nwg: vec3<u32>,
+    @builtin(local_invocation_index) lane: u32,
+) {
+    let m = i32(N_SPANS);
+    let nj = N_JOINTS;
+    let n_particles = arrayLength(&x) / N_SPANS;
+    let p = flat_workgroup(wg, nwg) * LANES + lane;
     if (p >= n_particles) {
         return;
     }
@@ -141,7 +144,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     // Knot times (eq. 36-38): t_0 = 0, t_k = t_{k-1} + dt_k.
     times[0] = 0.0;
     for (var k = 0; k < m; k++) {
-        times[k + 1] = times[k] + x[p * params.n_spans + u32(k)];
+        times[k + 1] = times[k] + x[p * N_SPANS + u32(k)];
     }
     let total = times[m];
 
@@ -245,7 +248,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     for (var s = 0; s < m; s++) {
         let h = times[s + 1] - times[s];
         let ders = ders_at_span_start(s, m);
-        let base = (p * params.n_spans + u32(s)) * params.coeff_stride;
+        let base = (p * N_SPANS + u32(s)) * coeff_stride();
         coeffs[base] = h;
         let ih2 = 1.0 / (h * h);
         let ih3 = ih2 / h;
@@ -278,7 +281,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         s2 += sqrt(acc2[j] / total);
         s3 += sqrt(jerk2[j] / total);
     }
-    let o = p * out_stride(nj);
+    let o = p * out_stride();
     out_rows[o] = total;
     out_rows[o + 1u] = s2;
     out_rows[o + 2u] = s3;

@@ -6,7 +6,7 @@
 mod gpu_support;
 
 use trajswarm::Error;
-use trajswarm::eval::gpu::{GpuProblemData, MAX_JOINTS, MAX_VIA};
+use trajswarm::eval::gpu::{GpuProblemData, MAX_JOINTS, MAX_REFINE_STEPS, MAX_VIA};
 use trajswarm::robot::RobotModel;
 
 #[test]
@@ -54,7 +54,11 @@ fn wgpu_errors_become_gpu_errors() {
         .expect_err("parse error");
     assert!(err.to_string().contains("bad shader"), "{err}");
     // The context stays usable: the real pipelines still build.
-    ctx.pipelines().expect("pipelines after captured errors");
+    let shape = GpuProblemData::new(&RobotModel::puma560(), &[vec![0.0; 6], vec![0.1; 6]], 8)
+        .expect("data")
+        .shape;
+    ctx.pipelines(shape)
+        .expect("pipelines after captured errors");
 }
 
 #[test]
@@ -65,7 +69,11 @@ fn problems_beyond_the_maxima_are_refused() {
     assert!(err.to_string().contains(&MAX_VIA.to_string()), "{err}");
     GpuProblemData::new(&robot, &via(MAX_VIA), 40).expect("MAX_VIA via points");
     GpuProblemData::new(&robot, &via(1), 40).expect_err("one via point");
-    GpuProblemData::new(&robot, &via(3), 1).expect_err("one sample per span");
+    GpuProblemData::new(&robot, &via(3), 1).expect("one sample per span");
+    GpuProblemData::new(&robot, &via(3), 0).expect_err("no sample per span");
+    let mut data = GpuProblemData::new(&robot, &via(3), 4).expect("data");
+    data.set_refine_steps(MAX_REFINE_STEPS + 1)
+        .expect_err("too many refinement steps");
     let mut big = robot.clone();
     while big.dof() <= MAX_JOINTS {
         big.links.push(robot.links[5].clone());

@@ -3,7 +3,8 @@
 //! above: a ratio of 20 is held to 0.02), feasibility equal except where a ratio lies within
 //! 1e-3 of 1. Random swarms (seeded) of sizes that are not multiples of the
 //! workgroup size, every reference case, a 3-joint robot, other via counts, nonzero boundary
-//! conditions, and dispatches split into several batches and submissions.
+//! conditions, dispatches split into several batches and submissions, and particles that are
+//! not trajectories.
 #![cfg(feature = "gpu")]
 
 mod gpu_support;
@@ -264,23 +265,80 @@ fn split_dispatches_agree_with_one() {
     assert_eq!(a, b);
 }
 
-/// Bad decision vectors are errors, not panics or NaNs.
+/// As on the CPU: a swarm whose length is not a multiple of the variables is an error; a
+/// particle with a non-positive or non-finite interval (or one that is zero in f32) is not a
+/// trajectory, `+inf` everywhere, and the rest of the swarm is evaluated as usual.
 #[test]
-fn bad_decision_vectors_are_errors() {
-    let Some(ctx) = context("bad_decision_vectors_are_errors") else {
+fn bad_decision_vectors_as_on_the_cpu() {
+    let Some(ctx) = context("bad_decision_vectors_as_on_the_cpu") else {
+        return;
+    };
+    let problem = Scenario::paper().problem().expect("paper problem");
+    let mut gpu = gpu_for(&ctx, &problem);
+    let mut cpu = CpuEvaluator::new(&problem);
+    let (mut out, mut want) = (Evaluations::default(), Evaluations::default());
+    let err = gpu.evaluate(&[1.0; 4], &mut out).expect_err("short vector");
+    assert!(err.to_string().starts_with("invalid"), "{err}");
+    cpu.evaluate(&[1.0; 4], &mut want)
+        .expect_err("short vector");
+    let good = swarm(&problem, 1, 51);
+    let mut x = good.clone();
+    for bad in [f64::NAN, 0.0, -1.0, f64::INFINITY, 1e-60] {
+        x.extend_from_slice(&[1.0, 1.0, bad, 1.0, 1.0]);
+    }
+    x.extend_from_slice(&good);
+    gpu.evaluate(&x, &mut out).expect("gpu");
+    cpu.evaluate(&x, &mut want).expect("cpu");
+    let (k, c) = (problem.n_objectives(), problem.n_constraints());
+    for i in 0..out.n {
+        let rows = |e: &Evaluations| {
+            let mut r = e.objectives[i * k..(i + 1) * k].to_vec();
+            r.extend_from_slice(&e.constraints[i * c..(i + 1) * c]);
+            r
+        };
+        let (g, w) = (rows(&out), rows(&want));
+        if (1..=5).contains(&i) {
+            assert!(g.iter().all(|v| *v == f64::INFINITY), "particle {i}: {g:?}");
+            if i < 5 {
+                assert_eq!(g, w, "particle {i}");
+            }
+        } else {
+            for (a, b) in g.iter().zip(&w) {
+                assert!(
+                    rel(*a, *b, 1.0) < RATIO_TOL,
+                    "particle {i}: gpu {a} cpu {b}"
+                );
+            }
+        }
+    }
+    gpu.evaluate(&[], &mut out).expect("empty swarm");
+    assert_eq!(out.n, 0);
+}
+
+/// One generation is one submission and one wait (the readback is mapped right after the
+/// submit), with pipelines and swarm buffers reused from the first call; a swarm split into
+/// submissions waits once per submission.
+#[test]
+fn one_wait_per_generation() {
+    let Some(ctx) = context("one_wait_per_generation") else {
         return;
     };
     let problem = Scenario::paper().problem().expect("paper problem");
     let mut gpu = gpu_for(&ctx, &problem);
     let mut out = Evaluations::default();
-    for bad in [
-        vec![1.0; 4],
-        vec![1.0, 1.0, f64::NAN, 1.0, 1.0],
-        vec![1.0, 0.0, 1.0, 1.0, 1.0],
-    ] {
-        let err = gpu.evaluate(&bad, &mut out).expect_err("bad input");
-        assert!(err.to_string().starts_with("invalid"), "{err}");
+    let x = swarm(&problem, 300, 61);
+    gpu.evaluate(&x, &mut out).expect("first generation");
+    for _ in 0..3 {
+        let before = ctx.counts();
+        gpu.evaluate(&x, &mut out).expect("generation");
+        let after = ctx.counts();
+        assert_eq!(after.submits - before.submits, 1, "submits per generation");
+        assert_eq!(after.waits - before.waits, 1, "waits per generation");
     }
-    gpu.evaluate(&[], &mut out).expect("empty swarm");
-    assert_eq!(out.n, 0);
+    gpu.limit_split(256, 256).expect("limit");
+    let before = ctx.counts();
+    gpu.evaluate(&x, &mut out).expect("split generation");
+    let after = ctx.counts();
+    assert_eq!(after.submits - before.submits, 2, "two submissions");
+    assert_eq!(after.waits - before.waits, 2, "one wait per submission");
 }

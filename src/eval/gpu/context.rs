@@ -2,9 +2,13 @@
 //! conversion of every wgpu failure (no adapter, validation, out-of-memory, device loss,
 //! timeout) into [`Error::Gpu`] — never a panic, never an unbounded wait.
 
+use std::collections::HashMap;
 use std::future::Future;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
+
+use super::layout::Shape;
 
 use crate::error::{Error, Result};
 
@@ -27,8 +31,22 @@ pub struct GpuContext {
     info: wgpu::AdapterInfo,
     limits: wgpu::Limits,
     fault: Arc<Mutex<Option<String>>>,
-    /// The compiled stages, made on first use (compilation is the slow part on lavapipe).
-    pipelines: Mutex<Option<[wgpu::ComputePipeline; 3]>>,
+    /// The stages' shader modules, made on first use.
+    modules: Mutex<Option<[wgpu::ShaderModule; 3]>>,
+    /// The pipelines of every problem shape used so far (compilation is the slow part on
+    /// lavapipe).
+    pipelines: Mutex<HashMap<Shape, [wgpu::ComputePipeline; 3]>>,
+    submits: AtomicU64,
+    waits: AtomicU64,
+}
+
+/// Submissions and waits on a context since it was made ([`GpuContext::counts`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct GpuCounts {
+    /// Command buffers submitted.
+    pub submits: u64,
+    /// Blocking waits on the device (polls that wait).
+    pub waits: u64,
 }
 
 impl GpuContext {
@@ -84,7 +102,10 @@ impl GpuContext {
             info,
             limits,
             fault,
-            pipelines: Mutex::new(None),
+            modules: Mutex::new(None),
+            pipelines: Mutex::new(HashMap::new()),
+            submits: AtomicU64::new(0),
+            waits: AtomicU64::new(0),
         })
     }
 
@@ -114,34 +135,82 @@ impl GpuContext {
         describe(&self.info)
     }
 
-    /// The three stages of `shaders::ALL`, compiled on the first call and shared by every
-    /// evaluator on this context (they depend on no problem: sizes come from buffers).
-    pub fn pipelines(&self) -> Result<[wgpu::ComputePipeline; 3]> {
-        let mut slot = self.pipelines.lock().map_err(|_| Error::Gpu {
+    /// The three stages of `shaders::ALL` specialised to `shape` (its values of the
+    /// `override` constants), made on the first call for that shape and shared by every
+    /// evaluator on this context.
+    pub fn pipelines(&self, shape: Shape) -> Result<[wgpu::ComputePipeline; 3]> {
+        let poisoned = |_| Error::Gpu {
             reason: "pipeline cache poisoned".into(),
-        })?;
-        if let Some(p) = slot.as_ref() {
+        };
+        let mut cache = self.pipelines.lock().map_err(poisoned)?;
+        if let Some(p) = cache.get(&shape) {
             return Ok(p.clone());
         }
+        let modules = self.modules()?;
         let device = &self.device;
-        let made = self.scoped("shader compilation", || {
-            super::shaders::ALL.map(|(name, src)| {
-                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(name),
-                    source: wgpu::ShaderSource::Wgsl(src.into()),
-                });
+        let constants = shape.constants();
+        let made = self.scoped("pipeline creation", || {
+            std::array::from_fn(|stage| {
                 device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(name),
+                    label: Some(super::shaders::ALL[stage].0),
                     layout: None,
-                    module: &module,
+                    module: &modules[stage],
                     entry_point: Some("main"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        // Every workgroup variable is written before it is read.
+                        zero_initialize_workgroup_memory: false,
+                    },
                     cache: None,
                 })
             })
         })?;
+        cache.insert(shape, made.clone());
+        Ok(made)
+    }
+
+    /// The shader modules of `shaders::ALL`, made once.
+    fn modules(&self) -> Result<[wgpu::ShaderModule; 3]> {
+        let mut slot = self.modules.lock().map_err(|_| Error::Gpu {
+            reason: "shader module cache poisoned".into(),
+        })?;
+        if let Some(m) = slot.as_ref() {
+            return Ok(m.clone());
+        }
+        let device = &self.device;
+        let checks = wgpu::ShaderRuntimeChecks {
+            force_loop_bounding: false,
+            ..wgpu::ShaderRuntimeChecks::checked()
+        };
+        let made = self.scoped("shader compilation", || {
+            super::shaders::ALL.map(|(name, src)| {
+                let desc = wgpu::ShaderModuleDescriptor {
+                    label: Some(name),
+                    source: wgpu::ShaderSource::Wgsl(src.into()),
+                };
+                // SAFETY: the only check turned off is naga's forced loop bounding. Every loop
+                // of the shaders ends: each runs a counter up to a bound fixed by the override
+                // constants or a constant (`for (var i = a; i < b; i += c)` with c > 0, or
+                // halving a power of two down to 0); none waits on memory. Bounds checks stay.
+                unsafe { device.create_shader_module_trusted(desc, checks) }
+            })
+        })?;
         *slot = Some(made.clone());
         Ok(made)
+    }
+
+    /// Submits `commands` (counted in [`GpuContext::counts`]).
+    pub fn submit(&self, commands: wgpu::CommandBuffer) -> wgpu::SubmissionIndex {
+        self.submits.fetch_add(1, Ordering::Relaxed);
+        self.queue.submit([commands])
+    }
+
+    /// Submissions and waits so far.
+    pub fn counts(&self) -> GpuCounts {
+        GpuCounts {
+            submits: self.submits.load(Ordering::Relaxed),
+            waits: self.waits.load(Ordering::Relaxed),
+        }
     }
 
     /// Runs `f` inside validation, out-of-memory and internal error scopes and turns any error
@@ -168,22 +237,10 @@ impl GpuContext {
 
     /// Waits (bounded) for `submission` to finish; errors on timeout or device loss.
     pub fn wait(&self, submission: wgpu::SubmissionIndex, what: &str) -> Result<()> {
+        self.waits.fetch_add(1, Ordering::Relaxed);
         self.device
             .poll(wgpu::PollType::Wait {
                 submission_index: Some(submission),
-                timeout: Some(SUBMIT_TIMEOUT),
-            })
-            .map_err(|e| Error::Gpu {
-                reason: format!("{what}: {e}"),
-            })?;
-        self.check_fault(what)
-    }
-
-    /// Waits (bounded) for all submitted work and pending map callbacks.
-    pub fn wait_all(&self, what: &str) -> Result<()> {
-        self.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: None,
                 timeout: Some(SUBMIT_TIMEOUT),
             })
             .map_err(|e| Error::Gpu {
@@ -245,7 +302,7 @@ fn check_capabilities(adapter: &wgpu::Adapter) -> Result<()> {
         });
     }
     let l = adapter.limits();
-    let wg = super::shaders::WORKGROUP;
+    let wg = super::shaders::LANES;
     if l.max_storage_buffers_per_shader_stage < NEEDED_STORAGE_BUFFERS
         || l.max_compute_invocations_per_workgroup < wg
         || l.max_compute_workgroup_size_x < wg

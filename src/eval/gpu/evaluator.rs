@@ -1,12 +1,14 @@
 //! [`GpuEvaluator`]: pipelines and buffers of one trajectory problem, and the per-generation
-//! upload → three dispatches → readback.
+//! upload → three dispatches → readback, with one wait per submission.
 
 use std::sync::Arc;
 use std::sync::mpsc;
 
+use rayon::prelude::*;
+
 use super::context::GpuContext;
 use super::layout::GpuProblemData;
-use super::shaders;
+use super::shaders::LANES;
 use crate::error::{Error, Result};
 use crate::eval::{Dims, Evaluations, Evaluator};
 use crate::problem::trajectory::TrajectoryProblem;
@@ -20,14 +22,20 @@ const F32: usize = 4;
 
 /// Evaluates a trajectory problem for a whole swarm on the GPU, in float32.
 ///
-/// Built once per problem: pipelines and the problem buffers (links, limits, via points) are
-/// created in [`GpuEvaluator::new`]; the swarm buffers are created on the first
-/// [`Evaluator::evaluate`] and grown only when the swarm grows. Each call uploads the decision
-/// vectors as f32 and reads back only the objectives and constraint values.
+/// Built once per problem: the pipelines (specialised to the problem's [`super::Shape`],
+/// cached on the context) and the problem buffers (links, limits, via points) are made in
+/// [`GpuEvaluator::new`]; the swarm buffers are made on the first [`Evaluator::evaluate`] and
+/// kept, grown only when the swarm grows. Each call uploads the decision vectors as f32,
+/// submits the three stages, maps the readback buffer right after the submission and waits
+/// once; only the objectives and constraint values come back.
+///
+/// A particle whose intervals are not all positive and finite (in f32) is not a trajectory:
+/// its objectives and constraints are `+inf`, as on the CPU.
 ///
 /// Dispatches are split into batches so that no binding exceeds the adapter's
-/// `max_storage_buffer_binding_size`, no dispatch exceeds `max_compute_workgroups_per_dimension`,
-/// and into submissions so that no buffer exceeds `max_buffer_size` (all read from the adapter).
+/// `max_storage_buffer_binding_size`, and into submissions so that no buffer exceeds
+/// `max_buffer_size` (both read from the adapter); each dispatch is 2-D beyond
+/// `max_compute_workgroups_per_dimension` workgroups.
 pub struct GpuEvaluator {
     ctx: Arc<GpuContext>,
     data: GpuProblemData,
@@ -41,6 +49,8 @@ pub struct GpuEvaluator {
     group_cap: usize,
     swarm: Option<SwarmBuffers>,
     upload: Vec<f32>,
+    /// Per particle of the current call: whether its intervals form a trajectory.
+    valid: Vec<bool>,
 }
 
 /// Buffers sized for a swarm, and the bind groups of its batches.
@@ -51,7 +61,7 @@ struct SwarmBuffers {
     batch_capacity: usize,
     x: wgpu::Buffer,
     coeffs: wgpu::Buffer,
-    partial: wgpu::Buffer,
+    peaks: wgpu::Buffer,
     out: wgpu::Buffer,
     readback: wgpu::Buffer,
     /// Swarm size the bind groups below were made for.
@@ -61,18 +71,18 @@ struct SwarmBuffers {
     last: Vec<Batch>,
 }
 
-/// One batch of a submission: `count` particles from `start` (relative to the submission).
+/// One batch of a submission: `count` particles.
 struct Batch {
     count: usize,
     binds: [wgpu::BindGroup; 3],
 }
 
 impl GpuEvaluator {
-    /// Uploads the problem data to `ctx`'s device (the three stages are compiled once per
-    /// context, see [`GpuContext::pipelines`]).
+    /// Uploads the problem data to `ctx`'s device and gets the pipelines of its shape
+    /// ([`GpuContext::pipelines`]).
     pub fn new(ctx: Arc<GpuContext>, data: GpuProblemData) -> Result<Self> {
         let device = &ctx.device;
-        let pipelines = ctx.pipelines()?;
+        let pipelines = ctx.pipelines(data.shape)?;
         let (params, links, via, limits) = ctx.scoped("problem buffers", || {
             use wgpu::util::DeviceExt;
             let make = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
@@ -91,7 +101,7 @@ impl GpuEvaluator {
                 make(
                     "links",
                     bytemuck::cast_slice(&data.links),
-                    wgpu::BufferUsages::STORAGE,
+                    wgpu::BufferUsages::UNIFORM,
                 ),
                 make(
                     "via",
@@ -118,6 +128,7 @@ impl GpuEvaluator {
             group_cap,
             swarm: None,
             upload: Vec::new(),
+            valid: Vec::new(),
         })
     }
 
@@ -129,6 +140,11 @@ impl GpuEvaluator {
     /// The context this evaluator runs on.
     pub fn context(&self) -> &GpuContext {
         &self.ctx
+    }
+
+    /// The problem data this evaluator uploaded.
+    pub fn data(&self) -> &GpuProblemData {
+        &self.data
     }
 
     /// Most particles per batch (one dispatch per stage) and per submission, as derived from
@@ -177,7 +193,7 @@ impl GpuEvaluator {
                     mapped_at_creation: false,
                 })
             };
-            let (x, coeffs, partial, out, readback) = self.ctx.scoped("swarm buffers", || {
+            let (x, coeffs, peaks, out, readback) = self.ctx.scoped("swarm buffers", || {
                 (
                     make(
                         "x",
@@ -185,7 +201,7 @@ impl GpuEvaluator {
                         storage | wgpu::BufferUsages::COPY_DST,
                     ),
                     make("coeffs", bytes(batch, d.coeff_floats()), storage),
-                    make("partial", bytes(batch, d.partial_floats()), storage),
+                    make("peaks", bytes(batch, d.peak_floats()), storage),
                     make(
                         "out",
                         bytes(group, d.out_stride()),
@@ -203,7 +219,7 @@ impl GpuEvaluator {
                 batch_capacity: batch,
                 x,
                 coeffs,
-                partial,
+                peaks,
                 out,
                 readback,
                 n: 0,
@@ -244,9 +260,6 @@ impl GpuEvaluator {
                 size: wgpu::BufferSize::new((count * floats * F32) as u64),
             })
         }
-        fn whole(buf: &wgpu::Buffer) -> wgpu::BindingResource<'_> {
-            buf.as_entire_binding()
-        }
         let bind = |stage: usize, resources: Vec<wgpu::BindingResource>| {
             let entries: Vec<_> = resources
                 .into_iter()
@@ -257,7 +270,7 @@ impl GpuEvaluator {
                 })
                 .collect();
             device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(shaders::ALL[stage].0),
+                label: Some(super::shaders::ALL[stage].0),
                 layout: &self.pipelines[stage].get_bind_group_layout(0),
                 entries: &entries,
             })
@@ -267,41 +280,45 @@ impl GpuEvaluator {
                 .step_by(self.batch_cap)
                 .map(|start| {
                     let count = self.batch_cap.min(g - start);
-                    let (m, co, pa, os) = (
+                    let (m, co, pk, os) = (
                         d.n_spans(),
                         d.coeff_floats(),
-                        d.partial_floats(),
+                        d.peak_floats(),
                         d.out_stride(),
                     );
+                    let coeffs = || range(&swarm.coeffs, 0, count, co);
+                    let peaks = || range(&swarm.peaks, 0, count, pk);
+                    let out = || range(&swarm.out, start, count, os);
                     Batch {
                         count,
                         binds: [
                             bind(
                                 0,
                                 vec![
-                                    whole(&self.params),
-                                    whole(&self.via),
+                                    self.via.as_entire_binding(),
                                     range(&swarm.x, start, count, m),
-                                    range(&swarm.coeffs, 0, count, co),
-                                    range(&swarm.out, start, count, os),
+                                    coeffs(),
+                                    out(),
                                 ],
                             ),
                             bind(
                                 1,
                                 vec![
-                                    whole(&self.params),
-                                    whole(&self.links),
-                                    range(&swarm.coeffs, 0, count, co),
-                                    range(&swarm.partial, 0, count, pa),
+                                    self.params.as_entire_binding(),
+                                    self.links.as_entire_binding(),
+                                    coeffs(),
+                                    peaks(),
                                 ],
                             ),
                             bind(
                                 2,
                                 vec![
-                                    whole(&self.params),
-                                    whole(&self.limits),
-                                    range(&swarm.partial, 0, count, pa),
-                                    range(&swarm.out, start, count, os),
+                                    self.params.as_entire_binding(),
+                                    self.links.as_entire_binding(),
+                                    coeffs(),
+                                    peaks(),
+                                    self.limits.as_entire_binding(),
+                                    out(),
                                 ],
                             ),
                         ],
@@ -309,6 +326,15 @@ impl GpuEvaluator {
                 })
                 .collect()
         })
+    }
+
+    /// Workgroups of each stage for `count` particles: stage 1 one invocation per particle,
+    /// stage 2 one workgroup per particle, stage 3 one invocation per (particle, joint) with
+    /// whole particles per workgroup.
+    fn workgroups(&self, count: usize) -> [usize; 3] {
+        let lanes = LANES as usize;
+        let per_group = lanes / self.data.n_joints();
+        [count.div_ceil(lanes), count, count.div_ceil(per_group)]
     }
 
     /// Runs one submission of `g` particles whose f32 decision vectors are `xs`, and writes
@@ -326,7 +352,9 @@ impl GpuEvaluator {
         let os = self.data.out_stride();
         let g = xs.len() / m;
         let out_bytes = (g * os * F32) as u64;
-        let wg = shaders::WORKGROUP as usize;
+        let max_dim = self.ctx.limits().max_compute_workgroups_per_dimension as usize;
+        let slice = swarm.readback.slice(..out_bytes);
+        let (tx, rx) = mpsc::channel();
         let submission = self.ctx.scoped("dispatch", || {
             self.ctx
                 .queue
@@ -343,53 +371,69 @@ impl GpuEvaluator {
                     timestamp_writes: None,
                 });
                 for b in batches {
-                    let threads = [b.count, b.count * m, b.count];
-                    for (stage, pipeline) in self.pipelines.iter().enumerate() {
+                    for (stage, (pipeline, groups)) in self
+                        .pipelines
+                        .iter()
+                        .zip(self.workgroups(b.count))
+                        .enumerate()
+                    {
+                        let [x, y] = grid(groups, max_dim);
                         pass.set_pipeline(pipeline);
                         pass.set_bind_group(0, &b.binds[stage], &[]);
-                        pass.dispatch_workgroups(threads[stage].div_ceil(wg) as u32, 1, 1);
+                        pass.dispatch_workgroups(x, y, 1);
                     }
                 }
             }
             enc.copy_buffer_to_buffer(&swarm.out, 0, &swarm.readback, 0, out_bytes);
-            self.ctx.queue.submit([enc.finish()])
+            let submission = self.ctx.submit(enc.finish());
+            // Map right away: the one wait below covers the work and the mapping.
+            slice.map_async(wgpu::MapMode::Read, move |r| {
+                let _ = tx.send(r);
+            });
+            submission
         })?;
         self.ctx.wait(submission, "evaluation")?;
-
-        let slice = swarm.readback.slice(..out_bytes);
-        let (tx, rx) = mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        self.ctx
-            .wait_all("readback")
-            .and_then(|()| match rx.try_recv() {
-                Ok(Ok(())) => Ok(()),
-                Ok(Err(e)) => Err(Error::Gpu {
+        match rx.try_recv() {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => {
+                return Err(Error::Gpu {
                     reason: format!("readback: {e}"),
-                }),
-                Err(_) => Err(Error::Gpu {
+                });
+            }
+            Err(_) => {
+                return Err(Error::Gpu {
                     reason: "readback: the buffer was not mapped".into(),
-                }),
-            })?;
+                });
+            }
+        }
         {
             let view = slice.get_mapped_range().map_err(|e| Error::Gpu {
                 reason: format!("readback: {e}"),
             })?;
             let rows: &[f32] = bytemuck::cast_slice(&view);
             let c = os - 3;
-            for (i, row) in rows.chunks_exact(os).enumerate() {
-                for (o, &v) in objectives[3 * i..3 * i + 3].iter_mut().zip(&row[..3]) {
-                    *o = f64::from(v);
-                }
-                for (o, &v) in constraints[c * i..c * (i + 1)].iter_mut().zip(&row[3..]) {
-                    *o = f64::from(v);
-                }
-            }
+            rows.par_chunks_exact(os)
+                .zip(objectives.par_chunks_exact_mut(3))
+                .zip(constraints.par_chunks_exact_mut(c))
+                .for_each(|((row, o), k)| {
+                    for (d, &v) in o.iter_mut().zip(&row[..3]) {
+                        *d = f64::from(v);
+                    }
+                    for (d, &v) in k.iter_mut().zip(&row[3..]) {
+                        *d = f64::from(v);
+                    }
+                });
         }
         swarm.readback.unmap();
         Ok(())
     }
+}
+
+/// A dispatch of `groups` workgroups as `[x, y]` with `x <= max_dim` (the shaders flatten it
+/// with `flat_workgroup`).
+fn grid(groups: usize, max_dim: usize) -> [u32; 2] {
+    let x = groups.clamp(1, max_dim.max(1));
+    [x as u32, groups.div_ceil(x) as u32]
 }
 
 impl Evaluator for GpuEvaluator {
@@ -414,22 +458,29 @@ impl Evaluator for GpuEvaluator {
                 format!("length {} is not a multiple of n_vars = {m}", x.len()),
             ));
         }
-        self.upload.clear();
-        for (i, &v) in x.iter().enumerate() {
-            // f32 must stay positive and finite: the knot spans are divided by.
-            if !(v.is_finite() && v as f32 > 0.0 && (v as f32).is_finite()) {
-                return Err(Error::invalid(
-                    format!("time interval {} of particle {}", i % m + 1, i / m),
-                    format!("{v}; must be finite and > 0 [s]"),
-                ));
-            }
-            self.upload.push(v as f32);
-        }
         let n = x.len() / m;
         out.resize(n, dims);
         if n == 0 {
             return Ok(());
         }
+        // f32 intervals, and whether each particle's are a trajectory (positive and finite in
+        // f32: the knot spans are divided by). The others get placeholder intervals of 1 s and
+        // +inf results.
+        self.upload.resize(x.len(), 0.0);
+        self.valid.resize(n, false);
+        self.upload
+            .par_chunks_mut(m)
+            .zip(x.par_chunks(m))
+            .zip(self.valid.par_iter_mut())
+            .for_each(|((up, xs), ok)| {
+                *ok = xs.iter().all(|&v| {
+                    let f = v as f32;
+                    v.is_finite() && f > 0.0 && f.is_finite()
+                });
+                for (u, &v) in up.iter_mut().zip(xs) {
+                    *u = if *ok { v as f32 } else { 1.0 };
+                }
+            });
         self.prepare(n)?;
         let upload = std::mem::take(&mut self.upload);
         let group = n.min(self.group_cap);
@@ -444,7 +495,12 @@ impl Evaluator for GpuEvaluator {
             )
         });
         self.upload = upload;
-        result
+        result?;
+        for (i, _) in self.valid.iter().enumerate().filter(|(_, ok)| !**ok) {
+            out.objectives[3 * i..3 * (i + 1)].fill(f64::INFINITY);
+            out.constraints[c * i..c * (i + 1)].fill(f64::INFINITY);
+        }
+        Ok(())
     }
 }
 
@@ -453,7 +509,7 @@ fn split_caps(data: &GpuProblemData, limits: &wgpu::Limits) -> Result<(usize, us
     let per_particle = [
         data.n_spans(),
         data.coeff_floats(),
-        data.partial_floats(),
+        data.peak_floats(),
         data.out_stride(),
     ]
     .map(|f| (f * F32) as u64);
@@ -461,11 +517,7 @@ fn split_caps(data: &GpuProblemData, limits: &wgpu::Limits) -> Result<(usize, us
     let binding = limits
         .max_storage_buffer_binding_size
         .min(limits.max_buffer_size);
-    let wg = u64::from(shaders::WORKGROUP);
-    let max_threads = u64::from(limits.max_compute_workgroups_per_dimension) * wg;
-    let batch = (binding / widest)
-        .min(max_threads / data.n_spans() as u64)
-        .min(u64::from(u32::MAX) / 4);
+    let batch = (binding / widest).min(u64::from(u32::MAX) / 4);
     let batch = (batch as usize) / PARTICLE_UNIT * PARTICLE_UNIT;
     if batch == 0 {
         return Err(Error::Gpu {

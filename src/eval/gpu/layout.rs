@@ -15,25 +15,48 @@ use crate::robot::{JointLimits, RobotModel};
 pub const MAX_JOINTS: usize = 8;
 /// Most via points (`m + 1`, so at most 31 time intervals) on the GPU backend (WGSL `MAX_VIA`).
 pub const MAX_VIA: usize = 32;
-/// Fewest sample intervals per knot span [`GpuProblemData::from_problem`] uses.
-pub const MIN_SAMPLES_PER_SPAN: u32 = 16;
-/// Fewest and most sample intervals per knot span for the constraint maxima.
-pub const SAMPLES_PER_SPAN_RANGE: std::ops::RangeInclusive<u32> = 2..=4096;
+/// Fewest and most torque sample intervals per knot span.
+pub const SAMPLES_PER_SPAN_RANGE: std::ops::RangeInclusive<u32> = 1..=4096;
+/// Most parabolic refinement steps per joint.
+pub const MAX_REFINE_STEPS: u32 = 16;
 
-/// Problem sizes and gravity (WGSL `Params`, a uniform). Keep in sync with shaders/prelude.wgsl.
+/// Gravity (WGSL `Params`, a uniform). Keep in sync with shaders/prelude.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GpuParams {
+    /// Gravity in the base frame [m/s²]; `w` unused.
+    pub gravity: [f32; 4],
+}
+
+/// The problem's shape: the values of the shaders' `override` constants (`N_JOINTS`,
+/// `N_SPANS`, `SAMPLES_PER_SPAN`, `REFINE_STEPS`). Pipelines are made, and cached, per shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Shape {
     /// Joints `n`.
     pub n_joints: u32,
     /// Time intervals `m` (via points − 1).
     pub n_spans: u32,
-    /// Sample intervals `S` per knot span (samples at `τ = k/S`, `k = 0..=S`).
+    /// Torque sample intervals `K` per knot span (samples at `τ = i/K`, `i = 0..K`, then `t_m`).
     pub samples_per_span: u32,
-    /// Floats per (particle, span) in the coefficient buffer: `1 + 6n`.
-    pub coeff_stride: u32,
-    /// Gravity in the base frame [m/s²]; `w` unused.
-    pub gravity: [f32; 4],
+    /// Parabolic refinement steps on each joint's best sampled torque peak.
+    pub refine_steps: u32,
+}
+
+impl Shape {
+    /// `(name, value)` of every override constant, for `PipelineCompilationOptions::constants`.
+    pub fn constants(&self) -> [(&'static str, f64); 4] {
+        [
+            ("N_JOINTS", f64::from(self.n_joints)),
+            ("N_SPANS", f64::from(self.n_spans)),
+            ("SAMPLES_PER_SPAN", f64::from(self.samples_per_span)),
+            ("REFINE_STEPS", f64::from(self.refine_steps)),
+        ]
+    }
+
+    /// Torque samples per particle: `m K + 1`.
+    pub fn n_samples(&self) -> usize {
+        self.n_spans as usize * self.samples_per_span as usize + 1
+    }
 }
 
 /// One link (WGSL `Link`): modified DH and inertial parameters in frame {i}.
@@ -57,9 +80,11 @@ pub struct GpuLink {
 /// Everything the shaders need about one trajectory problem, in the layout they read it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GpuProblemData {
-    /// Sizes and gravity.
+    /// Sizes, the pipelines' override constants.
+    pub shape: Shape,
+    /// Gravity.
     pub params: GpuParams,
-    /// Links `1..=n`.
+    /// Links `1..=n`, then zeros up to [`MAX_JOINTS`] (the WGSL uniform array's length).
     pub links: Vec<GpuLink>,
     /// Per joint `[angle [rad], velocity [rad/s], acceleration [rad/s²], torque [N·m]]` limits.
     pub limits: Vec<[f32; 4]>,
@@ -74,17 +99,13 @@ pub type Boundary<'a> = [&'a [f64]; 4];
 
 impl GpuProblemData {
     /// The data of `problem`: its robot, via points, limits and boundary conditions, and its
-    /// torque sample layout (`per_span` samples per knot span, at least
-    /// [`MIN_SAMPLES_PER_SPAN`]). Torque maxima are refined like the CPU's (successive
-    /// parabolic steps on the true torque); the kinematic maxima, exact on the CPU, come from the
-    /// same samples refined by a parabola through three of them.
+    /// torque sample layout and refinement steps: the CPU's rules on the same samples, in
+    /// float32.
     pub fn from_problem(problem: &TrajectoryProblem) -> Result<Self> {
         let bc = problem.boundary_conditions();
-        let per_span = problem.torque_sampling().per_span.clamp(
-            MIN_SAMPLES_PER_SPAN as usize,
-            *SAMPLES_PER_SPAN_RANGE.end() as usize,
-        );
-        Self::from_parts(
+        let sampling = problem.torque_sampling();
+        let narrow = |v: usize| u32::try_from(v).unwrap_or(u32::MAX);
+        let mut data = Self::from_parts(
             problem.robot(),
             problem.limits(),
             problem.via(),
@@ -94,14 +115,28 @@ impl GpuProblemData {
                 &bc.end_velocity,
                 &bc.end_acceleration,
             ],
-            u32::try_from(per_span).unwrap_or(u32::MAX),
-        )
+            narrow(sampling.per_span),
+        )?;
+        data.set_refine_steps(narrow(sampling.refine_steps))?;
+        Ok(data)
+    }
+
+    /// Sets the parabolic refinement steps per joint (the CPU's default is 2).
+    pub fn set_refine_steps(&mut self, steps: u32) -> Result<()> {
+        if steps > MAX_REFINE_STEPS {
+            return Err(Error::invalid(
+                "refinement steps",
+                format!("{steps}; the GPU backend supports at most {MAX_REFINE_STEPS}"),
+            ));
+        }
+        self.shape.refine_steps = steps;
+        Ok(())
     }
 
     /// The paper's setting for `robot` through `via` (`m + 1` rows of `n` joint angles \[rad\],
     /// interpolated at the knots `t_0 = 0, t_k = t_{k−1} + dt_k`, eq. 36-38): the robot's own
-    /// limits, zero velocity and acceleration at both ends, `samples_per_span` sample
-    /// intervals per knot span for the constraint maxima.
+    /// limits, zero velocity and acceleration at both ends, `samples_per_span` torque sample
+    /// intervals per knot span, 2 refinement steps.
     pub fn new(robot: &RobotModel, via: &[Vec<f64>], samples_per_span: u32) -> Result<Self> {
         let n = robot.dof();
         let zero = vec![0.0; n];
@@ -246,12 +281,15 @@ impl GpuProblemData {
             return Err(Error::invalid("gravity", "not finite"));
         }
         let g = robot.gravity;
+        links.resize(MAX_JOINTS, GpuLink::zeroed());
         Ok(Self {
-            params: GpuParams {
+            shape: Shape {
                 n_joints: n as u32,
                 n_spans: (rows - 1) as u32,
                 samples_per_span,
-                coeff_stride: (1 + 6 * n) as u32,
+                refine_steps: 2,
+            },
+            params: GpuParams {
                 gravity: [g[0] as f32, g[1] as f32, g[2] as f32, 0.0],
             },
             links,
@@ -262,12 +300,12 @@ impl GpuProblemData {
 
     /// Joints `n`.
     pub fn n_joints(&self) -> usize {
-        self.params.n_joints as usize
+        self.shape.n_joints as usize
     }
 
     /// Time intervals `m` (the decision variables per particle).
     pub fn n_spans(&self) -> usize {
-        self.params.n_spans as usize
+        self.shape.n_spans as usize
     }
 
     /// Floats per particle in the output: 3 objectives, then `4n` constraint values.
@@ -275,13 +313,14 @@ impl GpuProblemData {
         3 + 4 * self.n_joints()
     }
 
-    /// Floats per particle in the coefficient buffer: `m (1 + 6n)`.
+    /// Floats per particle in the coefficient buffer: `m (1 + 6n)` (per span its length `h`
+    /// \[s\] and the Taylor coefficients of each joint in `τ = (t − t_s)/h`).
     pub fn coeff_floats(&self) -> usize {
-        self.n_spans() * self.params.coeff_stride as usize
+        self.n_spans() * (1 + 6 * self.n_joints())
     }
 
-    /// Floats per particle in the partial-maxima buffer: `m · 4n`.
-    pub fn partial_floats(&self) -> usize {
-        self.n_spans() * 4 * self.n_joints()
+    /// Floats per particle in the peak buffer: two `vec4` per joint.
+    pub fn peak_floats(&self) -> usize {
+        8 * self.n_joints()
     }
 }

@@ -1,5 +1,6 @@
-//! The WGSL sources of the three stages, each with the shared prelude prepended (WGSL has no
-//! `#include`). Each is a complete module that naga validates (`tests/gpu_shaders.rs`).
+//! The WGSL sources of the three stages, each a complete module: the shared prelude (and, for
+//! the stages that call Newton–Euler, `rne.wgsl` and `peaks.wgsl`) prepended, as WGSL has no
+//! `#include`. naga validates each and reads its memory layout (`tests/gpu_shaders.rs`).
 
 /// Stage 1, per particle: knots, collocation solve, Taylor coefficients, objectives.
 pub const SPLINE_SOLVE: &str = concat!(
@@ -7,24 +8,30 @@ pub const SPLINE_SOLVE: &str = concat!(
     include_str!("../../../shaders/spline_solve.wgsl")
 );
 
-/// Stage 2, per particle × knot span: samples, Newton–Euler torques, refined span maxima.
+/// Stage 2, one workgroup per particle, one invocation per torque sample: Newton–Euler
+/// torques, per-joint maxima and best sampled peaks by workgroup reductions.
 pub const SAMPLE_RNE: &str = concat!(
     include_str!("../../../shaders/prelude.wgsl"),
+    include_str!("../../../shaders/rne.wgsl"),
+    include_str!("../../../shaders/peaks.wgsl"),
     include_str!("../../../shaders/sample_rne.wgsl")
 );
 
-/// Stage 3, per particle: maxima over spans → constraint values.
-pub const REDUCE: &str = concat!(
+/// Stage 3, per (particle, joint): torque refinement, exact kinematic maxima, constraint
+/// values.
+pub const REFINE: &str = concat!(
     include_str!("../../../shaders/prelude.wgsl"),
-    include_str!("../../../shaders/reduce.wgsl")
+    include_str!("../../../shaders/rne.wgsl"),
+    include_str!("../../../shaders/peaks.wgsl"),
+    include_str!("../../../shaders/refine.wgsl")
 );
 
 /// All stages as `(name, source)`, in dispatch order.
 pub const ALL: [(&str, &str); 3] = [
     ("spline_solve", SPLINE_SOLVE),
     ("sample_rne", SAMPLE_RNE),
-    ("reduce", REDUCE),
+    ("refine", REFINE),
 ];
 
-/// Threads per workgroup of every stage (WGSL `WORKGROUP`).
-pub const WORKGROUP: u32 = 64;
+/// Invocations per workgroup of every stage (WGSL `LANES`).
+pub const LANES: u32 = 32;
