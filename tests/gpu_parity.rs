@@ -320,9 +320,11 @@ fn bad_decision_vectors_as_on_the_cpu() {
 /// submissions waits once per submission.
 #[test]
 fn one_wait_per_generation() {
-    let Some(ctx) = context("one_wait_per_generation") else {
+    let Some(shared) = context("one_wait_per_generation") else {
         return;
     };
+    // A context of its own: the shared one counts the other tests' submissions too.
+    let ctx = Arc::new(GpuContext::from_adapter(shared.adapter.clone()).expect("context"));
     let problem = Scenario::paper().problem().expect("paper problem");
     let mut gpu = gpu_for(&ctx, &problem);
     let mut out = Evaluations::default();

@@ -60,6 +60,8 @@ struct Row {
     n: usize,
     cpu: Option<f64>,
     gpu: Option<f64>,
+    /// GPU-only seconds (timestamp queries) of the timed GPU calls, median.
+    gpu_only: Option<f64>,
     archive: f64,
 }
 
@@ -112,15 +114,19 @@ fn bench(args: &BenchArgs) -> Result<()> {
         } else {
             None
         };
-        let gpu_t = match gpu.as_mut() {
-            Some(g) => Some(time_eval(g, &a, args.repeats)?),
-            None => None,
+        let (gpu_t, gpu_only) = match gpu.as_mut() {
+            Some(g) => {
+                let (t, only) = time_gpu(g, &a, args.repeats)?;
+                (Some(t), only)
+            }
+            None => (None, None),
         };
         let archive = time_archive(&problem, &config, &a, &b, args.repeats)?;
         rows.push(Row {
             n,
             cpu,
             gpu: gpu_t,
+            gpu_only,
             archive,
         });
     }
@@ -146,6 +152,9 @@ impl NoGpu {
         self
     }
     fn is_software(&self) -> bool {
+        match *self {}
+    }
+    fn gpu_seconds(&self) -> Option<f64> {
         match *self {}
     }
 }
@@ -212,6 +221,22 @@ fn time_eval<E: Evaluator + ?Sized>(eval: &mut E, x: &[f64], repeats: usize) -> 
     Ok(median(&mut times))
 }
 
+/// As [`time_eval`] for the GPU, with the median GPU-only seconds of the same calls where the
+/// device has timestamp queries.
+fn time_gpu(eval: &mut Gpu, x: &[f64], repeats: usize) -> Result<(f64, Option<f64>)> {
+    let mut out = Evaluations::default();
+    eval.evaluate(x, &mut out)?;
+    let (mut times, mut gpu) = (Vec::with_capacity(repeats), Vec::with_capacity(repeats));
+    for _ in 0..repeats {
+        let t = Instant::now();
+        eval.evaluate(x, &mut out)?;
+        times.push(t.elapsed().as_secs_f64());
+        gpu.extend(eval.gpu_seconds());
+    }
+    let only = (gpu.len() == repeats).then(|| median(&mut gpu));
+    Ok((median(&mut times), only))
+}
+
 /// Median seconds of one archive update with swarm `b` on an archive filled from swarm `a`
 /// (both evaluated on the CPU first, untimed).
 fn time_archive(
@@ -270,17 +295,18 @@ fn table(rows: &[Row]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "\n{:>9} | {:>12} {:>10} | {:>12} {:>10} | {:>11} {:>9} {:>9}",
+        "\n{:>9} | {:>12} {:>10} | {:>12} {:>10} {:>13} | {:>11} {:>9} {:>9}",
         "particles",
         "cpu evals/s",
         "cpu [ms]",
         "gpu evals/s",
         "gpu [ms]",
+        "gpu-only[ms]",
         "archive[ms]",
         "share cpu",
         "share gpu"
     );
-    let _ = writeln!(s, "{}", "-".repeat(97));
+    let _ = writeln!(s, "{}", "-".repeat(111));
     let rate = |t: Option<f64>, n: usize| t.map_or("-".into(), |t| format!("{:.0}", n as f64 / t));
     let ms = |t: Option<f64>| t.map_or("-".into(), |t| format!("{:.2}", 1e3 * t));
     let share =
@@ -288,12 +314,13 @@ fn table(rows: &[Row]) -> String {
     for r in rows {
         let _ = writeln!(
             s,
-            "{:>9} | {:>12} {:>10} | {:>12} {:>10} | {:>11.2} {:>9} {:>9}",
+            "{:>9} | {:>12} {:>10} | {:>12} {:>10} {:>13} | {:>11.2} {:>9} {:>9}",
             r.n,
             rate(r.cpu, r.n),
             ms(r.cpu),
             rate(r.gpu, r.n),
             ms(r.gpu),
+            ms(r.gpu_only),
             1e3 * r.archive,
             share(r.cpu, r.archive),
             share(r.gpu, r.archive)
@@ -301,8 +328,10 @@ fn table(rows: &[Row]) -> String {
     }
     let _ = writeln!(
         s,
-        "\n[ms] = one generation's evaluation (GPU: upload + dispatch + readback); archive = one \
-         archive update of that many offers; share = archive / (evaluation + archive)."
+        "\n[ms] = one generation's evaluation (GPU: upload + dispatch + readback, end to end); \
+         gpu-only = the GPU's own time for the compute passes (timestamp queries; - where the \
+         adapter has none); archive = one archive update of that many offers; share = archive / \
+         (evaluation + archive)."
     );
     s
 }

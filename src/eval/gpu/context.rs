@@ -70,15 +70,17 @@ impl GpuContext {
     }
 
     /// Creates the device and queue on `adapter`, requesting the adapter's own limits (so
-    /// large buffers are available) and no optional feature (the shaders are plain f32).
+    /// large buffers are available) and, where the adapter has it, timestamp queries (the
+    /// shaders are plain f32 and need no optional feature).
     pub fn from_adapter(adapter: wgpu::Adapter) -> Result<Self> {
         check_capabilities(&adapter)?;
         let info = adapter.get_info();
         let limits = adapter.limits();
+        let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
         let (device, queue) = block_on_result(
             adapter.request_device(&wgpu::DeviceDescriptor {
                 label: Some("trajswarm"),
-                required_features: wgpu::Features::empty(),
+                required_features: features,
                 required_limits: limits.clone(),
                 experimental_features: wgpu::ExperimentalFeatures::disabled(),
                 memory_hints: wgpu::MemoryHints::Performance,
@@ -122,6 +124,13 @@ impl GpuContext {
     /// The device's limits (those of the adapter).
     pub fn limits(&self) -> &wgpu::Limits {
         &self.limits
+    }
+
+    /// Whether the device was created with timestamp queries (GPU-only timings).
+    pub fn has_timestamps(&self) -> bool {
+        self.device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
     }
 
     /// Whether the adapter is a software rasteriser on the CPU (e.g. lavapipe, llvmpipe):

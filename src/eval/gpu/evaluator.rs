@@ -51,7 +51,23 @@ pub struct GpuEvaluator {
     upload: Vec<f32>,
     /// Per particle of the current call: whether its intervals form a trajectory.
     valid: Vec<bool>,
+    /// Timestamp queries around each submission's compute pass, where the device has them.
+    timer: Option<Timer>,
+    /// GPU time of the compute passes of the last [`Evaluator::evaluate`] call \[s\].
+    gpu_seconds: Option<f64>,
 }
+
+/// Two timestamps (start and end of a compute pass) and the buffer they resolve into; they
+/// are copied behind the output rows into the readback buffer, so one mapping reads both.
+struct Timer {
+    queries: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    /// Nanoseconds per timestamp tick.
+    period: f64,
+}
+
+/// Bytes of the two resolved timestamps.
+const TIMESTAMP_BYTES: u64 = 2 * wgpu::QUERY_SIZE as u64;
 
 /// Buffers sized for a swarm, and the bind groups of its batches.
 struct SwarmBuffers {
@@ -116,6 +132,24 @@ impl GpuEvaluator {
             )
         })?;
         let (batch_cap, group_cap) = split_caps(&data, ctx.limits())?;
+        let timer = if ctx.has_timestamps() {
+            Some(ctx.scoped("timestamp queries", || Timer {
+                queries: device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("evaluate"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count: 2,
+                }),
+                resolve: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamps"),
+                    size: TIMESTAMP_BYTES,
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                period: f64::from(ctx.queue.get_timestamp_period()),
+            })?)
+        } else {
+            None
+        };
         Ok(Self {
             ctx,
             data,
@@ -129,7 +163,16 @@ impl GpuEvaluator {
             swarm: None,
             upload: Vec::new(),
             valid: Vec::new(),
+            timer,
+            gpu_seconds: None,
         })
+    }
+
+    /// GPU time \[s\] of the compute work of the last [`Evaluator::evaluate`] call, from
+    /// timestamp queries; `None` where the device has none (the end-to-end time then is all
+    /// there is).
+    pub fn gpu_seconds(&self) -> Option<f64> {
+        self.gpu_seconds
     }
 
     /// An evaluator for `problem` on `ctx` ([`GpuProblemData::from_problem`]).
@@ -209,7 +252,7 @@ impl GpuEvaluator {
                     ),
                     make(
                         "readback",
-                        bytes(group, d.out_stride()),
+                        bytes(group, d.out_stride()) + TIMESTAMP_BYTES,
                         wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                     ),
                 )
@@ -338,22 +381,29 @@ impl GpuEvaluator {
     }
 
     /// Runs one submission of `g` particles whose f32 decision vectors are `xs`, and writes
-    /// their rows into `objectives` and `constraints`.
+    /// their rows into `objectives` and `constraints`. Returns the GPU time of its compute
+    /// pass \[s\] where there are timestamp queries.
     fn run_group(
         &self,
         xs: &[f32],
         last: bool,
         objectives: &mut [f64],
         constraints: &mut [f64],
-    ) -> Result<()> {
+    ) -> Result<Option<f64>> {
         let swarm = self.swarm.as_ref().expect("prepare() ran");
         let batches = if last { &swarm.last } else { &swarm.full };
         let m = self.data.n_spans();
         let os = self.data.out_stride();
         let g = xs.len() / m;
         let out_bytes = (g * os * F32) as u64;
+        let read_bytes = out_bytes
+            + if self.timer.is_some() {
+                TIMESTAMP_BYTES
+            } else {
+                0
+            };
         let max_dim = self.ctx.limits().max_compute_workgroups_per_dimension as usize;
-        let slice = swarm.readback.slice(..out_bytes);
+        let slice = swarm.readback.slice(..read_bytes);
         let (tx, rx) = mpsc::channel();
         let submission = self.ctx.scoped("dispatch", || {
             self.ctx
@@ -368,7 +418,13 @@ impl GpuEvaluator {
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("evaluate"),
-                    timestamp_writes: None,
+                    timestamp_writes: self.timer.as_ref().map(|t| {
+                        wgpu::ComputePassTimestampWrites {
+                            query_set: &t.queries,
+                            beginning_of_pass_write_index: Some(0),
+                            end_of_pass_write_index: Some(1),
+                        }
+                    }),
                 });
                 for b in batches {
                     for (stage, (pipeline, groups)) in self
@@ -385,6 +441,16 @@ impl GpuEvaluator {
                 }
             }
             enc.copy_buffer_to_buffer(&swarm.out, 0, &swarm.readback, 0, out_bytes);
+            if let Some(t) = &self.timer {
+                enc.resolve_query_set(&t.queries, 0..2, &t.resolve, 0);
+                enc.copy_buffer_to_buffer(
+                    &t.resolve,
+                    0,
+                    &swarm.readback,
+                    out_bytes,
+                    TIMESTAMP_BYTES,
+                );
+            }
             let submission = self.ctx.submit(enc.finish());
             // Map right away: the one wait below covers the work and the mapping.
             slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -406,11 +472,12 @@ impl GpuEvaluator {
                 });
             }
         }
-        {
+        let seconds = {
             let view = slice.get_mapped_range().map_err(|e| Error::Gpu {
                 reason: format!("readback: {e}"),
             })?;
-            let rows: &[f32] = bytemuck::cast_slice(&view);
+            let (rows, stamps) = view.split_at(out_bytes as usize);
+            let rows: &[f32] = bytemuck::cast_slice(rows);
             let c = os - 3;
             rows.par_chunks_exact(os)
                 .zip(objectives.par_chunks_exact_mut(3))
@@ -423,9 +490,13 @@ impl GpuEvaluator {
                         *d = f64::from(v);
                     }
                 });
-        }
+            self.timer.as_ref().map(|t| {
+                let ticks: [u64; 2] = bytemuck::pod_read_unaligned(stamps);
+                ticks[1].saturating_sub(ticks[0]) as f64 * t.period * 1e-9
+            })
+        };
         swarm.readback.unmap();
-        Ok(())
+        Ok(seconds)
     }
 }
 
@@ -485,17 +556,22 @@ impl Evaluator for GpuEvaluator {
         let upload = std::mem::take(&mut self.upload);
         let group = n.min(self.group_cap);
         let c = dims.n_constraints;
+        let mut gpu_seconds = Some(0.0);
         let result = (0..n).step_by(group).try_for_each(|start| {
             let g = group.min(n - start);
-            self.run_group(
+            let t = self.run_group(
                 &upload[start * m..(start + g) * m],
                 g < group,
                 &mut out.objectives[3 * start..3 * (start + g)],
                 &mut out.constraints[c * start..c * (start + g)],
-            )
+            )?;
+            gpu_seconds = gpu_seconds.zip(t).map(|(a, b)| a + b);
+            Ok::<(), Error>(())
         });
         self.upload = upload;
+        self.gpu_seconds = None;
         result?;
+        self.gpu_seconds = gpu_seconds;
         for (i, _) in self.valid.iter().enumerate().filter(|(_, ok)| !**ok) {
             out.objectives[3 * i..3 * (i + 1)].fill(f64::INFINITY);
             out.constraints[c * i..c * (i + 1)].fill(f64::INFINITY);
