@@ -247,6 +247,30 @@ fn other_via_counts_and_boundary_conditions() {
     eprintln!("Puma560, nonzero boundary conditions: {e:?}");
 }
 
+/// The Puma 560 cut to one joint, and extended to eight with copies of its last link (and its
+/// limits), on 2 and 32 via points; the eight-joint case has 621 torque samples per particle.
+#[test]
+fn one_and_eight_joint_robots() {
+    let Some(ctx) = context("one_and_eight_joint_robots") else {
+        return;
+    };
+    for (n, count, samples, seed) in [(1, 2, 100, 71), (8, 32, 620, 72)] {
+        let robot = gpu_support::puma_with_joints(n);
+        let problem = TrajectoryProblem::builder(robot.clone(), random_via(&robot, count, seed))
+            .torque_samples(samples)
+            .build()
+            .expect("problem");
+        let mut gpu = gpu_for(&ctx, &problem);
+        let e = compare(
+            &format!("{n} joints"),
+            &mut gpu,
+            &problem,
+            &swarm(&problem, 21, seed),
+        );
+        eprintln!("{n} joints, {count} via points: {e:?}");
+    }
+}
+
 /// Batches of 256 and submissions of 512 particles give the same numbers as one dispatch.
 #[test]
 fn split_dispatches_agree_with_one() {

@@ -44,3 +44,24 @@ pub fn floats(v: &serde_json::Value) -> Vec<f64> {
 pub fn rel(a: f64, b: f64, floor: f64) -> f64 {
     (a - b).abs() / b.abs().max(floor)
 }
+
+/// The Puma 560 cut to `n` joints, or extended to `n` with copies of its last link and its
+/// limits (robots of 1 to 8 joints for the GPU tests).
+pub fn puma_with_joints(n: usize) -> trajswarm::robot::RobotModel {
+    let mut r = trajswarm::robot::RobotModel::puma560();
+    let last = r.dof() - 1;
+    while r.dof() < n {
+        r.links.push(r.links[last].clone());
+    }
+    r.links.truncate(n);
+    for l in [
+        &mut r.limits.angle,
+        &mut r.limits.velocity,
+        &mut r.limits.acceleration,
+        &mut r.limits.torque,
+    ] {
+        let v = l[last];
+        l.resize(n, v);
+    }
+    r
+}

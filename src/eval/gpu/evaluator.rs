@@ -243,8 +243,17 @@ impl GpuEvaluator {
                         bytes(group, d.n_spans()),
                         storage | wgpu::BufferUsages::COPY_DST,
                     ),
-                    make("coeffs", bytes(batch, d.coeff_floats()), storage),
-                    make("peaks", bytes(batch, d.peak_floats()), storage),
+                    // COPY_SRC: `stage_buffers` reads them back for the stage tests.
+                    make(
+                        "coeffs",
+                        bytes(batch, d.coeff_floats()),
+                        storage | wgpu::BufferUsages::COPY_SRC,
+                    ),
+                    make(
+                        "peaks",
+                        bytes(batch, d.peak_floats()),
+                        storage | wgpu::BufferUsages::COPY_SRC,
+                    ),
                     make(
                         "out",
                         bytes(group, d.out_stride()),
@@ -497,6 +506,70 @@ impl GpuEvaluator {
         };
         swarm.readback.unmap();
         Ok(seconds)
+    }
+}
+
+/// What stages 1 and 2 left in their buffers for one swarm ([`GpuEvaluator::stage_buffers`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StageBuffers {
+    /// Stage 1's coefficient rows, [`GpuProblemData::coeff_floats`] per particle.
+    pub coeffs: Vec<f32>,
+    /// Stage 2's peak buffer, [`GpuProblemData::peak_floats`] per particle.
+    pub peaks: Vec<f32>,
+}
+
+impl GpuEvaluator {
+    /// Evaluates `x` (a swarm that fits one batch) into `out`, then reads back the buffers
+    /// stages 1 and 2 wrote, so that each stage can be checked against its CPU twin
+    /// ([`super::twin`]). A second submission and wait: for tests, not for the optimiser.
+    pub fn stage_buffers(&mut self, x: &[f64], out: &mut Evaluations) -> Result<StageBuffers> {
+        self.evaluate(x, out)?;
+        if out.n > self.batch_cap {
+            return Err(Error::invalid(
+                "stage buffers",
+                format!(
+                    "{} particles; at most one batch of {}",
+                    out.n, self.batch_cap
+                ),
+            ));
+        }
+        let swarm = self
+            .swarm
+            .as_ref()
+            .expect("evaluate() prepared the buffers");
+        let sizes = [
+            (out.n * self.data.coeff_floats() * F32) as u64,
+            (out.n * self.data.peak_floats() * F32) as u64,
+        ];
+        let device = &self.ctx.device;
+        let staging = self.ctx.scoped("stage readback", || {
+            let staging = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("stage readback"),
+                size: sizes[0] + sizes[1],
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let mut enc = device.create_command_encoder(&Default::default());
+            enc.copy_buffer_to_buffer(&swarm.coeffs, 0, &staging, 0, sizes[0]);
+            enc.copy_buffer_to_buffer(&swarm.peaks, 0, &staging, sizes[0], sizes[1]);
+            let submission = self.ctx.submit(enc.finish());
+            staging.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+            (staging, submission)
+        })?;
+        let (staging, submission) = staging;
+        self.ctx.wait(submission, "stage readback")?;
+        let view = staging
+            .slice(..)
+            .get_mapped_range()
+            .map_err(|e| Error::Gpu {
+                reason: format!("stage readback: {e}"),
+            })?;
+        let floats: &[f32] = bytemuck::cast_slice(&view);
+        let (coeffs, peaks) = floats.split_at(sizes[0] as usize / F32);
+        Ok(StageBuffers {
+            coeffs: coeffs.to_vec(),
+            peaks: peaks.to_vec(),
+        })
     }
 }
 

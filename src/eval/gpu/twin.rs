@@ -1,0 +1,412 @@
+//! CPU twins of GPU stages 2 and 3 (as vello's `vello_shaders/src/cpu/*.rs` beside its
+//! shaders): float32 ports of `shaders/sample_rne.wgsl` and `shaders/refine.wgsl` that read
+//! and write the same buffers in the same layouts, operation for operation, so that a stage's
+//! GPU output can be checked against them tightly and a GPU error traced to its stage
+//! (`tests/gpu_twins.rs`). Slow (one thread, no reductions): for tests only. The float64
+//! reference stays [`crate::eval::CpuEvaluator`].
+
+use super::layout::{GpuLink, GpuParams, Shape};
+
+type V3 = [f32; 3];
+
+fn add(a: V3, b: V3) -> V3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+fn scale(s: f32, a: V3) -> V3 {
+    [s * a[0], s * a[1], s * a[2]]
+}
+
+fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// `rot_t` of `rne.wgsl`: a vector of frame {i−1} in frame {i}.
+fn rot_t(ca: f32, sa: f32, c: f32, s: f32, v: V3) -> V3 {
+    let w1 = ca * v[1] + sa * v[2];
+    [
+        c * v[0] + s * w1,
+        -s * v[0] + c * w1,
+        -sa * v[1] + ca * v[2],
+    ]
+}
+
+/// `rot` of `rne.wgsl`: a vector of frame {i} in frame {i−1}.
+fn rot(ca: f32, sa: f32, c: f32, s: f32, v: V3) -> V3 {
+    let w0 = c * v[0] - s * v[1];
+    let w1 = s * v[0] + c * v[1];
+    [w0, ca * w1 - sa * v[2], sa * w1 + ca * v[2]]
+}
+
+fn origin(l: &GpuLink) -> V3 {
+    [l.dh[2], -l.dh[1] * l.dh[3], l.dh[0] * l.dh[3]]
+}
+
+fn inertia_mul(l: &GpuLink, v: V3) -> V3 {
+    let (d, o) = (l.inertia_diag, l.inertia_off);
+    [
+        d[0] * v[0] + o[0] * v[1] + o[2] * v[2],
+        o[0] * v[0] + d[1] * v[1] + o[1] * v[2],
+        o[2] * v[0] + o[1] * v[1] + d[2] * v[2],
+    ]
+}
+
+/// Joint state of `put_joint_state`: `(q, q̇, q̈)` at local time `t` of a span of length
+/// `1 / ih` from its Taylor coefficients `a`.
+fn joint_state(a: &[f32], t: f32, ih: f32) -> [f32; 3] {
+    [
+        a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * (a[4] + t * a[5])))),
+        (a[1] + t * (2.0 * a[2] + t * (3.0 * a[3] + t * (4.0 * a[4] + t * 5.0 * a[5])))) * ih,
+        (2.0 * a[2] + t * (6.0 * a[3] + t * (12.0 * a[4] + t * 20.0 * a[5]))) * ih * ih,
+    ]
+}
+
+/// `newton_euler` of `rne.wgsl`: torques \[N·m\] of the states `(q, q̇, q̈)` of the `n` joints.
+fn newton_euler(params: &GpuParams, links: &[GpuLink], state: &[[f32; 3]]) -> Vec<f32> {
+    let n = state.len();
+    let (mut w, mut wd) = ([0.0f32; 3], [0.0f32; 3]);
+    let g = params.gravity;
+    let mut vd = [-g[0], -g[1], -g[2]];
+    let mut fnet = vec![[0.0f32; 3]; n];
+    let mut nnet = vec![[0.0f32; 3]; n];
+    for i in 0..n {
+        let l = &links[i];
+        let [q, qd, qdd] = state[i];
+        let th = q + l.offset_mass[0];
+        let (ct, st) = (th.cos(), th.sin());
+        let (ca, sa) = (l.dh[0], l.dh[1]);
+        let p = origin(l);
+        let w_prev_i = rot_t(ca, sa, ct, st, w);
+        vd = rot_t(
+            ca,
+            sa,
+            ct,
+            st,
+            add(add(cross(wd, p), cross(w, cross(w, p))), vd),
+        );
+        wd = add(
+            add(rot_t(ca, sa, ct, st, wd), cross(w_prev_i, [0.0, 0.0, qd])),
+            [0.0, 0.0, qdd],
+        );
+        w = add(w_prev_i, [0.0, 0.0, qd]);
+        let c = [l.com[0], l.com[1], l.com[2]];
+        let f = scale(
+            l.offset_mass[1],
+            add(add(cross(wd, c), cross(w, cross(w, c))), vd),
+        );
+        fnet[i] = f;
+        nnet[i] = add(
+            add(inertia_mul(l, wd), cross(w, inertia_mul(l, w))),
+            cross(c, f),
+        );
+    }
+    let (mut f, mut nn) = ([0.0f32; 3], [0.0f32; 3]);
+    let (mut c_next, mut s_next) = (1.0f32, 0.0f32);
+    let mut tau = vec![0.0; n];
+    for i in (0..n).rev() {
+        let l = &links[i];
+        let (mut f_next, mut n_next) = ([0.0f32; 3], [0.0f32; 3]);
+        if i + 1 < n {
+            let ln = &links[i + 1];
+            f_next = rot(ln.dh[0], ln.dh[1], c_next, s_next, f);
+            n_next = add(
+                rot(ln.dh[0], ln.dh[1], c_next, s_next, nn),
+                cross(origin(ln), f_next),
+            );
+        }
+        f = add(f_next, fnet[i]);
+        nn = add(n_next, nnet[i]);
+        let th = state[i][0] + l.offset_mass[0];
+        (c_next, s_next) = (th.cos(), th.sin());
+        tau[i] = nn[2] + l.offset_mass[2] * state[i][2];
+    }
+    tau
+}
+
+/// `is_peak` of `peaks.wgsl`.
+fn is_peak(fa: f32, fb: f32, fc: f32) -> bool {
+    fb >= fa && fb >= fc && (fb > fa || fb > fc)
+}
+
+/// `parabola_vertex` of `peaks.wgsl`.
+fn parabola_vertex(x: V3, f: V3) -> Option<f32> {
+    let d0 = x[1] - x[0];
+    let d2 = x[1] - x[2];
+    let num = d0 * d0 * (f[1] - f[2]) - d2 * d2 * (f[1] - f[0]);
+    let den = d0 * (f[1] - f[2]) - d2 * (f[1] - f[0]);
+    if den == 0.0 || !den.is_finite() {
+        return None;
+    }
+    Some((x[1] - 0.5 * num / den).clamp(x[0], x[2]))
+}
+
+/// `parabola_peak` of `peaks.wgsl`.
+fn parabola_peak(x: V3, f: V3) -> f32 {
+    let Some(xv) = parabola_vertex(x, f) else {
+        return f[1];
+    };
+    let l0 = (xv - x[1]) * (xv - x[2]) / ((x[0] - x[1]) * (x[0] - x[2]));
+    let l1 = (xv - x[0]) * (xv - x[2]) / ((x[1] - x[0]) * (x[1] - x[2]));
+    let l2 = (xv - x[0]) * (xv - x[1]) / ((x[2] - x[0]) * (x[2] - x[1]));
+    (f[0] * l0 + f[1] * l1 + f[2] * l2).max(f[1])
+}
+
+/// The buffers stages 2 and 3 read besides the swarm's: sizes, gravity, links (padded),
+/// limits.
+pub struct TwinProblem<'a> {
+    /// The override constants.
+    pub shape: Shape,
+    /// Gravity.
+    pub params: &'a GpuParams,
+    /// Links.
+    pub links: &'a [GpuLink],
+    /// Per joint `[angle, velocity, acceleration, torque]` limits.
+    pub limits: &'a [[f32; 4]],
+}
+
+impl TwinProblem<'_> {
+    fn n(&self) -> usize {
+        self.shape.n_joints as usize
+    }
+
+    fn stride(&self) -> usize {
+        1 + 6 * self.n()
+    }
+
+    fn k(&self) -> usize {
+        self.shape.samples_per_span as usize
+    }
+
+    /// Torques at local time `t` of span `span` of the particle whose coefficient rows are
+    /// `co`.
+    fn torques(&self, co: &[f32], span: usize, t: f32) -> Vec<f32> {
+        let base = span * self.stride();
+        let ih = 1.0 / co[base];
+        let state: Vec<_> = (0..self.n())
+            .map(|j| joint_state(&co[base + 1 + 6 * j..base + 7 + 6 * j], t, ih))
+            .collect();
+        newton_euler(self.params, self.links, &state)
+    }
+
+    /// Stage 2 (`sample_rne.wgsl`) on the coefficient buffer `coeffs` (`m (1 + 6n)` floats per
+    /// particle): the peak buffer, two `vec4` per (particle, joint).
+    pub fn sample_rne(&self, coeffs: &[f32]) -> Vec<[f32; 4]> {
+        let (n, m, k) = (self.n(), self.shape.n_spans as usize, self.k());
+        let ns = self.shape.n_samples();
+        let mut peaks = Vec::new();
+        for co in coeffs.chunks_exact(m * self.stride()) {
+            let abs_tau: Vec<Vec<f32>> = (0..ns)
+                .map(|s| {
+                    let span = (s / k).min(m - 1);
+                    let t = (s - span * k) as f32 / k as f32;
+                    self.torques(co, span, t).iter().map(|v| v.abs()).collect()
+                })
+                .collect();
+            let spacing = |s: usize| co[(s / k) * self.stride()] / k as f32;
+            for j in 0..n {
+                let tmax = abs_tau.iter().map(|t| t[j]).fold(0.0f32, f32::max);
+                let mut best: Option<(f32, usize)> = None;
+                for s in 1..ns.saturating_sub(1) {
+                    let f = [abs_tau[s - 1][j], abs_tau[s][j], abs_tau[s + 1][j]];
+                    if is_peak(f[0], f[1], f[2]) {
+                        let score = parabola_peak([-spacing(s - 1), 0.0, spacing(s)], f);
+                        if best.is_none_or(|(b, _)| score > b) {
+                            best = Some((score, s));
+                        }
+                    }
+                }
+                match best {
+                    Some((score, s)) => {
+                        peaks.push([tmax, s as f32, score, 0.0]);
+                        peaks.push([abs_tau[s - 1][j], abs_tau[s][j], abs_tau[s + 1][j], 0.0]);
+                    }
+                    None => {
+                        peaks.push([tmax, -1.0, -1.0, 0.0]);
+                        peaks.push([0.0; 4]);
+                    }
+                }
+            }
+        }
+        peaks
+    }
+
+    /// Stage 3 (`refine.wgsl`) on the coefficient and peak buffers: writes the constraint
+    /// values of each particle's output row (`3 + 4n` floats, the first 3 left alone).
+    pub fn refine(&self, coeffs: &[f32], peaks: &[[f32; 4]], out: &mut [f32]) {
+        let (n, m, k) = (self.n(), self.shape.n_spans as usize, self.k());
+        let stride = self.stride();
+        for (p, co) in coeffs.chunks_exact(m * stride).enumerate() {
+            let mut tmax: Vec<f32> = (0..n).map(|j| peaks[2 * (p * n + j)][0]).collect();
+            for j in 0..n {
+                let pk = peaks[2 * (p * n + j)];
+                if pk[1] < 0.0 {
+                    continue;
+                }
+                let s = pk[1] as usize;
+                let spacing = |i: usize| co[(i / k) * stride] / k as f32;
+                let (dl, dr) = (spacing(s - 1), spacing(s));
+                let mut x = [-dl, 0.0, dr];
+                let b = peaks[2 * (p * n + j) + 1];
+                let mut f = [b[0], b[1], b[2]];
+                for _ in 0..self.shape.refine_steps {
+                    let Some(xv) = parabola_vertex(x, f) else {
+                        break;
+                    };
+                    if !(xv > x[0] && xv < x[2] && xv != x[1]) {
+                        break;
+                    }
+                    let (left, dx) = if xv < 0.0 {
+                        (s - 1, xv + spacing(s - 1))
+                    } else {
+                        (s, xv)
+                    };
+                    let span = left / k;
+                    let h = co[span * stride];
+                    let t = (left - span * k) as f32 / k as f32 + dx / h;
+                    let tau = self.torques(co, span, t);
+                    for (mx, v) in tmax.iter_mut().zip(&tau) {
+                        *mx = mx.max(v.abs());
+                    }
+                    let fv = tau[j].abs();
+                    (x, f) = if xv < x[1] {
+                        if fv >= f[1] {
+                            ([x[0], xv, x[1]], [f[0], fv, f[1]])
+                        } else {
+                            ([xv, x[1], x[2]], [fv, f[1], f[2]])
+                        }
+                    } else if fv >= f[1] {
+                        ([x[1], xv, x[2]], [f[1], fv, f[2]])
+                    } else {
+                        ([x[0], x[1], xv], [f[0], f[1], fv])
+                    };
+                }
+            }
+            let row = &mut out[p * (3 + 4 * n)..(p + 1) * (3 + 4 * n)];
+            for j in 0..n {
+                let km = kinematic_maxima(co, m, stride, j);
+                let lim = self.limits[j];
+                for kind in 0..3 {
+                    row[3 + kind * n + j] = km[kind] / lim[kind] - 1.0;
+                }
+                row[3 + 3 * n + j] = tmax[j] / lim[3] - 1.0;
+            }
+        }
+    }
+}
+
+/// `(value, derivative)` of derivative `order` (1: q′, 2: q″) of the quintic `a` at `t`.
+fn deriv(a: &[f32], order: u32, t: f32) -> (f32, f32) {
+    let d1 = a[1] + t * (2.0 * a[2] + t * (3.0 * a[3] + t * (4.0 * a[4] + t * 5.0 * a[5])));
+    let d2 = 2.0 * a[2] + t * (6.0 * a[3] + t * (12.0 * a[4] + t * 20.0 * a[5]));
+    let d3 = 6.0 * a[3] + t * (24.0 * a[4] + t * 60.0 * a[5]);
+    if order == 1 { (d1, d2) } else { (d2, d3) }
+}
+
+/// `quadratic_roots_in` of `refine.wgsl`: roots in (0, 1), ascending.
+fn quadratic_roots_in(a: f32, b: f32, c: f32) -> Vec<f32> {
+    let mut cand = [-1.0f32, -1.0];
+    if a == 0.0 {
+        if b != 0.0 {
+            cand[0] = -c / b;
+        }
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc >= 0.0 {
+            let q = -0.5 * (b + if b >= 0.0 { 1.0 } else { -1.0 } * disc.sqrt());
+            if q != 0.0 {
+                let (r1, r2) = (q / a, c / q);
+                cand = [r1.min(r2), r1.max(r2)];
+                if cand[1] == cand[0] {
+                    cand[1] = -1.0;
+                }
+            }
+        }
+    }
+    cand.into_iter().filter(|&r| r > 0.0 && r < 1.0).collect()
+}
+
+/// `bracketed_root` of `refine.wgsl`.
+fn bracketed_root(a: &[f32], order: u32, lo: f32, hi: f32, fa: f32, fb: f32) -> f32 {
+    let (mut l, mut r) = (lo, hi);
+    let tol = 1e-6 * (hi - lo);
+    let mut x = l - fa * (r - l) / (fb - fa);
+    if !(x > l && x < r) {
+        x = 0.5 * (l + r);
+    }
+    for _ in 0..40 {
+        let (fx, dfx) = deriv(a, order, x);
+        if fx == 0.0 {
+            return x;
+        }
+        if (fx > 0.0) == (fa > 0.0) {
+            l = x;
+        } else {
+            r = x;
+        }
+        let newton = x - fx / dfx;
+        let next = if newton > l && newton < r {
+            newton
+        } else {
+            0.5 * (l + r)
+        };
+        if (next - x).abs() <= tol || r - l <= tol {
+            return next;
+        }
+        x = next;
+    }
+    x
+}
+
+/// `monotone_roots` of `refine.wgsl`.
+fn monotone_roots(a: &[f32], order: u32, breaks: &[f32], cap: usize) -> Vec<f32> {
+    let s = if order == 1 {
+        a[1].abs() + 2.0 * a[2].abs() + 3.0 * a[3].abs() + 4.0 * a[4].abs() + 5.0 * a[5].abs()
+    } else {
+        2.0 * a[2].abs() + 6.0 * a[3].abs() + 12.0 * a[4].abs() + 20.0 * a[5].abs()
+    };
+    let zero = 16.0 * f32::EPSILON * s;
+    let mut out = Vec::new();
+    let mut fa = deriv(a, order, breaks[0]).0;
+    for w in breaks.windows(2) {
+        let fb = deriv(a, order, w[1]).0;
+        if out.len() < cap {
+            if fa.abs() <= zero {
+                out.push(w[0]);
+            } else if (fa > 0.0) != (fb > 0.0) && fb.abs() > zero {
+                out.push(bracketed_root(a, order, w[0], w[1], fa, fb));
+            }
+        }
+        fa = fb;
+    }
+    if out.len() < cap && fa.abs() <= zero {
+        out.push(breaks[breaks.len() - 1]);
+    }
+    out
+}
+
+/// `kinematic_maxima` of `refine.wgsl`: `max |q|`, `max |q̇|`, `max |q̈|` of joint `j`.
+fn kinematic_maxima(co: &[f32], m: usize, stride: usize, j: usize) -> [f32; 3] {
+    let mut mx = [0.0f32; 3];
+    for span in 0..m {
+        let base = span * stride;
+        let ih = 1.0 / co[base];
+        let a = &co[base + 1 + 6 * j..base + 7 + 6 * j];
+        let r3 = quadratic_roots_in(60.0 * a[5], 24.0 * a[4], 6.0 * a[3]);
+        let breaks: Vec<f32> = [0.0].into_iter().chain(r3.clone()).chain([1.0]).collect();
+        let r2 = monotone_roots(a, 2, &breaks, 3);
+        let breaks: Vec<f32> = [0.0].into_iter().chain(r2.clone()).chain([1.0]).collect();
+        let r1 = monotone_roots(a, 1, &breaks, 4);
+        for t in [0.0, 1.0].into_iter().chain(r3).chain(r2).chain(r1) {
+            let q = a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * (a[4] + t * a[5]))));
+            let (d1, d2) = deriv(a, 1, t);
+            for (m, v) in mx.iter_mut().zip([q, d1 * ih, d2 * ih * ih]) {
+                *m = m.max(v.abs());
+            }
+        }
+    }
+    mx
+}

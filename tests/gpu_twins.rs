@@ -1,0 +1,153 @@
+//! Each GPU stage against its float32 CPU twin (`trajswarm::eval::gpu::twin`), on the buffers
+//! the previous GPU stage wrote: stage 2's peak buffer (max |τ|, the chosen peak's sample, its
+//! score and bracket) and stage 3's constraint values, tightly (f32 against f32: 2e-5
+//! relative, the room left for FMA contraction and `sin`/`cos` in the driver), on robots of
+//! 1, 3, 6 and 8 joints, 2 to 32 via points, more than 256 samples per particle, the paper's
+//! motor armature off and on.
+#![cfg(feature = "gpu")]
+
+mod gpu_support;
+
+use std::sync::Arc;
+
+use gpu_support::context;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use trajswarm::eval::Evaluations;
+use trajswarm::eval::gpu::twin::TwinProblem;
+use trajswarm::eval::gpu::{GpuContext, GpuEvaluator, GpuProblemData};
+use trajswarm::problem::Problem;
+use trajswarm::problem::trajectory::TrajectoryProblem;
+use trajswarm::robot::RobotModel;
+
+/// Relative tolerance between a stage and its twin.
+const TWIN_TOL: f32 = 2e-5;
+
+fn close(a: f32, b: f32, floor: f32) -> bool {
+    (a - b).abs() <= TWIN_TOL * b.abs().max(floor)
+}
+
+/// Runs stages 1-3 on the GPU for `count` random particles of `problem` and checks stages 2
+/// and 3 against their twins on the GPU's own inputs.
+fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem, count: usize) {
+    let data = GpuProblemData::from_problem(problem).expect("data");
+    let mut gpu = GpuEvaluator::new(ctx.clone(), data.clone()).expect("evaluator");
+    let mut rng = Pcg64::seed_from_u64(count as u64);
+    let (lo, hi) = (problem.lower_bounds(), problem.upper_bounds());
+    let x: Vec<f64> = (0..count * lo.len())
+        .map(|i| rng.random_range(lo[i % lo.len()]..hi[i % lo.len()]))
+        .collect();
+    let mut out = Evaluations::default();
+    let stages = gpu.stage_buffers(&x, &mut out).expect("stage buffers");
+    let twin = TwinProblem {
+        shape: data.shape,
+        params: &data.params,
+        links: &data.links,
+        limits: &data.limits,
+    };
+    let n = data.n_joints();
+
+    // Stage 2: the twin's peak buffer from the GPU's coefficients.
+    let peaks = twin.sample_rne(&stages.coeffs);
+    let gpu_peaks: Vec<[f32; 4]> = stages
+        .peaks
+        .chunks_exact(4)
+        .map(|c| [c[0], c[1], c[2], c[3]])
+        .collect();
+    assert_eq!(peaks.len(), gpu_peaks.len(), "{label}: peak rows");
+    let mut same_peak = 0;
+    for (row, (g, t)) in gpu_peaks.chunks(2).zip(peaks.chunks(2)).enumerate() {
+        let floor = 1e-3 * t[0][0].max(1.0);
+        assert!(
+            close(g[0][0], t[0][0], floor),
+            "{label} row {row}: max |tau| gpu {} twin {}",
+            g[0][0],
+            t[0][0]
+        );
+        if g[0][1] == t[0][1] {
+            same_peak += 1;
+            assert!(
+                close(g[0][2], t[0][2], floor),
+                "{label} row {row}: score {g:?} twin {t:?}"
+            );
+            for i in 0..3 {
+                assert!(
+                    close(g[1][i], t[1][i], floor),
+                    "{label} row {row}: bracket {g:?} twin {t:?}"
+                );
+            }
+        } else {
+            // Another peak only where two peaks' scores tie within rounding.
+            assert!(
+                close(g[0][2], t[0][2], floor),
+                "{label} row {row}: peak {g:?} twin {t:?}"
+            );
+        }
+    }
+    assert!(
+        same_peak * 100 >= 99 * count * n,
+        "{label}: {same_peak} of {} peaks the same",
+        count * n
+    );
+
+    // Stage 3: the twin's constraint values from the GPU's coefficients and peaks.
+    let os = 3 + 4 * n;
+    let mut rows = vec![0.0f32; count * os];
+    twin.refine(&stages.coeffs, &gpu_peaks, &mut rows);
+    let c = 4 * n;
+    for p in 0..count {
+        for q in 0..c {
+            let (g, t) = (out.constraints[p * c + q] as f32, rows[p * os + 3 + q]);
+            // Ratios g + 1 compared relative to max(1, ratio).
+            assert!(
+                (g - t).abs() <= TWIN_TOL * (t + 1.0).abs().max(1.0),
+                "{label} particle {p} constraint {q}: gpu {g} twin {t}"
+            );
+        }
+    }
+    eprintln!(
+        "{label}: {count} particles, {same_peak} of {} peaks identical",
+        count * n
+    );
+}
+
+fn random_via(robot: &RobotModel, count: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = Pcg64::seed_from_u64(seed);
+    (0..count)
+        .map(|_| {
+            robot
+                .limits
+                .angle
+                .iter()
+                .map(|&l| rng.random_range(-0.5 * l..0.5 * l))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn stages_match_their_cpu_twins() {
+    let Some(ctx) = context("stages_match_their_cpu_twins") else {
+        return;
+    };
+    // (joints, via points, torque samples, particles, motor armature)
+    for (n, via, samples, count, armature) in [
+        (6, 6, 200, 40, false),
+        (1, 2, 60, 9, false),
+        (3, 9, 300, 17, true),
+        (8, 32, 620, 5, true),
+    ] {
+        let mut r = gpu_support::puma_with_joints(n);
+        r.include_motor_inertia = armature;
+        let problem = TrajectoryProblem::builder(r.clone(), random_via(&r, via, n as u64))
+            .torque_samples(samples)
+            .build()
+            .expect("problem");
+        check_stages(
+            &ctx,
+            &format!("{n} joints, {via} via, {samples} samples"),
+            &problem,
+            count,
+        );
+    }
+}
