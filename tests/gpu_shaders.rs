@@ -1,7 +1,7 @@
 //! Every WGSL stage parses, validates and specialises with naga (no adapter needed); the WGSL
 //! structs shared with Rust have the sizes of their `#[repr(C)]` twins; and, read from naga's
-//! layout of each entry point, every invocation of stages 2 and 3 needs at most 256 B of
-//! private memory (function plus private address space) and every workgroup at most 16 KiB.
+//! layout of each entry point, every invocation needs at most 256 B of private memory
+//! (function plus private address space) and every workgroup at most 16 KiB.
 #![cfg(feature = "gpu")]
 
 use trajswarm::eval::gpu::{
@@ -12,8 +12,6 @@ use wgpu::naga;
 
 /// Most private bytes per invocation.
 const PRIVATE_BUDGET: u32 = 256;
-/// Private bytes stage 1 (`spline_solve`) uses today; see the test.
-const STAGE1_TODAY: u32 = 3350;
 /// Most workgroup bytes.
 const WORKGROUP_BUDGET: u32 = 16 * 1024;
 
@@ -161,16 +159,7 @@ fn memory_per_invocation_and_workgroup_within_budget() {
     }
     eprintln!("{report:?}");
     for (name, private, workgroup) in report {
-        // Stage 1 still solves a whole particle per invocation (band matrix, control points
-        // and the B-spline derivative tables in private memory): its restructure into one
-        // invocation per (particle, joint) is outstanding (issue 11, item 1). Held at today's
-        // size so that it cannot grow.
-        let budget = if name == "spline_solve" {
-            STAGE1_TODAY
-        } else {
-            PRIVATE_BUDGET
-        };
-        assert!(private <= budget, "{name}: {private} B private");
+        assert!(private <= PRIVATE_BUDGET, "{name}: {private} B private");
         assert!(
             workgroup <= WORKGROUP_BUDGET,
             "{name}: {workgroup} B workgroup"

@@ -380,13 +380,12 @@ impl GpuEvaluator {
         })
     }
 
-    /// Workgroups of each stage for `count` particles: stage 1 one invocation per particle,
-    /// stage 2 one workgroup per particle, stage 3 one invocation per (particle, joint) with
-    /// whole particles per workgroup.
+    /// Workgroups of each stage for `count` particles: stages 1 and 2 one workgroup per
+    /// particle, stage 3 one invocation per (particle, joint) with whole particles per
+    /// workgroup.
     fn workgroups(&self, count: usize) -> [usize; 3] {
-        let lanes = LANES as usize;
-        let per_group = lanes / self.data.n_joints();
-        [count.div_ceil(lanes), count, count.div_ceil(per_group)]
+        let per_group = LANES as usize / self.data.n_joints();
+        [count, count, count.div_ceil(per_group)]
     }
 
     /// Runs one submission of `g` particles whose f32 decision vectors are `xs`, and writes

@@ -5,10 +5,11 @@
 //! kernel per file in `shaders/` (with `shaders/prelude.wgsl` prepended, and `rne.wgsl` and
 //! `peaks.wgsl` for the two that call Newton–Euler), run back to back in one compute pass:
 //!
-//! 1. `spline_solve.wgsl`, per particle: knots (eq. 36-38), collocation solve of the clamped
-//!    quintic B-spline for every joint (one banded factorisation shared by the joints), per-span
-//!    Taylor coefficients, objectives `S1 = T`, `S2`, `S3` (eq. 46-47) by Gauss–Legendre
-//!    quadrature per span (exact).
+//! 1. `spline_solve.wgsl`, one workgroup per particle, its tables in workgroup memory: knots
+//!    (eq. 36-38), collocation solve of the clamped quintic B-spline (one banded factorisation
+//!    shared by the joints, one lane per joint for the solve), per-span Taylor coefficients and
+//!    Gauss–Legendre quadrature (exact) one lane per (span, joint), objectives `S1 = T`, `S2`,
+//!    `S3` (eq. 46-47).
 //! 2. `sample_rne.wgsl`, one workgroup per particle and one invocation per torque sample, the
 //!    CPU's sample layout ([`crate::trajectory::TorqueSampling`]): Newton–Euler torques (eq.
 //!    24-32), and per joint the maximum `|τ|` and the best-scoring sampled peak by workgroup
