@@ -1,5 +1,5 @@
 //! Each GPU stage against its float32 CPU twin (`trajswarm::eval::gpu::twin`), on the buffers
-//! the previous GPU stage wrote: stage 2's peak buffer (max |τ|, the chosen peak's sample, its
+//! the previous GPU stage wrote: stage 1's coefficients and objectives, stage 2's peak buffer (max |τ|, the chosen peak's sample, its
 //! score and bracket) and stage 3's constraint values, tightly (f32 against f32: 2e-5
 //! relative, the room left for FMA contraction and `sin`/`cos` in the driver), on robots of
 //! 1, 3, 6 and 8 joints, 2 to 32 via points, more than 256 samples per particle, the paper's
@@ -14,7 +14,7 @@ use gpu_support::context;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use trajswarm::eval::Evaluations;
-use trajswarm::eval::gpu::twin::TwinProblem;
+use trajswarm::eval::gpu::twin::{self, TwinProblem};
 use trajswarm::eval::gpu::{GpuContext, GpuEvaluator, GpuProblemData};
 use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
@@ -46,6 +46,52 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
         limits: &data.limits,
     };
     let n = data.n_joints();
+
+    // Stage 1: the twin's coefficients and objectives from the same f32 intervals.
+    let x32: Vec<f32> = x.iter().map(|&v| v as f32).collect();
+    let (coeffs, objectives) = twin::spline_solve(data.shape, &data.via, &x32);
+    assert_eq!(
+        coeffs.len(),
+        stages.coeffs.len(),
+        "{label}: coefficient floats"
+    );
+    let row = 1 + 6 * n;
+    for (r, (g, t)) in stages
+        .coeffs
+        .chunks(row)
+        .zip(coeffs.chunks(row))
+        .enumerate()
+    {
+        assert!(
+            close(g[0], t[0], 0.0),
+            "{label} row {r}: h gpu {} twin {}",
+            g[0],
+            t[0]
+        );
+        for (j, (gj, tj)) in g[1..].chunks(6).zip(t[1..].chunks(6)).enumerate() {
+            // Relative to the joint's largest coefficient on the span.
+            let floor = tj.iter().fold(0.0f32, |a, v| a.max(v.abs())).max(1e-6);
+            for k in 0..6 {
+                assert!(
+                    close(gj[k], tj[k], floor),
+                    "{label} row {r} joint {j}: gpu {gj:?} twin {tj:?}"
+                );
+            }
+        }
+    }
+    for (p, (t, g)) in objectives
+        .iter()
+        .zip(out.objectives.chunks_exact(3))
+        .enumerate()
+    {
+        for (o, (&t, &g)) in t.iter().zip(g).enumerate() {
+            let g = g as f32;
+            assert!(
+                close(g, t, 1e-6),
+                "{label} particle {p} objective {o}: gpu {g} twin {t}"
+            );
+        }
+    }
 
     // Stage 2: the twin's peak buffer from the GPU's coefficients.
     let peaks = twin.sample_rne(&stages.coeffs);

@@ -1,9 +1,12 @@
-//! CPU twins of GPU stages 2 and 3 (as vello's `vello_shaders/src/cpu/*.rs` beside its
-//! shaders): float32 ports of `shaders/sample_rne.wgsl` and `shaders/refine.wgsl` that read
+//! CPU twins of the three GPU stages (as vello's `vello_shaders/src/cpu/*.rs` beside its
+//! shaders): float32 ports of `shaders/spline_solve.wgsl`, `sample_rne.wgsl` and `refine.wgsl` that read
 //! and write the same buffers in the same layouts, operation for operation, so that a stage's
 //! GPU output can be checked against them tightly and a GPU error traced to its stage
 //! (`tests/gpu_twins.rs`). Slow (one thread, no reductions): for tests only. The float64
 //! reference stays [`crate::eval::CpuEvaluator`].
+
+// Index loops as in the WGSL they port, so that the two read side by side.
+#![allow(clippy::needless_range_loop)]
 
 use super::layout::{GpuLink, GpuParams, Shape};
 
@@ -409,4 +412,230 @@ fn kinematic_maxima(co: &[f32], m: usize, stride: usize, j: usize) -> [f32; 3] {
         }
     }
     mx
+}
+
+/// Stage 1 (`spline_solve.wgsl`) for the decision vectors `x` (`m` intervals per particle,
+/// f32) through the via buffer `via` ([`super::GpuProblemData::via`]): the coefficient buffer
+/// and, per particle, the objectives `[S1, S2, S3]`.
+pub fn spline_solve(shape: Shape, via: &[f32], x: &[f32]) -> (Vec<f32>, Vec<[f32; 3]>) {
+    let (nj, m) = (shape.n_joints as usize, shape.n_spans as usize);
+    let (mut coeffs, mut objectives) = (Vec::new(), Vec::new());
+    for dt in x.chunks_exact(m) {
+        let mut times = vec![0.0f32; m + 1];
+        for k in 0..m {
+            times[k + 1] = times[k] + dt[k];
+        }
+        let knot = |i: i32| times[(i - 5).clamp(0, m as i32) as usize];
+        let mi = m as i32;
+        let nu = m - 1;
+        // Collocation rows and their LU factors (band[r][e] is column r - 2 + e).
+        let mut band = vec![[0.0f32; 5]; nu];
+        let mut known = vec![[0.0f32; 5]; nu];
+        for r in 0..nu {
+            let nb = basis_at_span_start(&knot, r as i32 + 1, times[r + 1]);
+            for e in 0..5 {
+                let c = r + 1 + e;
+                let unknown = (3..=m + 1).contains(&c);
+                band[r][e] = if unknown { nb[e] } else { 0.0 };
+                known[r][e] = if unknown { 0.0 } else { nb[e] };
+            }
+        }
+        for r in 0..nu {
+            let piv = band[r][2];
+            for d in 1..=2 {
+                if r + d < nu {
+                    let l = band[r + d][2 - d] / piv;
+                    band[r + d][2 - d] = l;
+                    for e in 1..=2 {
+                        band[r + d][2 + e - d] -= l * band[r][2 + e];
+                    }
+                }
+            }
+        }
+        let h_start1 = knot(6) - knot(1);
+        let h_start2 = knot(7) - knot(2);
+        let h_end1 = knot(mi + 9) - knot(mi + 4);
+        let h_end2 = knot(mi + 8) - knot(mi + 3);
+        let bc0 = (m + 1) * nj;
+        let mut ctrl = vec![0.0f32; (m + 5) * nj];
+        for j in 0..nj {
+            let (v0, vm) = (via[j], via[m * nj + j]);
+            let bc = &via[bc0 + 4 * j..bc0 + 4 * j + 4];
+            let c1 = v0 + bc[0] * h_start1 / 5.0;
+            let c2 = c1 + (bc[0] + bc[1] * h_start1 / 4.0) * h_start2 / 5.0;
+            let c3_end = vm - bc[2] * h_end1 / 5.0;
+            let c2_end = c3_end - (bc[2] - bc[3] * h_end1 / 4.0) * h_end2 / 5.0;
+            for (c, v) in [
+                (0, v0),
+                (1, c1),
+                (2, c2),
+                (m + 2, c2_end),
+                (m + 3, c3_end),
+                (m + 4, vm),
+            ] {
+                ctrl[c * nj + j] = v;
+            }
+            for r in 0..nu {
+                let mut acc = via[(r + 1) * nj + j];
+                for e in 0..5 {
+                    let c = r + 1 + e;
+                    if !(3..=m + 1).contains(&c) {
+                        acc -= known[r][e] * ctrl[c * nj + j];
+                    }
+                }
+                for d in 1..=2.min(r) {
+                    acc -= band[r][2 - d] * ctrl[(r - d + 3) * nj + j];
+                }
+                ctrl[(r + 3) * nj + j] = acc;
+            }
+            for r in (0..nu).rev() {
+                let mut acc = ctrl[(r + 3) * nj + j];
+                for e in 1..=2 {
+                    if r + e < nu {
+                        acc -= band[r][2 + e] * ctrl[(r + e + 3) * nj + j];
+                    }
+                }
+                ctrl[(r + 3) * nj + j] = acc / band[r][2];
+            }
+        }
+        const INV_FACT: [f32; 6] = [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0];
+        // The shader's f32 literals, rounded from the same decimals.
+        const GL_X: [f64; 4] = [
+            0.0694318442029737,
+            0.3300094782075719,
+            0.6699905217924281,
+            0.9305681557970263,
+        ];
+        const GL_W: [f64; 4] = [
+            0.1739274225687269,
+            0.3260725774312731,
+            0.3260725774312731,
+            0.1739274225687269,
+        ];
+        let mut quad = vec![[0.0f32; 2]; m * nj];
+        for s in 0..m {
+            let h = times[s + 1] - times[s];
+            let ders = ders_at_span_start(&knot, s as i32, times[s], times[s + 1]);
+            coeffs.push(h);
+            let ih2 = 1.0 / (h * h);
+            let ih3 = ih2 / h;
+            for j in 0..nj {
+                let mut a = [0.0f32; 6];
+                for k in 0..6 {
+                    let mut v = 0.0;
+                    for r in 0..6 {
+                        v += ders[k][r] * ctrl[(s + r) * nj + j];
+                    }
+                    a[k] = v * INV_FACT[k];
+                }
+                coeffs.extend_from_slice(&a);
+                let (mut ia, mut ij) = (0.0f32, 0.0f32);
+                for (tau, w) in GL_X
+                    .map(|v| v as f32)
+                    .into_iter()
+                    .zip(GL_W.map(|v| v as f32))
+                {
+                    let qdd = (2.0 * a[2]
+                        + tau * (6.0 * a[3] + tau * (12.0 * a[4] + tau * 20.0 * a[5])))
+                        * ih2;
+                    let qddd = (6.0 * a[3] + tau * (24.0 * a[4] + tau * 60.0 * a[5])) * ih3;
+                    ia += w * qdd * qdd;
+                    ij += w * qddd * qddd;
+                }
+                quad[s * nj + j] = [ia * h, ij * h];
+            }
+        }
+        let total = times[m];
+        let (mut s2, mut s3) = (0.0f32, 0.0f32);
+        for j in 0..nj {
+            let (mut acc2, mut jerk2) = (0.0f32, 0.0f32);
+            for s in 0..m {
+                acc2 += quad[s * nj + j][0];
+                jerk2 += quad[s * nj + j][1];
+            }
+            s2 += (acc2 / total).sqrt();
+            s3 += (jerk2 / total).sqrt();
+        }
+        objectives.push([total, s2, s3]);
+    }
+    (coeffs, objectives)
+}
+
+/// `basis_at_span_start` of `spline_solve.wgsl` (Cox–de Boor at `u = t_s`).
+fn basis_at_span_start(knot: &impl Fn(i32) -> f32, s: i32, u: f32) -> [f32; 6] {
+    let i = s + 5;
+    let (mut n, mut left, mut right) = ([0.0f32; 6], [0.0f32; 6], [0.0f32; 6]);
+    n[0] = 1.0;
+    for j in 1..=5usize {
+        left[j] = u - knot(i + 1 - j as i32);
+        right[j] = knot(i + j as i32) - u;
+        let mut saved = 0.0;
+        for r in 0..j {
+            let temp = n[r] / (right[r + 1] + left[j - r]);
+            n[r] = saved + right[r + 1] * temp;
+            saved = left[j - r] * temp;
+        }
+        n[j] = saved;
+    }
+    n
+}
+
+/// `ders_at_span_start` of `spline_solve.wgsl` (Piegl & Tiller A2.3 on local knots):
+/// `d^k N_{s+r} / dτ^k` at the start `t0` of span `s` ending at `t1`, `[k][r]`.
+fn ders_at_span_start(knot: &impl Fn(i32) -> f32, s: i32, t0: f32, t1: f32) -> [[f32; 6]; 6] {
+    let i = s + 5;
+    let inv_h = 1.0 / (t1 - t0);
+    let mut ndu = [[0.0f32; 6]; 6];
+    let (mut left, mut right) = ([0.0f32; 6], [0.0f32; 6]);
+    ndu[0][0] = 1.0;
+    for j in 1..=5usize {
+        left[j] = 0.0 - (knot(i + 1 - j as i32) - t0) * inv_h;
+        right[j] = (knot(i + j as i32) - t0) * inv_h;
+        let mut saved = 0.0;
+        for r in 0..j {
+            ndu[j][r] = right[r + 1] + left[j - r];
+            let temp = ndu[r][j - 1] / ndu[j][r];
+            ndu[r][j] = saved + right[r + 1] * temp;
+            saved = left[j - r] * temp;
+        }
+        ndu[j][j] = saved;
+    }
+    let mut ders = [[0.0f32; 6]; 6];
+    for j in 0..=5 {
+        ders[0][j] = ndu[j][5];
+    }
+    let mut a = [[0.0f32; 6]; 2];
+    for r in 0..=5i32 {
+        let (mut s1, mut s2) = (0usize, 1usize);
+        a[0][0] = 1.0;
+        for k in 1..=5i32 {
+            let mut d = 0.0;
+            let (rk, pk) = (r - k, 5 - k);
+            if r >= k {
+                a[s2][0] = a[s1][0] / ndu[(pk + 1) as usize][rk as usize];
+                d = a[s2][0] * ndu[rk as usize][pk as usize];
+            }
+            let j1 = if rk < -1 { -rk } else { 1 };
+            let j2 = if r - 1 <= pk { k - 1 } else { 5 - r };
+            for j in j1..=j2 {
+                let ju = j as usize;
+                a[s2][ju] = (a[s1][ju] - a[s1][ju - 1]) / ndu[(pk + 1) as usize][(rk + j) as usize];
+                d += a[s2][ju] * ndu[(rk + j) as usize][pk as usize];
+            }
+            if r <= pk {
+                a[s2][k as usize] = -a[s1][(k - 1) as usize] / ndu[(pk + 1) as usize][r as usize];
+                d += a[s2][k as usize] * ndu[r as usize][pk as usize];
+            }
+            ders[k as usize][r as usize] = d;
+            std::mem::swap(&mut s1, &mut s2);
+        }
+    }
+    let mut f = 5.0f32;
+    for k in 1..=5 {
+        for v in &mut ders[k] {
+            *v *= f;
+        }
+        f *= (5 - k) as f32;
+    }
+    ders
 }
