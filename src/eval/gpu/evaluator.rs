@@ -1,12 +1,14 @@
 //! [`GpuEvaluator`]: pipelines and buffers of one trajectory problem, and the per-generation
-//! upload → three dispatches → readback.
+//! upload → three dispatches → readback, with one wait per submission.
 
 use std::sync::Arc;
 use std::sync::mpsc;
 
+use rayon::prelude::*;
+
 use super::context::GpuContext;
 use super::layout::GpuProblemData;
-use super::shaders;
+use super::shaders::LANES;
 use crate::error::{Error, Result};
 use crate::eval::{Dims, Evaluations, Evaluator};
 use crate::problem::trajectory::TrajectoryProblem;
@@ -20,14 +22,20 @@ const F32: usize = 4;
 
 /// Evaluates a trajectory problem for a whole swarm on the GPU, in float32.
 ///
-/// Built once per problem: pipelines and the problem buffers (links, limits, via points) are
-/// created in [`GpuEvaluator::new`]; the swarm buffers are created on the first
-/// [`Evaluator::evaluate`] and grown only when the swarm grows. Each call uploads the decision
-/// vectors as f32 and reads back only the objectives and constraint values.
+/// Built once per problem: the pipelines (specialised to the problem's [`super::Shape`],
+/// cached on the context) and the problem buffers (links, limits, via points) are made in
+/// [`GpuEvaluator::new`]; the swarm buffers are made on the first [`Evaluator::evaluate`] and
+/// kept, grown only when the swarm grows. Each call uploads the decision vectors as f32,
+/// submits the three stages, maps the readback buffer right after the submission and waits
+/// once; only the objectives and constraint values come back.
+///
+/// A particle whose intervals are not all positive and finite (in f32) is not a trajectory:
+/// its objectives and constraints are `+inf`, as on the CPU.
 ///
 /// Dispatches are split into batches so that no binding exceeds the adapter's
-/// `max_storage_buffer_binding_size`, no dispatch exceeds `max_compute_workgroups_per_dimension`,
-/// and into submissions so that no buffer exceeds `max_buffer_size` (all read from the adapter).
+/// `max_storage_buffer_binding_size`, and into submissions so that no buffer exceeds
+/// `max_buffer_size` (both read from the adapter); each dispatch is 2-D beyond
+/// `max_compute_workgroups_per_dimension` workgroups.
 pub struct GpuEvaluator {
     ctx: Arc<GpuContext>,
     data: GpuProblemData,
@@ -41,7 +49,25 @@ pub struct GpuEvaluator {
     group_cap: usize,
     swarm: Option<SwarmBuffers>,
     upload: Vec<f32>,
+    /// Per particle of the current call: whether its intervals form a trajectory.
+    valid: Vec<bool>,
+    /// Timestamp queries around each submission's compute pass, where the device has them.
+    timer: Option<Timer>,
+    /// GPU time of the compute passes of the last [`Evaluator::evaluate`] call \[s\].
+    gpu_seconds: Option<f64>,
 }
+
+/// Two timestamps (start and end of a compute pass) and the buffer they resolve into; they
+/// are copied behind the output rows into the readback buffer, so one mapping reads both.
+struct Timer {
+    queries: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    /// Nanoseconds per timestamp tick.
+    period: f64,
+}
+
+/// Bytes of the two resolved timestamps.
+const TIMESTAMP_BYTES: u64 = 2 * wgpu::QUERY_SIZE as u64;
 
 /// Buffers sized for a swarm, and the bind groups of its batches.
 struct SwarmBuffers {
@@ -51,7 +77,7 @@ struct SwarmBuffers {
     batch_capacity: usize,
     x: wgpu::Buffer,
     coeffs: wgpu::Buffer,
-    partial: wgpu::Buffer,
+    peaks: wgpu::Buffer,
     out: wgpu::Buffer,
     readback: wgpu::Buffer,
     /// Swarm size the bind groups below were made for.
@@ -61,18 +87,18 @@ struct SwarmBuffers {
     last: Vec<Batch>,
 }
 
-/// One batch of a submission: `count` particles from `start` (relative to the submission).
+/// One batch of a submission: `count` particles.
 struct Batch {
     count: usize,
     binds: [wgpu::BindGroup; 3],
 }
 
 impl GpuEvaluator {
-    /// Uploads the problem data to `ctx`'s device (the three stages are compiled once per
-    /// context, see [`GpuContext::pipelines`]).
+    /// Uploads the problem data to `ctx`'s device and gets the pipelines of its shape
+    /// ([`GpuContext::pipelines`]).
     pub fn new(ctx: Arc<GpuContext>, data: GpuProblemData) -> Result<Self> {
         let device = &ctx.device;
-        let pipelines = ctx.pipelines()?;
+        let pipelines = ctx.pipelines(data.shape)?;
         let (params, links, via, limits) = ctx.scoped("problem buffers", || {
             use wgpu::util::DeviceExt;
             let make = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
@@ -91,7 +117,7 @@ impl GpuEvaluator {
                 make(
                     "links",
                     bytemuck::cast_slice(&data.links),
-                    wgpu::BufferUsages::STORAGE,
+                    wgpu::BufferUsages::UNIFORM,
                 ),
                 make(
                     "via",
@@ -106,6 +132,24 @@ impl GpuEvaluator {
             )
         })?;
         let (batch_cap, group_cap) = split_caps(&data, ctx.limits())?;
+        let timer = if ctx.has_timestamps() {
+            Some(ctx.scoped("timestamp queries", || Timer {
+                queries: device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("evaluate"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count: 2,
+                }),
+                resolve: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamps"),
+                    size: TIMESTAMP_BYTES,
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                period: f64::from(ctx.queue.get_timestamp_period()),
+            })?)
+        } else {
+            None
+        };
         Ok(Self {
             ctx,
             data,
@@ -118,7 +162,17 @@ impl GpuEvaluator {
             group_cap,
             swarm: None,
             upload: Vec::new(),
+            valid: Vec::new(),
+            timer,
+            gpu_seconds: None,
         })
+    }
+
+    /// GPU time \[s\] of the compute work of the last [`Evaluator::evaluate`] call, from
+    /// timestamp queries; `None` where the device has none (the end-to-end time then is all
+    /// there is).
+    pub fn gpu_seconds(&self) -> Option<f64> {
+        self.gpu_seconds
     }
 
     /// An evaluator for `problem` on `ctx` ([`GpuProblemData::from_problem`]).
@@ -129,6 +183,11 @@ impl GpuEvaluator {
     /// The context this evaluator runs on.
     pub fn context(&self) -> &GpuContext {
         &self.ctx
+    }
+
+    /// The problem data this evaluator uploaded.
+    pub fn data(&self) -> &GpuProblemData {
+        &self.data
     }
 
     /// Most particles per batch (one dispatch per stage) and per submission, as derived from
@@ -177,15 +236,24 @@ impl GpuEvaluator {
                     mapped_at_creation: false,
                 })
             };
-            let (x, coeffs, partial, out, readback) = self.ctx.scoped("swarm buffers", || {
+            let (x, coeffs, peaks, out, readback) = self.ctx.scoped("swarm buffers", || {
                 (
                     make(
                         "x",
                         bytes(group, d.n_spans()),
                         storage | wgpu::BufferUsages::COPY_DST,
                     ),
-                    make("coeffs", bytes(batch, d.coeff_floats()), storage),
-                    make("partial", bytes(batch, d.partial_floats()), storage),
+                    // COPY_SRC: `stage_buffers` reads them back for the stage tests.
+                    make(
+                        "coeffs",
+                        bytes(batch, d.coeff_floats()),
+                        storage | wgpu::BufferUsages::COPY_SRC,
+                    ),
+                    make(
+                        "peaks",
+                        bytes(batch, d.peak_floats()),
+                        storage | wgpu::BufferUsages::COPY_SRC,
+                    ),
                     make(
                         "out",
                         bytes(group, d.out_stride()),
@@ -193,7 +261,7 @@ impl GpuEvaluator {
                     ),
                     make(
                         "readback",
-                        bytes(group, d.out_stride()),
+                        bytes(group, d.out_stride()) + TIMESTAMP_BYTES,
                         wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                     ),
                 )
@@ -203,7 +271,7 @@ impl GpuEvaluator {
                 batch_capacity: batch,
                 x,
                 coeffs,
-                partial,
+                peaks,
                 out,
                 readback,
                 n: 0,
@@ -244,9 +312,6 @@ impl GpuEvaluator {
                 size: wgpu::BufferSize::new((count * floats * F32) as u64),
             })
         }
-        fn whole(buf: &wgpu::Buffer) -> wgpu::BindingResource<'_> {
-            buf.as_entire_binding()
-        }
         let bind = |stage: usize, resources: Vec<wgpu::BindingResource>| {
             let entries: Vec<_> = resources
                 .into_iter()
@@ -257,7 +322,7 @@ impl GpuEvaluator {
                 })
                 .collect();
             device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(shaders::ALL[stage].0),
+                label: Some(super::shaders::ALL[stage].0),
                 layout: &self.pipelines[stage].get_bind_group_layout(0),
                 entries: &entries,
             })
@@ -267,41 +332,45 @@ impl GpuEvaluator {
                 .step_by(self.batch_cap)
                 .map(|start| {
                     let count = self.batch_cap.min(g - start);
-                    let (m, co, pa, os) = (
+                    let (m, co, pk, os) = (
                         d.n_spans(),
                         d.coeff_floats(),
-                        d.partial_floats(),
+                        d.peak_floats(),
                         d.out_stride(),
                     );
+                    let coeffs = || range(&swarm.coeffs, 0, count, co);
+                    let peaks = || range(&swarm.peaks, 0, count, pk);
+                    let out = || range(&swarm.out, start, count, os);
                     Batch {
                         count,
                         binds: [
                             bind(
                                 0,
                                 vec![
-                                    whole(&self.params),
-                                    whole(&self.via),
+                                    self.via.as_entire_binding(),
                                     range(&swarm.x, start, count, m),
-                                    range(&swarm.coeffs, 0, count, co),
-                                    range(&swarm.out, start, count, os),
+                                    coeffs(),
+                                    out(),
                                 ],
                             ),
                             bind(
                                 1,
                                 vec![
-                                    whole(&self.params),
-                                    whole(&self.links),
-                                    range(&swarm.coeffs, 0, count, co),
-                                    range(&swarm.partial, 0, count, pa),
+                                    self.params.as_entire_binding(),
+                                    self.links.as_entire_binding(),
+                                    coeffs(),
+                                    peaks(),
                                 ],
                             ),
                             bind(
                                 2,
                                 vec![
-                                    whole(&self.params),
-                                    whole(&self.limits),
-                                    range(&swarm.partial, 0, count, pa),
-                                    range(&swarm.out, start, count, os),
+                                    self.params.as_entire_binding(),
+                                    self.links.as_entire_binding(),
+                                    coeffs(),
+                                    peaks(),
+                                    self.limits.as_entire_binding(),
+                                    out(),
                                 ],
                             ),
                         ],
@@ -311,22 +380,39 @@ impl GpuEvaluator {
         })
     }
 
+    /// Workgroups of each stage for `count` particles: stages 1 and 2 one workgroup per
+    /// particle, stage 3 one invocation per (particle, joint) with whole particles per
+    /// workgroup.
+    fn workgroups(&self, count: usize) -> [usize; 3] {
+        let per_group = LANES as usize / self.data.n_joints();
+        [count, count, count.div_ceil(per_group)]
+    }
+
     /// Runs one submission of `g` particles whose f32 decision vectors are `xs`, and writes
-    /// their rows into `objectives` and `constraints`.
+    /// their rows into `objectives` and `constraints`. Returns the GPU time of its compute
+    /// pass \[s\] where there are timestamp queries.
     fn run_group(
         &self,
         xs: &[f32],
         last: bool,
         objectives: &mut [f64],
         constraints: &mut [f64],
-    ) -> Result<()> {
+    ) -> Result<Option<f64>> {
         let swarm = self.swarm.as_ref().expect("prepare() ran");
         let batches = if last { &swarm.last } else { &swarm.full };
         let m = self.data.n_spans();
         let os = self.data.out_stride();
         let g = xs.len() / m;
         let out_bytes = (g * os * F32) as u64;
-        let wg = shaders::WORKGROUP as usize;
+        let read_bytes = out_bytes
+            + if self.timer.is_some() {
+                TIMESTAMP_BYTES
+            } else {
+                0
+            };
+        let max_dim = self.ctx.limits().max_compute_workgroups_per_dimension as usize;
+        let slice = swarm.readback.slice(..read_bytes);
+        let (tx, rx) = mpsc::channel();
         let submission = self.ctx.scoped("dispatch", || {
             self.ctx
                 .queue
@@ -340,56 +426,157 @@ impl GpuEvaluator {
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("evaluate"),
-                    timestamp_writes: None,
+                    timestamp_writes: self.timer.as_ref().map(|t| {
+                        wgpu::ComputePassTimestampWrites {
+                            query_set: &t.queries,
+                            beginning_of_pass_write_index: Some(0),
+                            end_of_pass_write_index: Some(1),
+                        }
+                    }),
                 });
                 for b in batches {
-                    let threads = [b.count, b.count * m, b.count];
-                    for (stage, pipeline) in self.pipelines.iter().enumerate() {
+                    for (stage, (pipeline, groups)) in self
+                        .pipelines
+                        .iter()
+                        .zip(self.workgroups(b.count))
+                        .enumerate()
+                    {
+                        let [x, y] = grid(groups, max_dim);
                         pass.set_pipeline(pipeline);
                         pass.set_bind_group(0, &b.binds[stage], &[]);
-                        pass.dispatch_workgroups(threads[stage].div_ceil(wg) as u32, 1, 1);
+                        pass.dispatch_workgroups(x, y, 1);
                     }
                 }
             }
             enc.copy_buffer_to_buffer(&swarm.out, 0, &swarm.readback, 0, out_bytes);
-            self.ctx.queue.submit([enc.finish()])
+            if let Some(t) = &self.timer {
+                enc.resolve_query_set(&t.queries, 0..2, &t.resolve, 0);
+                enc.copy_buffer_to_buffer(
+                    &t.resolve,
+                    0,
+                    &swarm.readback,
+                    out_bytes,
+                    TIMESTAMP_BYTES,
+                );
+            }
+            let submission = self.ctx.submit(enc.finish());
+            // Map right away: the one wait below covers the work and the mapping.
+            slice.map_async(wgpu::MapMode::Read, move |r| {
+                let _ = tx.send(r);
+            });
+            submission
         })?;
         self.ctx.wait(submission, "evaluation")?;
-
-        let slice = swarm.readback.slice(..out_bytes);
-        let (tx, rx) = mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        self.ctx
-            .wait_all("readback")
-            .and_then(|()| match rx.try_recv() {
-                Ok(Ok(())) => Ok(()),
-                Ok(Err(e)) => Err(Error::Gpu {
+        match rx.try_recv() {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => {
+                return Err(Error::Gpu {
                     reason: format!("readback: {e}"),
-                }),
-                Err(_) => Err(Error::Gpu {
+                });
+            }
+            Err(_) => {
+                return Err(Error::Gpu {
                     reason: "readback: the buffer was not mapped".into(),
-                }),
-            })?;
-        {
+                });
+            }
+        }
+        let seconds = {
             let view = slice.get_mapped_range().map_err(|e| Error::Gpu {
                 reason: format!("readback: {e}"),
             })?;
-            let rows: &[f32] = bytemuck::cast_slice(&view);
+            let (rows, stamps) = view.split_at(out_bytes as usize);
+            let rows: &[f32] = bytemuck::cast_slice(rows);
             let c = os - 3;
-            for (i, row) in rows.chunks_exact(os).enumerate() {
-                for (o, &v) in objectives[3 * i..3 * i + 3].iter_mut().zip(&row[..3]) {
-                    *o = f64::from(v);
-                }
-                for (o, &v) in constraints[c * i..c * (i + 1)].iter_mut().zip(&row[3..]) {
-                    *o = f64::from(v);
-                }
-            }
-        }
+            rows.par_chunks_exact(os)
+                .zip(objectives.par_chunks_exact_mut(3))
+                .zip(constraints.par_chunks_exact_mut(c))
+                .for_each(|((row, o), k)| {
+                    for (d, &v) in o.iter_mut().zip(&row[..3]) {
+                        *d = f64::from(v);
+                    }
+                    for (d, &v) in k.iter_mut().zip(&row[3..]) {
+                        *d = f64::from(v);
+                    }
+                });
+            self.timer.as_ref().map(|t| {
+                let ticks: [u64; 2] = bytemuck::pod_read_unaligned(stamps);
+                ticks[1].saturating_sub(ticks[0]) as f64 * t.period * 1e-9
+            })
+        };
         swarm.readback.unmap();
-        Ok(())
+        Ok(seconds)
     }
+}
+
+/// What stages 1 and 2 left in their buffers for one swarm ([`GpuEvaluator::stage_buffers`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StageBuffers {
+    /// Stage 1's coefficient rows, [`GpuProblemData::coeff_floats`] per particle.
+    pub coeffs: Vec<f32>,
+    /// Stage 2's peak buffer, [`GpuProblemData::peak_floats`] per particle.
+    pub peaks: Vec<f32>,
+}
+
+impl GpuEvaluator {
+    /// Evaluates `x` (a swarm that fits one batch) into `out`, then reads back the buffers
+    /// stages 1 and 2 wrote, so that each stage can be checked against its CPU twin
+    /// ([`super::twin`]). A second submission and wait: for tests, not for the optimiser.
+    pub fn stage_buffers(&mut self, x: &[f64], out: &mut Evaluations) -> Result<StageBuffers> {
+        self.evaluate(x, out)?;
+        if out.n > self.batch_cap {
+            return Err(Error::invalid(
+                "stage buffers",
+                format!(
+                    "{} particles; at most one batch of {}",
+                    out.n, self.batch_cap
+                ),
+            ));
+        }
+        let swarm = self
+            .swarm
+            .as_ref()
+            .expect("evaluate() prepared the buffers");
+        let sizes = [
+            (out.n * self.data.coeff_floats() * F32) as u64,
+            (out.n * self.data.peak_floats() * F32) as u64,
+        ];
+        let device = &self.ctx.device;
+        let staging = self.ctx.scoped("stage readback", || {
+            let staging = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("stage readback"),
+                size: sizes[0] + sizes[1],
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let mut enc = device.create_command_encoder(&Default::default());
+            enc.copy_buffer_to_buffer(&swarm.coeffs, 0, &staging, 0, sizes[0]);
+            enc.copy_buffer_to_buffer(&swarm.peaks, 0, &staging, sizes[0], sizes[1]);
+            let submission = self.ctx.submit(enc.finish());
+            staging.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+            (staging, submission)
+        })?;
+        let (staging, submission) = staging;
+        self.ctx.wait(submission, "stage readback")?;
+        let view = staging
+            .slice(..)
+            .get_mapped_range()
+            .map_err(|e| Error::Gpu {
+                reason: format!("stage readback: {e}"),
+            })?;
+        let floats: &[f32] = bytemuck::cast_slice(&view);
+        let (coeffs, peaks) = floats.split_at(sizes[0] as usize / F32);
+        Ok(StageBuffers {
+            coeffs: coeffs.to_vec(),
+            peaks: peaks.to_vec(),
+        })
+    }
+}
+
+/// A dispatch of `groups` workgroups as `[x, y]` with `x <= max_dim` (the shaders flatten it
+/// with `flat_workgroup`).
+fn grid(groups: usize, max_dim: usize) -> [u32; 2] {
+    let x = groups.clamp(1, max_dim.max(1));
+    [x as u32, groups.div_ceil(x) as u32]
 }
 
 impl Evaluator for GpuEvaluator {
@@ -414,37 +601,54 @@ impl Evaluator for GpuEvaluator {
                 format!("length {} is not a multiple of n_vars = {m}", x.len()),
             ));
         }
-        self.upload.clear();
-        for (i, &v) in x.iter().enumerate() {
-            // f32 must stay positive and finite: the knot spans are divided by.
-            if !(v.is_finite() && v as f32 > 0.0 && (v as f32).is_finite()) {
-                return Err(Error::invalid(
-                    format!("time interval {} of particle {}", i % m + 1, i / m),
-                    format!("{v}; must be finite and > 0 [s]"),
-                ));
-            }
-            self.upload.push(v as f32);
-        }
         let n = x.len() / m;
         out.resize(n, dims);
         if n == 0 {
             return Ok(());
         }
+        // f32 intervals, and whether each particle's are a trajectory (positive and finite in
+        // f32: the knot spans are divided by). The others get placeholder intervals of 1 s and
+        // +inf results.
+        self.upload.resize(x.len(), 0.0);
+        self.valid.resize(n, false);
+        self.upload
+            .par_chunks_mut(m)
+            .zip(x.par_chunks(m))
+            .zip(self.valid.par_iter_mut())
+            .for_each(|((up, xs), ok)| {
+                *ok = xs.iter().all(|&v| {
+                    let f = v as f32;
+                    v.is_finite() && f > 0.0 && f.is_finite()
+                });
+                for (u, &v) in up.iter_mut().zip(xs) {
+                    *u = if *ok { v as f32 } else { 1.0 };
+                }
+            });
         self.prepare(n)?;
         let upload = std::mem::take(&mut self.upload);
         let group = n.min(self.group_cap);
         let c = dims.n_constraints;
+        let mut gpu_seconds = Some(0.0);
         let result = (0..n).step_by(group).try_for_each(|start| {
             let g = group.min(n - start);
-            self.run_group(
+            let t = self.run_group(
                 &upload[start * m..(start + g) * m],
                 g < group,
                 &mut out.objectives[3 * start..3 * (start + g)],
                 &mut out.constraints[c * start..c * (start + g)],
-            )
+            )?;
+            gpu_seconds = gpu_seconds.zip(t).map(|(a, b)| a + b);
+            Ok::<(), Error>(())
         });
         self.upload = upload;
-        result
+        self.gpu_seconds = None;
+        result?;
+        self.gpu_seconds = gpu_seconds;
+        for (i, _) in self.valid.iter().enumerate().filter(|(_, ok)| !**ok) {
+            out.objectives[3 * i..3 * (i + 1)].fill(f64::INFINITY);
+            out.constraints[c * i..c * (i + 1)].fill(f64::INFINITY);
+        }
+        Ok(())
     }
 }
 
@@ -453,7 +657,7 @@ fn split_caps(data: &GpuProblemData, limits: &wgpu::Limits) -> Result<(usize, us
     let per_particle = [
         data.n_spans(),
         data.coeff_floats(),
-        data.partial_floats(),
+        data.peak_floats(),
         data.out_stride(),
     ]
     .map(|f| (f * F32) as u64);
@@ -461,11 +665,7 @@ fn split_caps(data: &GpuProblemData, limits: &wgpu::Limits) -> Result<(usize, us
     let binding = limits
         .max_storage_buffer_binding_size
         .min(limits.max_buffer_size);
-    let wg = u64::from(shaders::WORKGROUP);
-    let max_threads = u64::from(limits.max_compute_workgroups_per_dimension) * wg;
-    let batch = (binding / widest)
-        .min(max_threads / data.n_spans() as u64)
-        .min(u64::from(u32::MAX) / 4);
+    let batch = (binding / widest).min(u64::from(u32::MAX) / 4);
     let batch = (batch as usize) / PARTICLE_UNIT * PARTICLE_UNIT;
     if batch == 0 {
         return Err(Error::Gpu {
