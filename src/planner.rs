@@ -32,7 +32,7 @@ use crate::mopso::{
     HistoryRecord, Mopso, MopsoConfig, RunResult, Solution, sort_by_objectives, sorted_members,
 };
 use crate::pareto::select_by_contribution;
-use crate::refine::{Goal, Member, Poll, PollConfig, achievement, time_scaled_seed};
+use crate::refine::{Goal, Member, Poll, PollConfig, achievement};
 
 /// Default budget of a refined run: the paper's 40,000 evaluations (200 × 200).
 pub const DEFAULT_BUDGET: usize = 40_000;
@@ -76,10 +76,6 @@ pub struct PlanConfig {
     pub swarm_share: f64,
     /// Steps of the refinement.
     pub poll: PollConfig,
-    /// The problem is a trajectory's (decision variables: time intervals; objectives: T, S2,
-    /// S3): the refinement also seeds each member with the archive member that, time-scaled to
-    /// the member's T, is predicted to beat it most ([`time_scaled_seed`]).
-    pub time_scaling: bool,
     /// Objective vectors to improve on (refined): for each, a refinement member searches a
     /// solution that dominates it ([`Goal::Beat`]), and the best one found joins the reported
     /// front when it does.
@@ -96,7 +92,6 @@ impl Default for PlanConfig {
             swarm_share: 0.3,
             poll: PollConfig::default(),
             improve_on: Vec::new(),
-            time_scaling: false,
         }
     }
 }
@@ -339,15 +334,6 @@ pub fn plan<E: Evaluator + ?Sized>(
                     .map(|s| poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front)),
             );
         }
-        if config.time_scaling && k == 3 {
-            seed_time_scaled(
-                &mut members[targets..],
-                state.archive(),
-                &poll,
-                lower,
-                upper,
-            );
-        }
         let (x, evals) = poll.round(&mut members, evaluator, left, state.rng_mut())?;
         if evals.n == 0 {
             break;
@@ -385,37 +371,6 @@ pub fn plan<E: Evaluator + ?Sized>(
         refine: stats,
         swarm,
     })
-}
-
-/// For each active front member, the archive member that, time-scaled to the member's T, is
-/// predicted to have S2 at most the member's and the least S3 below the member's, if any and
-/// not tried before by that member.
-fn seed_time_scaled(
-    members: &mut [Member],
-    archive: &crate::mopso::archive::Archive,
-    poll: &Poll,
-    lower: &[f64],
-    upper: &[f64],
-) {
-    for m in members.iter_mut().filter(|m| m.active(poll.config())) {
-        let mut best: Option<(f64, Vec<f64>)> = None;
-        for i in 0..archive.len() {
-            let (x, f) = (archive.position(i), archive.objectives(i));
-            if f[0] == m.f[0] {
-                continue;
-            }
-            if let Some((scaled, g)) = time_scaled_seed(x, f, m.f[0], lower, upper) {
-                if g[1] <= m.f[1] && g[2] < best.as_ref().map_or(m.f[2], |b| b.0) {
-                    best = Some((g[2], scaled));
-                }
-            }
-        }
-        if let Some((_, seed)) = best
-            && m.tried.insert(bits(&seed))
-        {
-            m.seeds.push(seed);
-        }
-    }
 }
 
 /// The bit patterns of a decision vector (a key for the positions already refined).

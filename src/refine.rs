@@ -18,10 +18,6 @@
 //!   candidate of the member's last round, clamped to the box. It combines the improving
 //!   directions, which a high-dimensional problem needs (ZDT's 29 distance variables).
 //!
-//! * seeds from outside the pattern ([`Member::seeds`]): for a trajectory, other archive
-//!   members time-scaled to the member's own T ([`time_scaled_seed`]), a global move between
-//!   basins that the local pattern cannot make.
-//!
 //! Above [`FULL_PATTERN_MAX_VARS`] variables a round draws that many coordinates and twice as
 //! many exchange pairs per member, so a round costs at most `1 + 4 · 8` candidates a member.
 //!
@@ -42,24 +38,17 @@
 //!
 //! ## References
 //! R. Hooke, T. A. Jeeves, "\"Direct search\" solution of numerical and statistical problems",
-//! *J. ACM* 8 (1961) 212–229, doi:10.1145/321062.321069. J. M. Hollerbach, "Dynamic scaling of
-//! manipulator trajectories", *J. Dyn. Syst. Meas. Control* 106 (1984) 102–106,
-//! doi:10.1115/1.3149652. V. Torczon, "On the convergence of pattern search algorithms", *SIAM J. Optim.* 7 (1997)
+//! *J. ACM* 8 (1961) 212–229, doi:10.1145/321062.321069. V. Torczon, "On the convergence of pattern search algorithms", *SIAM J. Optim.* 7 (1997)
 //! 1–25, doi:10.1137/S1052623493250780. Y. Y. Haimes, L. S. Lasdon, D. A. Wismer, "On a bicriterion
 //! formulation of the problems of integrated system identification and system optimization",
 //! *IEEE Trans. Syst. Man Cybern.* 1 (1971) 296–297 (the ε-constraint method). A. P. Wierzbicki,
 //! "The use of reference objectives in multiobjective optimization", in *Multiple Criteria
 //! Decision Making Theory and Application*, Springer (1980) 468–486 (the achievement function).
 
-use std::collections::HashSet;
-
 use crate::error::{Error, Result};
 use crate::eval::{Evaluations, Evaluator};
 use crate::mopso::SwarmRng;
 use crate::pareto::violation;
-
-/// Seeds ([`Member::seeds`]) polled per member and round.
-pub const MAX_SEEDS: usize = 1;
 
 /// Up to this many decision variables every coordinate direction and every exchange pair is
 /// polled (`2n + n(n−1)` candidates); above it, this many coordinates (both signs) and twice as
@@ -163,28 +152,6 @@ pub fn achievement(f: &[f64], t: &[f64]) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// The decision vector of a trajectory `x` (time intervals [s]) scaled to the total time `t`
-/// [s], and its predicted objectives `[t, S2 · c⁻², S3 · c⁻³]` with `c = t / T` (time scaling,
-/// Hollerbach 1984: the spline through the same via points with every knot time scaled by `c`
-/// is `q(τ / c)` when the boundary velocities and accelerations are zero, so its accelerations
-/// scale by `c⁻²` and its jerks by `c⁻³`; the torques do not scale, so feasibility must still be
-/// evaluated). `None` when a scaled interval leaves `[lower, upper]`.
-pub fn time_scaled_seed(
-    x: &[f64],
-    f: &[f64],
-    t: f64,
-    lower: &[f64],
-    upper: &[f64],
-) -> Option<(Vec<f64>, [f64; 3])> {
-    let c = t / f[0];
-    let scaled: Vec<f64> = x.iter().map(|v| v * c).collect();
-    let inside = scaled
-        .iter()
-        .zip(lower.iter().zip(upper))
-        .all(|(v, (lo, hi))| lo <= v && v <= hi);
-    inside.then(|| (scaled, [t, f[1] / (c * c), f[2] / (c * c * c)]))
-}
-
 /// One member of the search: a feasible point, its objectives and constraints, and its step.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Member {
@@ -203,11 +170,6 @@ pub struct Member {
     /// The pattern move of the next round: the sum of the steps of every acceptable candidate
     /// of the last round (zeros when none was).
     pub momentum: Vec<f64>,
-    /// Positions proposed from outside the pattern for the next round (e.g. other solutions
-    /// rescaled by [`time_scaled_seed`]); polled first, then cleared.
-    pub seeds: Vec<Vec<f64>>,
-    /// Bit patterns of every seed proposed to this member so far, so that none is polled twice.
-    pub tried: HashSet<Vec<u64>>,
 }
 
 impl Member {
@@ -258,8 +220,6 @@ impl Poll {
             step: self.config.initial_step,
             moves: 0,
             momentum: vec![0.0; x.len()],
-            seeds: Vec::new(),
-            tried: HashSet::new(),
         }
     }
 
@@ -267,12 +227,11 @@ impl Poll {
     /// box are skipped).
     pub fn candidates_per_member(&self) -> usize {
         let n = self.lower.len();
-        MAX_SEEDS
-            + if n <= FULL_PATTERN_MAX_VARS {
-                1 + 2 * n + n * n.saturating_sub(1)
-            } else {
-                1 + 4 * FULL_PATTERN_MAX_VARS
-            }
+        if n <= FULL_PATTERN_MAX_VARS {
+            1 + 2 * n + n * n.saturating_sub(1)
+        } else {
+            1 + 4 * FULL_PATTERN_MAX_VARS
+        }
     }
 
     /// One round over the active members, at most `budget` evaluations (members are polled in
@@ -323,7 +282,6 @@ impl Poll {
         let mut best: Vec<Option<usize>> = vec![None; members.len()];
         for &m in &polled {
             members[m].momentum.fill(0.0);
-            members[m].seeds.clear();
         }
         for (c, &m) in self.owners.iter().enumerate() {
             let f = &self.evals.objectives[c * k..(c + 1) * k];
@@ -395,10 +353,6 @@ impl Poll {
             }
             self.owners.push(m);
         };
-        for seed in member.seeds.iter().take(MAX_SEEDS) {
-            let at: Vec<(usize, f64)> = seed.iter().copied().enumerate().collect();
-            push(&member.x, &at, false);
-        }
         if member.momentum.iter().any(|&v| v != 0.0) {
             let at: Vec<(usize, f64)> = (0..n)
                 .map(|d| (d, member.x[d] + member.momentum[d]))

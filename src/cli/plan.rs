@@ -263,7 +263,6 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     let scenario = Scenario::load(args.scenario.as_deref())?;
     let problem = scenario.problem()?;
     let mut config = config(Some(scenario.optimizer_table()), args)?;
-    config.time_scaling = true;
     if config.swarm.hv_reference.is_none() {
         config.swarm.hv_reference = Some(trajectory_reference(&problem)?);
     }
