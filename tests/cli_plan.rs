@@ -178,8 +178,8 @@ fn gpu_backend_runs_or_says_why_not() {
 }
 
 #[test]
-fn unwritable_output_still_prints_the_front() {
-    // a regular file where the output folder should be
+fn unwritable_output_is_refused_before_optimising() {
+    // a regular file where the output folder should be: refused before any computation
     let blocker = temp_dir("blocker");
     std::fs::write(&blocker, "not a folder").unwrap();
     let (ok, stdout, stderr) = plan(&[
@@ -193,12 +193,9 @@ fn unwritable_output_still_prints_the_front() {
         blocker.to_str().unwrap(),
     ]);
     assert!(!ok);
-    assert!(
-        stdout.contains("front:") && stdout.contains("knee"),
-        "{stdout}"
-    );
+    assert!(stdout.is_empty(), "{stdout}");
     assert!(stderr.contains(blocker.to_str().unwrap()), "{stderr}");
-    assert!(stderr.contains("not saved"), "{stderr}");
+    assert!(stderr.contains("not a folder"), "{stderr}");
     let _ = std::fs::remove_file(blocker);
 }
 

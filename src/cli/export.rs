@@ -67,7 +67,7 @@ fn export(args: &ExportCmd) -> Result<()> {
     let times = match (&args.front, &args.times, &args.dt) {
         (Some(front), None, None) => {
             let file = read_front(front)?;
-            if let Some(name) = file.scenario.as_ref().filter(|n| **n != scenario.name) {
+            if let Some(name) = file.run.scenario.as_ref().filter(|n| **n != scenario.name) {
                 return Err(Error::invalid(
                     "--scenario",
                     format!(

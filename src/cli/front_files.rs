@@ -13,13 +13,17 @@
 //!   hypervolume, best_<objective>…` (iteration 0 = the initial swarm).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
-
-use serde_json::{Map, Value, json};
+use std::path::PathBuf;
 
 use crate::error::{Error, Result};
 use crate::mopso::{MopsoConfig, RunResult};
+use crate::report::front_file::{FrontEntry, FrontFile, ReferenceCheck, RunSettings, Timing};
+use crate::report::output_dir::Staging;
 use crate::report::select::{Method, select};
+
+/// The names of the data files, in the order they are moved into place (`front.json` last:
+/// once it is there, the files it lists are).
+pub const DATA_FILES: [&str; 3] = ["front.csv", "history.csv", "front.json"];
 
 /// A finished run with everything the files and the summary need.
 pub struct Outcome {
@@ -29,15 +33,19 @@ pub struct Outcome {
     pub objective_names: Vec<String>,
     /// The configuration that ran.
     pub config: MopsoConfig,
-    /// The optimiser's result.
+    /// The optimiser's result. For a trajectory run its front's objectives, constraints and
+    /// violations are the CPU's float64 re-evaluation ([`Outcome::reference_check`] compares).
     pub result: RunResult,
     /// Wall time of the optimisation \[s\].
     pub seconds: f64,
     /// `front.json` entries, one per front member, in front order.
-    pub entries: Vec<Value>,
+    pub entries: Vec<FrontEntry>,
     /// Prefix of the decision-variable columns in `front.csv` (`"x_"`, `"dt_"`).
     pub decision_prefix: &'static str,
-    settings: Map<String, Value>,
+    /// Problem-specific settings (also shown in the summary).
+    pub settings: RunSettings,
+    /// How the optimiser's values compare with the reported re-evaluation.
+    pub reference_check: Option<ReferenceCheck>,
 }
 
 impl Outcome {
@@ -57,13 +65,9 @@ impl Outcome {
             seconds,
             entries: Vec::new(),
             decision_prefix: "x_",
-            settings: Map::new(),
+            settings: RunSettings::default(),
+            reference_check: None,
         }
-    }
-
-    /// Adds a top-level `front.json` field (also shown in the summary).
-    pub fn setting(&mut self, key: &str, value: Value) {
-        self.settings.insert(key.into(), value);
     }
 
     fn feasible_count(&self) -> usize {
@@ -74,31 +78,39 @@ impl Outcome {
         self.result.history.last().and_then(|h| h.hypervolume)
     }
 
-    fn json(&self) -> Value {
+    /// The `front.json` document, listing `files` as the run's files.
+    pub fn front_file(&self, files: &[String]) -> FrontFile {
         let c = &self.config;
-        let mut v = json!({
-            "problem": self.problem,
-            "algorithm": c.algorithm,
-            "seed": c.seed,
-            "population": c.population,
-            "iterations": c.iterations,
-            "archive": c.archive,
-            "settings": c,
-            "backend": self.result.backend,
-            "evaluations": self.result.evaluations,
-            "timing": { "optimise_s": self.seconds },
-            "hv_reference": self.result.hv_reference,
-            "hypervolume": self.final_hypervolume(),
-            "front_size": self.result.front.len(),
-            "feasible_count": self.feasible_count(),
-        });
-        if let Value::Object(map) = &mut v {
-            for (key, value) in &self.settings {
-                map.insert(key.clone(), value.clone());
-            }
-            map.insert("front".into(), Value::Array(self.entries.clone()));
+        FrontFile {
+            problem: self.problem.clone(),
+            algorithm: c.algorithm,
+            seed: c.seed,
+            population: c.population,
+            iterations: c.iterations,
+            archive: c.archive,
+            settings: c.clone(),
+            run: self.settings.clone(),
+            backend: self.result.backend.clone(),
+            evaluations: self.result.evaluations,
+            timing: Timing {
+                optimise_s: self.seconds,
+            },
+            hv_reference: self.result.hv_reference.clone(),
+            hypervolume: self.final_hypervolume(),
+            front_size: self.result.front.len(),
+            feasible_count: self.feasible_count(),
+            reference_check: self.reference_check.clone(),
+            selected: None,
+            files: files.to_vec(),
+            front: self.entries.clone(),
         }
-        v
+    }
+
+    /// `front.json` as text.
+    fn front_json(&self, files: &[String]) -> Result<String> {
+        serde_json::to_string_pretty(&self.front_file(files))
+            .map(|t| t + "\n")
+            .map_err(|e| Error::invalid("front.json", e.to_string()))
     }
 
     fn front_csv(&self) -> String {
@@ -150,24 +162,26 @@ impl Outcome {
     }
 }
 
-/// Writes the three files into `dir` (created if needed); returns their paths. An error names
-/// the path that failed.
-pub fn write(dir: &Path, outcome: &Outcome) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let json = serde_json::to_string_pretty(&outcome.json())
-        .map_err(|e| Error::invalid("front.json", e.to_string()))?;
-    let files = [
-        ("front.json", json + "\n"),
-        ("front.csv", outcome.front_csv()),
-        ("history.csv", outcome.history_csv()),
-    ];
-    let mut paths = Vec::new();
-    for (name, text) in files {
-        let path = dir.join(name);
+/// Stages the data files ([`DATA_FILES`]) and moves them into the output folder, `front.json`
+/// last, listing `files` (names) besides the data files; returns their paths.
+pub fn write(staging: &Staging, outcome: &Outcome, files: &[String]) -> Result<Vec<PathBuf>> {
+    let mut listed: Vec<String> = DATA_FILES.iter().map(|s| s.to_string()).collect();
+    listed.extend(files.iter().filter(|f| !is_data_file(f)).cloned());
+    for name in DATA_FILES {
+        let text = match name {
+            "front.csv" => outcome.front_csv(),
+            "history.csv" => outcome.history_csv(),
+            _ => outcome.front_json(&listed)?,
+        };
+        let path = staging.path().join(name);
         std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
-        paths.push(path);
     }
-    Ok(paths)
+    DATA_FILES.iter().map(|name| staging.commit(name)).collect()
+}
+
+/// Whether `name` is one of the data files ([`DATA_FILES`]).
+pub fn is_data_file(name: &str) -> bool {
+    DATA_FILES.contains(&name)
 }
 
 /// Indices of up to `count` front members spread along the first objective (like the paper's
@@ -210,8 +224,10 @@ pub fn summary(outcome: &Outcome) -> String {
         "plan: {} ({} MOPSO, seed {}): {} particles × {} iterations, archive {}",
         outcome.problem, c.algorithm, c.seed, c.population, c.iterations, c.archive
     );
-    for (key, value) in &outcome.settings {
-        let _ = writeln!(s, "  {key}: {value}");
+    if let Ok(serde_json::Value::Object(settings)) = serde_json::to_value(&outcome.settings) {
+        for (key, value) in &settings {
+            let _ = writeln!(s, "  {key}: {value}");
+        }
     }
     let _ = writeln!(
         s,

@@ -6,6 +6,8 @@ mod export;
 mod front_files;
 mod jsonl;
 mod plan;
+mod plan_checks;
+mod progress;
 mod robot_tools;
 mod scenario;
 mod select;

@@ -8,30 +8,43 @@
 //! `--no-plots` or `[output] plots = false`): `--compare` adds the other variant, `--seeds N`
 //! runs each variant on N seeds, `--report` writes REPORT.md, `--svg` SVG copies.
 //!
-//! Options given on the command line override the scenario's `[optimizer]` table. A progress
-//! bar is drawn on stderr only when it is a terminal. If the output cannot be written the
-//! summary is still printed, the error names the path, and the exit status is non-zero.
+//! Options given on the command line override the scenario's `[optimizer]` table. Progress:
+//! see [`super::progress`] (a bar on a terminal, else a line every 5 s; `--log FILE.jsonl`).
+//!
+//! Before optimising, the output folder must be creatable and writable, the sizes within their
+//! maxima and the memory estimate within the limit ([`super::plan_checks`]). The outputs are
+//! written atomically ([`crate::report::output_dir`]): the data files first (a picture that
+//! fails is a warning and loses nothing), `front.json` listing the run's files, and files of
+//! the kinds a run writes that this run did not produce are removed. If the output cannot be
+//! written the summary is still printed, the error names the path, and the exit status is
+//! non-zero.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
-use serde_json::{Map, json};
 
 use super::fail;
 use super::front_files::{self, Outcome};
+use super::plan_checks::{check_memory, check_picture_options, check_sizes, parse_gib};
+use super::progress::{Progress, RunLog};
 use crate::error::{Error, Result};
-use crate::eval::{BackendKind, Capped, CpuEvaluator, Evaluator, ObjectiveCaps, select_backend};
+use crate::eval::{
+    BackendKind, Capped, CpuEvaluator, Dims, Evaluator, ObjectiveCaps, select_backend,
+};
 use crate::indicators::igd;
+use crate::mopso::dominance::violation;
 use crate::mopso::{Mopso, MopsoConfig, RunResult, Variant};
 use crate::problem::Problem;
 use crate::problem::dtlz::Dtlz2;
-use crate::problem::trajectory::{CATEGORIES, TrajectoryProblem};
+use crate::problem::trajectory::TrajectoryProblem;
 use crate::problem::zdt::{Zdt, ZdtKind};
-use crate::report::run_report::{ReportOptions, ReportRun, write_all};
+use crate::report::front_file::{FrontEntry, Ratios, ReferenceCheck};
+use crate::report::output_dir::{Staging, check_writable, remove_stale};
+use crate::report::run_report::{
+    ReportOptions, ReportRun, Written, is_picture_or_report, write_all,
+};
 use crate::scenario::Scenario;
 
 /// Arguments of `trajswarm plan`.
@@ -76,8 +89,15 @@ pub struct PlanArgs {
     #[arg(long, conflicts_with = "problem")]
     svg: bool,
     /// Write no pictures (overrides the scenario's `[output] plots`).
-    #[arg(long, conflicts_with_all = ["problem", "report", "svg"])]
+    #[arg(long, conflicts_with_all = ["problem", "report", "svg", "compare"])]
     no_plots: bool,
+    /// Also write one JSON record per generation to this file (JSON Lines).
+    #[arg(long, value_name = "FILE.jsonl")]
+    log: Option<PathBuf>,
+    /// Refuse runs whose memory estimate is above this many GiB [default: 75 % of the
+    /// machine's memory].
+    #[arg(long, value_name = "GIB", value_parser = parse_gib)]
+    max_memory: Option<f64>,
     /// Only trajectories of total time S1 <= this \[s\] count as feasible (overrides the
     /// scenario's `[objectives] max_s1`).
     #[arg(
@@ -116,7 +136,7 @@ struct Pictures {
 
 impl Pictures {
     /// Writes the pictures (and REPORT.md) of the main run `outcome` and the extra runs.
-    fn write(&self, dir: &Path, outcome: &Outcome) -> Result<Vec<PathBuf>> {
+    fn write(&self, dir: &Path, outcome: &Outcome) -> Result<Written> {
         let names: Vec<String> = self.extra.iter().map(|e| e.0.to_string()).collect();
         let main = outcome.config.algorithm.to_string();
         let runs: Vec<ReportRun> = std::iter::once(ReportRun {
@@ -150,12 +170,7 @@ pub fn run(args: &PlanArgs) -> ExitCode {
     match outcome {
         Err(e) => fail(&e),
         Ok((outcome, dir, pictures)) => {
-            let written = front_files::write(&dir, &outcome).and_then(|mut paths| {
-                if let Some(p) = &pictures {
-                    paths.extend(p.write(&dir, &outcome)?);
-                }
-                Ok(paths)
-            });
+            let written = save(&dir, &outcome, pictures.as_ref());
             print!("{}", front_files::summary(&outcome));
             match written {
                 Ok(paths) => {
@@ -171,6 +186,50 @@ pub fn run(args: &PlanArgs) -> ExitCode {
             }
         }
     }
+}
+
+/// Writes the run's files into `dir` atomically: the data files first, then the pictures (a
+/// picture that fails is a warning on stderr), then `front.json` again listing them all; then
+/// removes the files of the kinds a run writes that this run did not produce. Returns the
+/// paths written.
+fn save(dir: &Path, outcome: &Outcome, pictures: Option<&Pictures>) -> Result<Vec<PathBuf>> {
+    let staging = Staging::new(dir)?;
+    let mut paths = front_files::write(&staging, outcome, &[])?;
+    if let Some(p) = pictures {
+        let written = p
+            .write(staging.path(), outcome)
+            .unwrap_or_else(|e| Written {
+                paths: Vec::new(),
+                failures: vec![e],
+            });
+        for e in &written.failures {
+            eprintln!("trajswarm: warning: not written: {e}");
+        }
+        let mut names = Vec::new();
+        for path in &written.paths {
+            if let Some(name) = path.file_name().and_then(|n| n.to_str()) {
+                paths.push(staging.commit(name)?);
+                names.push(name.to_string());
+            }
+        }
+        front_files::write(&staging, outcome, &names)?;
+    }
+    let own_kind = |name: &str| front_files::is_data_file(name) || is_picture_or_report(name);
+    remove_stale(dir, own_kind, &paths)?;
+    Ok(paths)
+}
+
+/// The output folder: `--out`, else `default`; checked to be creatable and writable before
+/// anything is computed.
+fn output_folder(args: &PlanArgs, default: &Path) -> Result<PathBuf> {
+    let dir = args.out.clone().unwrap_or_else(|| default.to_path_buf());
+    check_writable(&dir)?;
+    Ok(dir)
+}
+
+/// The `--log` file, created before anything is computed.
+fn run_log(args: &PlanArgs) -> Result<Option<RunLog>> {
+    args.log.as_deref().map(RunLog::create).transpose()
 }
 
 /// The scenario's (or the default) configuration with the command-line overrides, validated.
@@ -195,37 +254,23 @@ fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<MopsoConfig> {
         c.archive = a;
     }
     c.validate()?;
+    check_sizes(&c)?;
     Ok(c)
 }
 
-/// Runs the optimiser with a progress bar on a terminal; returns the result and its wall time \[s\].
+/// Runs the optimiser with progress ([`Progress`]); returns the result and its wall time \[s\].
 fn optimise(
     config: &MopsoConfig,
     evaluator: &mut dyn Evaluator,
     lower: &[f64],
     upper: &[f64],
+    log: Option<&mut RunLog>,
 ) -> Result<(RunResult, f64)> {
     let mopso = Mopso::new(config.clone())?;
-    let bar = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(config.iterations as u64 + 1);
-        if let Ok(style) =
-            ProgressStyle::with_template("{elapsed:>4} [{bar:30}] iteration {pos}/{len} {msg}")
-        {
-            b.set_style(style.progress_chars("=> "));
-        }
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let mut progress = Progress::new(config, log);
     let started = Instant::now();
-    let result = mopso.run(evaluator, lower, upper, |r| {
-        bar.set_position(r.iteration as u64 + 1);
-        let hv = r
-            .hypervolume
-            .map_or(String::new(), |h| format!(", HV {h:.5}"));
-        bar.set_message(format!("archive {}{hv}", r.archive_size));
-    });
-    bar.finish_and_clear();
+    let result = mopso.run(evaluator, lower, upper, |r| progress.update(r));
+    progress.finish()?;
     Ok((result?, started.elapsed().as_secs_f64()))
 }
 
@@ -236,11 +281,22 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     if config.hv_reference.is_none() {
         config.hv_reference = Some(trajectory_reference(&problem)?);
     }
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| scenario.output.dir.clone());
+    let drawing = !args.no_plots && (scenario.output.plots || args.report || args.svg);
+    let why_not = if args.no_plots {
+        "--no-plots is given"
+    } else {
+        "the scenario sets [output] plots = false (add --report or --svg)"
+    };
+    check_picture_options(args.compare, args.seeds, drawing, why_not)?;
     let caps = caps(&scenario, args)?;
+    let dims = Dims {
+        n_vars: problem.n_vars(),
+        n_objectives: problem.n_objectives(),
+        n_constraints: problem.n_constraints() + caps.caps().iter().flatten().count(),
+    };
+    check_memory(&config, dims, args.max_memory)?;
+    let dir = output_folder(args, &scenario.output.dir)?;
+    let mut log = run_log(args)?;
     let mut selected = select_backend(args.backend, &problem)?;
     let mut evaluator = Capped::new(selected.evaluator.as_mut(), caps.clone())?;
     let (result, seconds) = optimise(
@@ -248,6 +304,7 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
         &mut evaluator,
         problem.lower_bounds(),
         problem.upper_bounds(),
+        log.as_mut(),
     )?;
     let mut outcome = Outcome::new(
         "trajectory",
@@ -257,13 +314,13 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
         seconds,
     );
     outcome.decision_prefix = "dt_";
-    outcome.setting("scenario", json!(scenario.name));
-    outcome.setting("backend_choice", json!(selected.reason));
+    outcome.settings.scenario = Some(scenario.name.clone());
+    outcome.settings.backend_choice = Some(selected.reason.clone());
     if !caps.is_empty() {
-        outcome.setting("objective_caps", json!(caps.caps()));
+        outcome.settings.objective_caps = Some(caps.caps().to_vec());
     }
     fill_trajectory_entries(&mut outcome, &problem, &caps)?;
-    if args.no_plots || !(scenario.output.plots || args.report || args.svg) {
+    if !drawing {
         return Ok((outcome, dir, None));
     }
     // The other runs of the pictures and the report: each variant on `--seeds` seeds.
@@ -277,7 +334,7 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     }
     let mut extra = Vec::new();
     for &variant in &variants {
-        for seed in (0..args.seeds.max(1)).map(|k| main.1.wrapping_add(k)) {
+        for seed in (0..args.seeds).map(|k| main.1.wrapping_add(k)) {
             if (variant, seed) != main {
                 let cfg = MopsoConfig {
                     algorithm: variant,
@@ -285,8 +342,8 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
                     ..outcome.config.clone()
                 };
                 let lower = problem.lower_bounds();
-                let (result, seconds) =
-                    optimise(&cfg, &mut evaluator, lower, problem.upper_bounds())?;
+                let upper = problem.upper_bounds();
+                let (result, seconds) = optimise(&cfg, &mut evaluator, lower, upper, log.as_mut())?;
                 extra.push((variant, seed, result, seconds));
             }
         }
@@ -310,10 +367,31 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
 /// the problem alone (so runs of any seed or variant compare): the longest possible travel time
 /// `m · dt_max`, and 1.1 times `S2` and `S3` of the fastest trajectory (every `dt = dt_min`),
 /// which bound the accelerations and jerks of a front.
+///
+/// When these are not finite the error names the inputs they come from.
 pub fn trajectory_reference(problem: &TrajectoryProblem) -> Result<Vec<f64>> {
-    let fastest = problem.evaluate_details(problem.lower_bounds())?.objectives;
+    let derived = |reason: String| {
+        Error::invalid(
+            "the default hv_reference",
+            format!(
+                "{reason}; it is derived from bounds.dt (every interval at its minimum {} s, \
+                 total at most {} s), the via points and the boundary conditions: change them \
+                 or set [optimizer] hv_reference",
+                problem.lower_bounds()[0],
+                problem.upper_bounds()[0]
+            ),
+        )
+    };
+    let fastest = problem
+        .evaluate_details(problem.lower_bounds())
+        .map_err(|e| derived(format!("the fastest trajectory cannot be evaluated ({e})")))?
+        .objectives;
     let t_max: f64 = problem.upper_bounds().iter().sum();
-    Ok(vec![t_max, 1.1 * fastest.s2, 1.1 * fastest.s3])
+    let reference = vec![t_max, 1.1 * fastest.s2, 1.1 * fastest.s3];
+    if let Some(i) = reference.iter().position(|v| !v.is_finite()) {
+        return Err(derived(format!("component {i} is {}", reference[i])));
+    }
+    Ok(reference)
 }
 
 /// The scenario's objective caps with the command line's `--max-s1` … over them.
@@ -326,28 +404,64 @@ fn caps(scenario: &Scenario, args: &PlanArgs) -> Result<ObjectiveCaps> {
     ObjectiveCaps::new(caps, &["--max-s1", "--max-s2", "--max-s3"])
 }
 
-/// Per front member: intervals, via times, objectives, constraint ratios and feasibility from
-/// the problem's detailed evaluation (the same computation as the optimiser's); a member
-/// outside the objective caps is not feasible.
+/// Relative tolerance of [`ReferenceCheck`]'s objective comparison: the GPU's float32 against
+/// the float64 reference (the stated objective tolerance of the GPU tests).
+const REFERENCE_TOLERANCE: f64 = 1e-4;
+
+/// Per front member: intervals, via times, objectives, constraint ratios and feasibility, all
+/// from one float64 evaluation on the CPU ([`TrajectoryProblem::evaluate_details`]); a member
+/// outside the objective caps is not feasible. The front's objectives, constraints and
+/// violations are replaced by that evaluation's (so that `front.json`, `front.csv`, the
+/// summary and the pictures agree), and how the optimiser's own values differ is counted in
+/// [`Outcome::reference_check`].
 fn fill_trajectory_entries(
     outcome: &mut Outcome,
     problem: &TrajectoryProblem,
     caps: &ObjectiveCaps,
 ) -> Result<()> {
-    for s in &outcome.result.front {
+    let mut check = ReferenceCheck {
+        reported_from: "cpu (f64)".into(),
+        tolerance: REFERENCE_TOLERANCE,
+        ..ReferenceCheck::default()
+    };
+    for s in &mut outcome.result.front {
         let d = problem.evaluate_details(&s.x)?;
-        let mut ratios = Map::new();
-        for (name, r) in CATEGORIES.iter().zip(&d.ratios) {
-            ratios.insert((*name).into(), json!(r));
+        let objectives = d.objectives.as_array().to_vec();
+        let mut constraints = d.constraints.clone();
+        constraints.extend(caps.constraints(&objectives));
+        let reported_violation = violation(&constraints);
+        if (reported_violation == 0.0) != s.feasible() {
+            check.feasibility_disagreements += 1;
         }
-        outcome.entries.push(json!({
-            "dt": s.x,
-            "times": d.times,
-            "objectives": s.objectives,
-            "ratios": ratios,
-            "feasible": d.feasible && caps.admits(&s.objectives),
-        }));
+        let worst = s
+            .objectives
+            .iter()
+            .zip(&objectives)
+            .map(|(a, b)| (a - b).abs() / b.abs().max(1e-12))
+            .fold(0.0, f64::max);
+        if worst > REFERENCE_TOLERANCE {
+            check.objective_disagreements += 1;
+        }
+        check.max_objective_rel_diff = check.max_objective_rel_diff.max(worst);
+        let [angle, velocity, acceleration, torque] = d.ratios;
+        outcome.entries.push(FrontEntry {
+            dt: Some(s.x.clone()),
+            times: Some(d.times),
+            objectives: objectives.clone(),
+            ratios: Some(Ratios {
+                angle,
+                velocity,
+                acceleration,
+                torque,
+            }),
+            feasible: Some(reported_violation == 0.0),
+            ..FrontEntry::default()
+        });
+        s.objectives = objectives;
+        s.constraints = constraints;
+        s.violation = reported_violation;
     }
+    outcome.reference_check = Some(check);
     Ok(())
 }
 
@@ -397,10 +511,12 @@ fn run_benchmark<P: Problem>(
     args: &PlanArgs,
 ) -> Result<(Outcome, PathBuf)> {
     let config = config(None, args)?;
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("trajswarm-out"));
+    let dims = Dims {
+        n_vars: problem.n_vars(),
+        n_objectives: problem.n_objectives(),
+        n_constraints: problem.n_constraints(),
+    };
+    check_memory(&config, dims, args.max_memory)?;
     if args.backend == BackendKind::Gpu {
         return Err(Error::invalid(
             "--backend",
@@ -410,12 +526,15 @@ fn run_benchmark<P: Problem>(
             ),
         ));
     }
+    let dir = output_folder(args, Path::new("trajswarm-out"))?;
+    let mut log = run_log(args)?;
     let mut evaluator = CpuEvaluator::new(problem);
     let (result, seconds) = optimise(
         &config,
         &mut evaluator,
         problem.lower_bounds(),
         problem.upper_bounds(),
+        log.as_mut(),
     )?;
     let k = problem.n_objectives();
     let names = (1..=k).map(|i| format!("f{i}")).collect();
@@ -426,14 +545,15 @@ fn run_benchmark<P: Problem>(
         .iter()
         .flat_map(|s| s.objectives.iter().copied())
         .collect();
-    outcome.setting("igd", json!(igd(&f, &truth, k)?));
-    outcome.setting("true_front_points", json!(truth.len() / k));
+    outcome.settings.igd = Some(igd(&f, &truth, k)?);
+    outcome.settings.true_front_points = Some(truth.len() / k);
     for s in &outcome.result.front {
-        outcome.entries.push(json!({
-            "x": s.x,
-            "objectives": s.objectives,
-            "feasible": s.feasible(),
-        }));
+        outcome.entries.push(FrontEntry {
+            x: Some(s.x.clone()),
+            objectives: s.objectives.clone(),
+            feasible: Some(s.feasible()),
+            ..FrontEntry::default()
+        });
     }
     Ok((outcome, dir))
 }

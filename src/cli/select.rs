@@ -12,7 +12,8 @@ use serde_json::json;
 
 use super::fail;
 use crate::error::{Error, Result};
-use crate::report::front_file::{FrontEntry, choose, read_front};
+use crate::report::front_file::{FrontEntry, FrontFile, Selection, choose, read_front};
+use crate::report::output_dir::write_atomic;
 use crate::report::select::Method;
 
 /// Selection methods (see `crate::report::select`).
@@ -174,14 +175,22 @@ fn select_cmd(args: &SelectCmd) -> Result<String> {
         "feasible": entry.feasible,
     });
     if let Some(out) = &args.out {
-        let doc = json!({
-            "scenario": file.scenario,
-            "front": [entry],
-            "selected": { "from": args.front, "index": index, "method": method, "score": score },
-        });
+        let doc = FrontFile {
+            front_size: 1,
+            feasible_count: usize::from(entry.feasible != Some(false)),
+            files: Vec::new(),
+            selected: Some(Selection {
+                from: args.front.display().to_string(),
+                index,
+                method: method.to_string(),
+                score,
+            }),
+            front: vec![entry.clone()],
+            ..file.clone()
+        };
         let text = serde_json::to_string_pretty(&doc)
             .map_err(|e| Error::invalid("front", e.to_string()))?;
-        std::fs::write(out, text + "\n").map_err(|e| Error::io(out, e))?;
+        write_atomic(out, (text + "\n").as_bytes())?;
     }
     Ok(line.to_string())
 }

@@ -50,6 +50,11 @@ impl ObjectiveCaps {
             .filter_map(|(i, c)| c.map(|c| (i, c)))
     }
 
+    /// The cap constraints `f_i / cap_i - 1` of `objectives`, in objective order (one per cap).
+    pub fn constraints<'a>(&'a self, objectives: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
+        self.active().map(|(i, cap)| objectives[i] / cap - 1.0)
+    }
+
     /// Whether `objectives` meet every cap.
     pub fn admits(&self, objectives: &[f64]) -> bool {
         self.active().all(|(i, c)| objectives[i] <= c)
@@ -106,8 +111,8 @@ impl<E: Evaluator> Evaluator for Capped<E> {
             let row = &mut out.constraints[p * c..(p + 1) * c];
             row[..c0].copy_from_slice(&self.buffer.constraints[p * c0..(p + 1) * c0]);
             let f = &self.buffer.objectives[p * dims.n_objectives..(p + 1) * dims.n_objectives];
-            for (g, (i, cap)) in row[c0..].iter_mut().zip(self.caps.active()) {
-                *g = f[i] / cap - 1.0;
+            for (g, v) in row[c0..].iter_mut().zip(self.caps.constraints(f)) {
+                *g = v;
             }
         }
         Ok(())

@@ -14,6 +14,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::problem::trajectory::TrajectoryProblem;
+use crate::report::output_dir::write_atomic_with;
 use crate::report::samples::{Quantity, SampledTrajectory};
 use crate::robot::{RneWorkspace, rne};
 use crate::trajectory::{QuinticBSpline, Samples};
@@ -154,19 +155,9 @@ pub fn write_trajectory(
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    let file = || std::fs::File::create(path).map_err(|e| Error::io(path, e));
-    let io = |e: std::io::Error| Error::io(path, e);
     match ext.as_deref() {
-        Some("csv") => {
-            let mut w = std::io::BufWriter::new(file()?);
-            write_csv(&mut w, traj).and_then(|_| w.flush()).map_err(io)
-        }
-        Some("json") => {
-            let mut w = std::io::BufWriter::new(file()?);
-            write_json(&mut w, traj, via_times, rate)
-                .and_then(|_| w.flush())
-                .map_err(io)
-        }
+        Some("csv") => write_atomic_with(path, |w| write_csv(w, traj)),
+        Some("json") => write_atomic_with(path, |w| write_json(w, traj, via_times, rate)),
         _ => Err(Error::invalid(
             "output",
             format!("{}: the extension must be .csv or .json", path.display()),

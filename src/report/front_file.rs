@@ -1,28 +1,159 @@
-//! Reading a Pareto front file (`front.json`, as `trajswarm plan` writes it) and choosing one of
-//! its entries.
+//! `front.json`, the file `trajswarm plan` writes and `select` and `export` read: one typed
+//! [`FrontFile`] for both, so that what is written is what is read.
 //!
-//! Format: `{"front": [{"dt": [..], "times": [..], "objectives": [S1, S2, S3], "feasible": bool,
-//! ...}, ...], ...}`; each entry needs `objectives` and `times` or `dt` \[s\]; other keys are
-//! ignored, so the file may carry more (ratios, run settings).
+//! Every field has a default, so a hand-made file needs only `{"front": [{"objectives": [..],
+//! "times": [..] or "dt": [..]}, ...]}`; unknown keys are ignored. To extend the format, add an
+//! `Option` field with `#[serde(default, skip_serializing_if = "Option::is_none")]`: older files
+//! still read, and runs that do not set it do not write it.
 
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::mopso::{MopsoConfig, Variant};
 use crate::report::select::{Choice, Method, select};
 
+/// A run's front file: its settings, its results and its front.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FrontFile {
+    /// Problem name (`"trajectory"`, `"zdt1"`, …).
+    pub problem: String,
+    /// The MOPSO variant that ran.
+    pub algorithm: Variant,
+    /// Seed of the run.
+    pub seed: u64,
+    /// Particles.
+    pub population: usize,
+    /// Iterations after the initial swarm.
+    pub iterations: usize,
+    /// Archive cap.
+    pub archive: usize,
+    /// Every optimiser setting of the run.
+    pub settings: MopsoConfig,
+    /// Problem-specific settings (scenario name, backend choice, caps, IGD).
+    #[serde(flatten)]
+    pub run: RunSettings,
+    /// The evaluator's description (the adapter name on the GPU).
+    pub backend: String,
+    /// Evaluations made.
+    pub evaluations: usize,
+    /// Wall times.
+    pub timing: Timing,
+    /// Reference point of the hypervolume.
+    pub hv_reference: Vec<f64>,
+    /// Hypervolume of the final archive's feasible members (`None`: not computed).
+    pub hypervolume: Option<f64>,
+    /// Members of the front.
+    pub front_size: usize,
+    /// Feasible members of the front.
+    pub feasible_count: usize,
+    /// How the reported rows were checked against the CPU reference (trajectory runs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference_check: Option<ReferenceCheck>,
+    /// `select --out`: which entry of which file this one is.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub selected: Option<Selection>,
+    /// The files this run wrote into its folder (names), this file included.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub files: Vec<String>,
+    /// The solutions, in front order.
+    pub front: Vec<FrontEntry>,
+}
+
+/// The settings of a run that depend on its problem; each is written only when set.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RunSettings {
+    /// Name of the scenario planned on.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<String>,
+    /// Which backend ran and why.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub backend_choice: Option<String>,
+    /// Upper bounds on the objectives (`None`: uncapped).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub objective_caps: Option<Vec<Option<f64>>>,
+    /// IGD of a benchmark front against its true front.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub igd: Option<f64>,
+    /// Points of the benchmark's true front.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub true_front_points: Option<usize>,
+}
+
+/// Wall times of a run \[s\].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Timing {
+    /// The optimisation \[s\].
+    pub optimise_s: f64,
+}
+
+/// The reported rows are the CPU's float64 evaluation of the front; this records how the
+/// optimiser's own values (the backend's, float32 on the GPU) compare with them.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ReferenceCheck {
+    /// Where the reported rows come from, e.g. `"cpu f64"`.
+    pub reported_from: String,
+    /// Members whose feasibility differs between the backend and the reference.
+    pub feasibility_disagreements: usize,
+    /// Members with an objective differing by more than [`ReferenceCheck::tolerance`]
+    /// (relative).
+    pub objective_disagreements: usize,
+    /// Largest relative objective difference `|f_backend - f_ref| / max(|f_ref|, 1e-12)`.
+    pub max_objective_rel_diff: f64,
+    /// The relative tolerance of the objective comparison.
+    pub tolerance: f64,
+}
+
+/// Where a selected entry came from (`select --out`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Selection {
+    /// The front file it was chosen from.
+    pub from: String,
+    /// Its index there.
+    pub index: usize,
+    /// The selection method.
+    pub method: String,
+    /// The method's score.
+    pub score: f64,
+}
+
+/// Constraint ratios `max |x_j| / limit_j` per joint, by category.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Ratios {
+    /// Angle ratios.
+    pub angle: Vec<f64>,
+    /// Velocity ratios.
+    pub velocity: Vec<f64>,
+    /// Acceleration ratios.
+    pub acceleration: Vec<f64>,
+    /// Torque ratios.
+    pub torque: Vec<f64>,
+}
+
 /// One solution of a front file.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct FrontEntry {
-    /// Time intervals \[s\] (the decision vector).
+    /// Time intervals \[s\] (the decision vector of a trajectory run).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dt: Option<Vec<f64>>,
     /// Via times `t_0 = 0, …, t_m` \[s\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub times: Option<Vec<f64>>,
-    /// Objectives `[S1 [s], S2 [rad/s²], S3 [rad/s³]]`.
+    /// The decision vector of a benchmark run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x: Option<Vec<f64>>,
+    /// Objectives `[S1 [s], S2 [rad/s²], S3 [rad/s³]]` (or `f1…` of a benchmark).
     pub objectives: Vec<f64>,
+    /// Constraint ratios of a trajectory run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ratios: Option<Ratios>,
     /// Whether every constraint holds (absent: unknown, taken as feasible).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub feasible: Option<bool>,
@@ -46,16 +177,6 @@ impl FrontEntry {
             )),
         }
     }
-}
-
-/// A front file: its entries and the name of the scenario it was planned on (if recorded).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-pub struct FrontFile {
-    /// The solutions, in file order.
-    pub front: Vec<FrontEntry>,
-    /// `scenario` of the file (`trajswarm plan` records the scenario's name).
-    #[serde(default)]
-    pub scenario: Option<String>,
 }
 
 /// Reads a front file; an empty front is an error.
@@ -103,9 +224,9 @@ mod tests {
     fn entry(obj: [f64; 3], feasible: Option<bool>) -> FrontEntry {
         FrontEntry {
             dt: Some(vec![1.0, 2.0]),
-            times: None,
             objectives: obj.to_vec(),
             feasible,
+            ..FrontEntry::default()
         }
     }
 
@@ -132,12 +253,48 @@ mod tests {
             vec![0.0, 1.0, 3.0]
         );
         let none = FrontEntry {
-            dt: None,
-            times: None,
             objectives: vec![1.0],
-            feasible: None,
+            ..FrontEntry::default()
         };
         assert!(none.via_times().is_err());
+    }
+
+    /// What is written is what is read: every field survives a round trip, and a minimal
+    /// hand-made file reads with defaults.
+    #[test]
+    fn the_typed_file_round_trips() {
+        let file = FrontFile {
+            problem: "trajectory".into(),
+            seed: 7,
+            population: 20,
+            run: RunSettings {
+                scenario: Some("paper".into()),
+                objective_caps: Some(vec![None, Some(1.5), None]),
+                ..RunSettings::default()
+            },
+            hypervolume: Some(0.5),
+            reference_check: Some(ReferenceCheck {
+                feasibility_disagreements: 2,
+                ..ReferenceCheck::default()
+            }),
+            files: vec!["front.json".into()],
+            front: vec![FrontEntry {
+                ratios: Some(Ratios {
+                    torque: vec![0.5, 0.25],
+                    ..Ratios::default()
+                }),
+                ..entry([1.0, 2.0, 3.0], Some(true))
+            }],
+            ..FrontFile::default()
+        };
+        let text = serde_json::to_string(&file).unwrap();
+        assert!(text.contains(r#""scenario":"paper""#), "{text}");
+        let back: FrontFile = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, file);
+        let minimal: FrontFile =
+            serde_json::from_str(r#"{"front":[{"dt":[1,2],"objectives":[1,2,3]}]}"#).unwrap();
+        assert_eq!(minimal.front[0].dt.as_deref(), Some(&[1.0, 2.0][..]));
+        assert_eq!(minimal.run, RunSettings::default());
     }
 
     #[test]
@@ -148,14 +305,14 @@ mod tests {
         std::fs::write(&good, r#"{"front":[{"times":[0,1,2],"objectives":[2,1,1],"ratios":{},"feasible":true}],"seed":1}"#).unwrap();
         let f = read_front(&good).unwrap();
         assert_eq!(f.front[0].times.as_deref(), Some(&[0.0, 1.0, 2.0][..]));
-        assert_eq!(f.scenario, None);
+        assert_eq!(f.run.scenario, None);
         std::fs::write(
             &good,
             r#"{"scenario":"paper","front":[{"dt":[1],"objectives":[1,1,1]}]}"#,
         )
         .unwrap();
         assert_eq!(
-            read_front(&good).unwrap().scenario.as_deref(),
+            read_front(&good).unwrap().run.scenario.as_deref(),
             Some("paper")
         );
         let bad = dir.join("bad.json");

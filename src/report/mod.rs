@@ -4,6 +4,7 @@
 pub mod export;
 pub mod figures;
 pub mod front_file;
+pub mod output_dir;
 pub mod paper;
 pub mod plot;
 pub mod run_report;

@@ -73,15 +73,58 @@ pub fn knee(result: &RunResult) -> Result<&Solution> {
     Ok(pool[select(&rows, &Method::Knee)?.index])
 }
 
+/// What [`write_all`] wrote, and what failed.
+#[derive(Debug, Default)]
+pub struct Written {
+    /// The files written.
+    pub paths: Vec<PathBuf>,
+    /// One error per picture (or the report) that could not be written; the others were.
+    pub failures: Vec<Error>,
+}
+
+impl Written {
+    /// Keeps the paths of `step`, or records its error.
+    fn add(&mut self, step: Result<Vec<PathBuf>>) {
+        match step {
+            Ok(paths) => self.paths.extend(paths),
+            Err(e) => self.failures.push(e),
+        }
+    }
+}
+
+/// Whether `name` is the name of a file that [`write_all`] writes (any picture, in any of its
+/// formats, and `REPORT.md`): the files a run replaces or removes.
+pub fn is_picture_or_report(name: &str) -> bool {
+    if name == "REPORT.md" {
+        return true;
+    }
+    let Some((stem, ext)) = name.rsplit_once('.') else {
+        return false;
+    };
+    let joint_compare = stem
+        .strip_prefix("joint")
+        .and_then(|s| s.strip_suffix("_compare"))
+        .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()));
+    let stems = [
+        "front",
+        "convergence",
+        "joints_knee",
+        "torques_knee",
+        "arm_knee",
+    ];
+    (stems.contains(&stem) || joint_compare) && ["png", "svg", "gif"].contains(&ext)
+}
+
 /// Writes all pictures (and `REPORT.md` with `opts.report`) of `runs` into `dir` (created if
-/// missing); the first run is the primary one. Returns the paths written.
+/// missing); the first run is the primary one. A picture that fails does not stop the others:
+/// its error is in [`Written::failures`]. Errors only when there is nothing to draw.
 pub fn write_all(
     dir: &Path,
     scenario: &Scenario,
     problem: &TrajectoryProblem,
     runs: &[ReportRun],
     opts: ReportOptions,
-) -> Result<Vec<PathBuf>> {
+) -> Result<Written> {
     let primary = runs
         .first()
         .ok_or_else(|| Error::invalid("runs", "nothing to report: no run"))?;
@@ -91,7 +134,7 @@ pub fn write_all(
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let exts = extensions(opts.svg);
     let paper = is_paper_scenario(scenario);
-    let mut written = Vec::new();
+    let mut written = Written::default();
 
     // One front per variant (its first run), overlaid.
     let mut series: Vec<FrontSeries> = Vec::new();
@@ -121,7 +164,7 @@ pub fn write_all(
         Vec::new()
     };
     let title = format!("Pareto front, scenario \"{}\"", scenario.name);
-    written.extend(write_front(dir, &title, series, marks, exts)?);
+    written.add(write_front(dir, &title, series, marks, exts));
 
     let curves: Vec<HvCurve> = runs
         .iter()
@@ -146,17 +189,17 @@ pub fn write_all(
     } else {
         "hypervolume (each run's own reference)".to_string()
     };
-    written.extend(write_convergence(dir, curves, &y_label, exts)?);
+    written.add(write_convergence(dir, curves, &y_label, exts));
 
     let chosen = knee(primary.result)?;
     let knee_times = problem.times_from_dt(&chosen.x)?;
-    written.extend(write_solution_figures(
+    written.add(write_solution_figures(
         dir,
         problem,
         "knee",
         &knee_times,
         exts,
-    )?);
+    ));
 
     let pair = if paper {
         vec![
@@ -172,13 +215,14 @@ pub fn write_all(
         ]
     };
     let joint = usize::from(problem.n_joints() > 1);
-    written.extend(write_joint_comparison(dir, problem, joint, &pair, exts)?);
+    written.add(write_joint_comparison(dir, problem, joint, &pair, exts));
 
     if opts.report {
         let path = dir.join("REPORT.md");
-        let text = report_markdown(scenario, problem, runs)?;
-        std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
-        written.push(path);
+        written.add(report_markdown(scenario, problem, runs).and_then(|text| {
+            std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
+            Ok(vec![path])
+        }));
     }
     Ok(written)
 }
@@ -590,6 +634,8 @@ mod tests {
             report: true,
         };
         let written = write_all(&dir, &scenario, &problem, &runs, opts).unwrap();
+        assert!(written.failures.is_empty(), "{:?}", written.failures);
+        let written = written.paths;
         let names: Vec<String> = written
             .iter()
             .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
@@ -608,6 +654,16 @@ mod tests {
                 names.iter().any(|n| n == want),
                 "{want} missing from {names:?}"
             );
+            assert!(is_picture_or_report(want), "{want}");
+        }
+        for other in [
+            "front.json",
+            "front.csv",
+            "history.csv",
+            "joint_compare.png",
+            "x.png",
+        ] {
+            assert!(!is_picture_or_report(other), "{other}");
         }
         for p in &written {
             assert!(std::fs::metadata(p).unwrap().len() > 500, "{}", p.display());

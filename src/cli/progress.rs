@@ -1,0 +1,150 @@
+//! Progress of a `plan` run, wherever its output goes: a progress bar when stderr is a
+//! terminal; otherwise one line on stderr at most every [`LINE_INTERVAL_S`] seconds
+//! (generation, evaluations, hypervolume, ETA); and with `--log FILE.jsonl` one JSON record per
+//! generation, flushed as it is written.
+//!
+//! A log record: `{"algorithm", "seed", "iteration", "iterations", "evaluations",
+//! "archive_size", "swarm_feasible", "archive_feasible", "hypervolume", "best": [..],
+//! "elapsed_s", "eta_s"}` (`iteration` 0 is the initial swarm; every run of a `--compare` or
+//! `--seeds` invocation appends to the same log).
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+
+use crate::error::{Error, Result};
+use crate::mopso::{HistoryRecord, MopsoConfig};
+
+/// Seconds between two progress lines on a stderr that is not a terminal.
+pub const LINE_INTERVAL_S: f64 = 5.0;
+
+/// Environment variable that shortens [`LINE_INTERVAL_S`] (seconds, for tests).
+const INTERVAL_ENV: &str = "TRAJSWARM_PROGRESS_SECONDS";
+
+/// The `--log FILE.jsonl` of a `plan` invocation (shared by all its runs).
+pub struct RunLog {
+    path: PathBuf,
+    out: std::io::BufWriter<std::fs::File>,
+}
+
+impl RunLog {
+    /// Creates (truncates) the log file.
+    pub fn create(path: &Path) -> Result<Self> {
+        let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            out: std::io::BufWriter::new(file),
+        })
+    }
+
+    fn write(&mut self, record: &serde_json::Value) -> Result<()> {
+        writeln!(self.out, "{record}")
+            .and_then(|_| self.out.flush())
+            .map_err(|e| Error::io(&self.path, e))
+    }
+}
+
+/// Progress display and log of one optimiser run.
+pub struct Progress<'l> {
+    bar: Option<ProgressBar>,
+    log: Option<&'l mut RunLog>,
+    config: MopsoConfig,
+    started: Instant,
+    last_line: Option<Instant>,
+    interval: Duration,
+    /// The first log error (reported once, at the end).
+    error: Option<Error>,
+}
+
+impl<'l> Progress<'l> {
+    /// Progress of a run of `config`: a bar on a terminal, else timed lines; records to `log`.
+    pub fn new(config: &MopsoConfig, log: Option<&'l mut RunLog>) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = ProgressBar::new(config.iterations as u64 + 1);
+            if let Ok(style) =
+                ProgressStyle::with_template("{elapsed:>4} [{bar:30}] iteration {pos}/{len} {msg}")
+            {
+                b.set_style(style.progress_chars("=> "));
+            }
+            b
+        });
+        let seconds = std::env::var(INTERVAL_ENV)
+            .ok()
+            .and_then(|s| s.parse::<f64>().ok())
+            .filter(|s| s.is_finite() && *s >= 0.0)
+            .unwrap_or(LINE_INTERVAL_S);
+        Self {
+            bar,
+            log,
+            config: config.clone(),
+            started: Instant::now(),
+            last_line: None,
+            interval: Duration::from_secs_f64(seconds),
+            error: None,
+        }
+    }
+
+    /// Seconds left, extrapolated from the generations done so far.
+    fn eta_s(&self, r: &HistoryRecord) -> f64 {
+        let done = r.iteration as f64 + 1.0;
+        let total = self.config.iterations as f64 + 1.0;
+        self.started.elapsed().as_secs_f64() / done * (total - done)
+    }
+
+    /// Shows and logs the record of one generation.
+    pub fn update(&mut self, r: &HistoryRecord) {
+        let hv = r
+            .hypervolume
+            .map_or(String::new(), |h| format!(", HV {h:.5}"));
+        let eta = self.eta_s(r);
+        if let Some(bar) = &self.bar {
+            bar.set_position(r.iteration as u64 + 1);
+            bar.set_message(format!("archive {}{hv}", r.archive_size));
+        } else {
+            let since = self.last_line.unwrap_or(self.started).elapsed();
+            if since >= self.interval {
+                eprintln!(
+                    "trajswarm: {} seed {}: iteration {}/{}, {} evaluations, archive {}{hv}, \
+                     ETA {eta:.0} s",
+                    self.config.algorithm,
+                    self.config.seed,
+                    r.iteration,
+                    self.config.iterations,
+                    r.evaluations,
+                    r.archive_size
+                );
+                self.last_line = Some(Instant::now());
+            }
+        }
+        if let Some(log) = self.log.as_deref_mut() {
+            let record = json!({
+                "algorithm": self.config.algorithm,
+                "seed": self.config.seed,
+                "iteration": r.iteration,
+                "iterations": self.config.iterations,
+                "evaluations": r.evaluations,
+                "archive_size": r.archive_size,
+                "swarm_feasible": r.swarm_feasible,
+                "archive_feasible": r.archive_feasible,
+                "hypervolume": r.hypervolume,
+                "best": r.best,
+                "elapsed_s": self.started.elapsed().as_secs_f64(),
+                "eta_s": eta,
+            });
+            if let Err(e) = log.write(&record) {
+                self.error.get_or_insert(e);
+            }
+        }
+    }
+
+    /// Clears the bar; returns the first error writing the log.
+    pub fn finish(self) -> Result<()> {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+        self.error.map_or(Ok(()), Err)
+    }
+}
