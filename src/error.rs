@@ -18,6 +18,16 @@ pub enum Error {
         source: std::io::Error,
     },
 
+    /// A file named by the user could not be read; `what` says which file it was meant to be
+    /// (`"robot file"`, `"scenario file"`).
+    #[error("cannot read the {what} {path}: {source}")]
+    Read {
+        what: &'static str,
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+
     /// A file could not be parsed (TOML, JSON).
     #[error("{path}: {message}")]
     Parse { path: String, message: String },

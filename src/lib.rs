@@ -4,6 +4,7 @@ pub mod cli;
 pub mod error;
 pub mod eval;
 pub mod indicators;
+pub mod maxima;
 pub mod mopso;
 pub mod problem;
 pub mod report;

@@ -53,6 +53,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::eval::ObjectiveCaps;
+use crate::maxima::check_optimizer;
+use crate::mopso::MopsoConfig;
 use crate::problem::trajectory::{DEFAULT_TORQUE_SAMPLES, PAPER_DT_BOUNDS, TrajectoryProblem};
 use crate::robot::{JointLimits, RobotModel, ik_closest};
 use crate::trajectory::{BoundaryConditions, check_finite};
@@ -259,7 +261,11 @@ impl Scenario {
     /// Reads a scenario file; a robot `file` is resolved relative to the file's folder.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+            what: "scenario file",
+            path: path.to_path_buf(),
+            source,
+        })?;
         let base = path.parent().unwrap_or(Path::new("."));
         Self::from_toml_str(&text, &path.display().to_string(), base)
     }
@@ -394,6 +400,7 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
     }
 
     let via = resolve_via(raw.via, &robot, &limits)?;
+    check_via_within_angles(&via, &limits)?;
 
     let dt_bounds = match raw.bounds.dt {
         None => PAPER_DT_BOUNDS,
@@ -437,6 +444,7 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
             *slot = v;
         }
     }
+    check_boundary_within_limits(&boundary, &limits)?;
 
     let torque_samples = raw
         .evaluation
@@ -459,6 +467,10 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
         return Err(Error::invalid("output.dir", "must not be empty"));
     }
 
+    // The optimiser's table is checked here too, so that every command rejects the same files.
+    let optimizer =
+        MopsoConfig::from_table(&raw.optimizer).map_err(|e| prefixed("optimizer", e))?;
+    check_optimizer(&optimizer, "optimizer.")?;
     let scenario = Scenario {
         name: raw.name.unwrap_or_else(|| "unnamed".into()),
         description: raw.description.unwrap_or_default(),
@@ -473,9 +485,87 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
         output: raw.output,
         optimizer: raw.optimizer,
     };
-    // Anything the problem builder still rejects is reported under its own field name.
-    scenario.problem()?;
+    // Anything the problem builder still rejects is reported under the scenario's key.
+    scenario.problem().map_err(|e| match e {
+        Error::Invalid { field, reason } => {
+            let key = match field.as_str() {
+                "dt_min" | "dt_max" => "bounds.dt".to_string(),
+                "torque_samples" => "evaluation.torque_samples".to_string(),
+                f if f.starts_with("via") => format!("via ({f})"),
+                f => f.to_string(),
+            };
+            Error::invalid(key, reason)
+        }
+        other => other,
+    })?;
     Ok(scenario)
+}
+
+/// `err` with its field under the table `table` (`population` → `optimizer.population`).
+fn prefixed(table: &str, err: Error) -> Error {
+    match err {
+        Error::Invalid { field, reason } if field != table => {
+            Error::invalid(format!("{table}.{field}"), reason)
+        }
+        other => other,
+    }
+}
+
+/// Every via point within the angle limits `|q_j| <= angle_j`: a via point outside them makes
+/// every trajectory infeasible. The error names the point and the joint.
+fn check_via_within_angles(via: &[Vec<f64>], limits: &JointLimits) -> Result<()> {
+    for (i, row) in via.iter().enumerate() {
+        for (j, (&q, &lim)) in row.iter().zip(&limits.angle).enumerate() {
+            if q.abs() > lim {
+                return Err(Error::invalid(
+                    format!("via[{i}][{j}]"),
+                    format!(
+                        "joint {} of via point {i} is at {q:?} rad, outside its angle limit \
+                         ±{lim:?} rad: no trajectory through it can be feasible",
+                        j + 1
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Boundary velocities and accelerations within the velocity and acceleration limits: the
+/// trajectory takes these values at its ends, so beyond a limit no trajectory is feasible.
+fn check_boundary_within_limits(bc: &BoundaryConditions, limits: &JointLimits) -> Result<()> {
+    for (key, values, lim) in [
+        (
+            "boundary.start_velocity",
+            &bc.start_velocity,
+            &limits.velocity,
+        ),
+        ("boundary.end_velocity", &bc.end_velocity, &limits.velocity),
+        (
+            "boundary.start_acceleration",
+            &bc.start_acceleration,
+            &limits.acceleration,
+        ),
+        (
+            "boundary.end_acceleration",
+            &bc.end_acceleration,
+            &limits.acceleration,
+        ),
+    ] {
+        for (j, (&v, &l)) in values.iter().zip(lim).enumerate() {
+            if v.abs() > l {
+                return Err(Error::invalid(
+                    format!("{key}[{j}]"),
+                    format!(
+                        "|{v:?}| is above the limit {l:?} of joint {}: no trajectory can be \
+                         feasible",
+                        j + 1
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn resolve_via(raw: RawVia, robot: &RobotModel, limits: &JointLimits) -> Result<Vec<Vec<f64>>> {

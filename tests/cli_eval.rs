@@ -349,7 +349,7 @@ fn bad_scenario_files_name_the_key() {
         std::fs::write(&path, text).unwrap();
         let msg = match Scenario::from_file(&path) {
             Ok(_) => panic!("{what}: accepted"),
-            Err(e @ (Error::Parse { .. } | Error::Io { .. })) => e.to_string(),
+            Err(e @ (Error::Parse { .. } | Error::Io { .. } | Error::Read { .. })) => e.to_string(),
             Err(e) => panic!("{what}: unexpected error kind {e:?}"),
         };
         assert!(msg.contains(key), "{what}: {msg:?} does not name {key:?}");

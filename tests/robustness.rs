@@ -322,3 +322,215 @@ fn progress_lines_and_the_log() {
     assert!(out.status.success() && out.stderr.is_empty());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The paper scenario with line `from` (a whole `key = …` line, matched at its start)
+/// replaced by `to`, written to `dir/name.toml`.
+fn scenario_with(dir: &Path, name: &str, key: &str, to: &str) -> PathBuf {
+    let paper = trajswarm::scenario::PAPER_TOML;
+    let mut found = false;
+    let text: Vec<String> = paper
+        .lines()
+        .map(|l| {
+            if !found && l.starts_with(key) {
+                found = true;
+                to.to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert!(found, "{key} not in the paper scenario");
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text.join("\n")).unwrap();
+    path
+}
+
+/// Every command that loads a scenario refuses it with the same message.
+fn refused_everywhere(path: &Path, wants: &[&str]) {
+    let p = path.to_str().unwrap();
+    let mut messages = Vec::new();
+    for args in [
+        vec!["scenario", "show", p],
+        vec![
+            "plan",
+            p,
+            "--iterations",
+            "1",
+            "--population",
+            "4",
+            "--no-plots",
+        ],
+        vec!["eval", p, "--dt", "1,1,1,1,1"],
+        vec!["bench", p, "--sizes", "8"],
+    ] {
+        let (ok, out, err) = run(&args, "");
+        assert!(!ok, "{args:?} accepted {p}: {out}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        for want in wants {
+            assert!(err.contains(want), "{args:?}: {err:?} lacks {want:?}");
+        }
+        messages.push(err.lines().next().unwrap_or("").to_string());
+    }
+    assert!(messages.windows(2).all(|w| w[0] == w[1]), "{messages:?}");
+}
+
+/// Rows "`dt = [1e-300, 1e-300]`" (also `[1e-300, 7]`, `[1e-200, 1e-200]`, `[1e-100, 1e-100]`):
+/// a load-time error naming `bounds.dt`, not a panic, from every command.
+#[test]
+fn tiny_interval_bounds_name_bounds_dt() {
+    let dir = temp_dir("dt");
+    for (i, dt) in [
+        "[1e-300, 1e-300]",
+        "[1e-300, 7]",
+        "[1e-200, 1e-200]",
+        "[1e-100, 1e-100]",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let path = scenario_with(&dir, &format!("dt{i}"), "dt = ", &format!("dt = {dt}"));
+        refused_everywhere(&path, &["bounds.dt", "1e-6"]);
+    }
+    // The smallest and largest allowed bounds load and evaluate to finite numbers.
+    let path = scenario_with(&dir, "edge", "dt = ", "dt = [1e-6, 1e6]");
+    let (ok, out, err) = run(
+        &["eval", path.to_str().unwrap(), "--dt", "1e-6,1,1e6,1,1"],
+        "",
+    );
+    assert!(ok && !out.contains("null"), "{out} {err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Rows "`start_velocity = [1e308, …]`" and "a via point outside the angle limits": errors
+/// naming the key, the point and the joint (not a hypervolume reference the user never set).
+#[test]
+fn impossible_scenarios_name_their_inputs() {
+    let dir = temp_dir("names");
+    let path = scenario_with(
+        &dir,
+        "v",
+        "start_velocity",
+        "start_velocity = [1e308, 0.0, 0.0, 0.0, 0.0, 0.0]",
+    );
+    refused_everywhere(&path, &["boundary.start_velocity[0]", "limit"]);
+    // Joint 2 of via point 1 at 3.5 rad, beyond its 3.1 rad... whatever the limit is.
+    let paper = trajswarm::scenario::Scenario::paper();
+    let mut via = paper.via.clone();
+    via[1][1] = paper.limits.angle[1] + 0.4;
+    let rows: Vec<String> = via
+        .iter()
+        .map(|r| {
+            format!(
+                "[{}]",
+                r.iter()
+                    .map(|v| format!("{v:?}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })
+        .collect();
+    let text = trajswarm::scenario::PAPER_TOML.to_string();
+    let start = text.find("joints = [").unwrap();
+    let end = start + text[start..].find("\n]").unwrap() + 2;
+    let replaced = format!(
+        "{}joints = [{}]{}",
+        &text[..start],
+        rows.join(", "),
+        &text[end..]
+    );
+    let path = dir.join("via.toml");
+    std::fs::write(&path, replaced).unwrap();
+    refused_everywhere(
+        &path,
+        &["via[1][1]", "joint 2 of via point 1", "angle limit"],
+    );
+    // A missing robot file says it is the robot file.
+    let path = scenario_with(&dir, "robot", "preset = ", "file = \"nope.toml\"");
+    refused_everywhere(&path, &["robot file", "nope.toml"]);
+    let (ok, _, err) = run(&["fk", "--robot", "nope.toml"], "");
+    assert!(!ok && err.contains("robot file nope.toml"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Rows "`scenario show FILE` accepts files that `plan` rejects" and "`torque_samples =
+/// 1000000000`": every command refuses the same files.
+#[test]
+fn every_command_refuses_the_same_files() {
+    let dir = temp_dir("same");
+    for (name, key, line, wants) in [
+        (
+            "pop0",
+            "population",
+            "population = 0",
+            &["optimizer.population"][..],
+        ),
+        (
+            "popbig",
+            "population",
+            "population = 1000000000",
+            &["optimizer.population", "maximum"][..],
+        ),
+        ("seed", "seed", "seed = nan", &["optimizer"][..]),
+        (
+            "unknown",
+            "seed",
+            "seed = 1\nfoo = 2",
+            &["optimizer", "foo"][..],
+        ),
+        (
+            "samples",
+            "torque_samples",
+            "torque_samples = 1000000000",
+            &["evaluation.torque_samples", "maximum of 100000"][..],
+        ),
+    ] {
+        let path = scenario_with(&dir, name, key, line);
+        refused_everywhere(&path, wants);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Rows "`rne` with `qd = [1e200, …]`" and "`eval` with a via coordinate of 1e308": an error
+/// for the line and exit 1, never `null`, never `feasible: true`; on every backend.
+#[test]
+fn overflowing_lines_get_errors_not_nulls() {
+    let (ok, out, _) = run(
+        &["rne"],
+        "{\"q\":[0,0,0,0,0,0],\"qd\":[1e200,0,0,0,0,0],\"qdd\":[0,0,0,0,0,0]}\n{\"q\":[0,0,0,0,0,0],\"qd\":[0,0,0,0,0,0],\"qdd\":[0,0,0,0,0,0]}\n",
+    );
+    let lines: Vec<&str> = out.lines().collect();
+    assert!(!ok && lines.len() == 2, "{out}");
+    assert!(
+        lines[0].contains("error") && lines[0].contains("tau"),
+        "{out}"
+    );
+    assert!(
+        lines[1].starts_with("{\"tau\"") && !out.contains("null"),
+        "{out}"
+    );
+    let zero = "[0,0,0,0,0,0]";
+    let huge_via = format!(
+        "{{\"times\":[0,1,2,3,4,5],\"via\":[[1e308,0,0,0,0,0],{zero},{zero},{zero},{zero},{zero}]}}"
+    );
+    let big_via = format!(
+        "{{\"times\":[0,1,2,3,4,5],\"via\":[[1e150,0,0,0,0,0],{zero},{zero},{zero},{zero},{zero}]}}"
+    );
+    let input =
+        format!("{huge_via}\n{big_via}\n{{\"dt\":[1,1,1,1,1e300]}}\n{{\"dt\":[1,1,1,1,1]}}\n");
+    for backend in ["cpu", "gpu"] {
+        let (ok, out, err) = run(&["eval", "--backend", backend], &input);
+        if backend == "gpu" && err.contains("GPU backend:") && out.is_empty() {
+            continue; // no adapter on this machine
+        }
+        let lines: Vec<&str> = out.lines().collect();
+        assert!(!ok && lines.len() == 4, "{backend}: {out} {err}");
+        assert!(!out.contains("null"), "{backend}: {out}");
+        for l in &lines[..2] {
+            assert!(
+                l.contains("\"error\"") && !l.contains("feasible"),
+                "{backend}: {l}"
+            );
+        }
+        assert!(lines[3].contains("\"feasible\":true"), "{backend}: {out}");
+    }
+}

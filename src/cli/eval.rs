@@ -10,23 +10,29 @@
 //! With `--times` or `--dt` one trajectory is taken from the command line instead; `--table`
 //! prints it as a readable table.
 //!
-//! The backend is chosen by [`crate::eval::select_backend`] (its reason goes to stderr). The
-//! CPU answers from [`TrajectoryProblem::evaluate_details`]; the GPU evaluates the trajectory as
-//! a swarm of one (float32) and answers the same fields from its objectives and constraint
-//! values. `--table` needs the CPU's details (times of the maxima): with `--backend auto` it
+//! The backend is chosen by [`crate::eval::select_backend`] (its reason goes to stderr). Lines
+//! are answered in batches of up to [`jsonl::BATCH`] ([`jsonl::run_batched`]). The CPU answers
+//! from [`TrajectoryProblem::evaluate_details`], the lines of a batch in parallel; the GPU
+//! evaluates the lines of a batch that use the scenario's via points as one swarm (float32) and
+//! answers the same fields from its objectives and constraint values. A result that is not
+//! finite (an overflow) is an error for its line on either backend. `--table` needs the CPU's details (times of the maxima): with `--backend auto` it
 //! uses the CPU, with `--backend gpu` it is an error.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
+use rayon::prelude::*;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
 use super::{fail, jsonl};
 use crate::error::{Error, Result};
 use crate::eval::{BackendKind, Evaluations, Selected, select_backend};
-use crate::problem::trajectory::{CATEGORIES, TrajectoryDetails, TrajectoryProblem};
+use crate::problem::Problem;
+use crate::problem::trajectory::{
+    CATEGORIES, TrajectoryDetails, TrajectoryProblem, TrajectoryWorkspace,
+};
 use crate::scenario::Scenario;
 
 /// Arguments of `trajswarm eval`.
@@ -87,33 +93,52 @@ pub fn run(args: &EvalArgs) -> ExitCode {
     }
 }
 
-/// Answers with the batch evaluator (the GPU): each request is a swarm of one.
+/// Answers with the batch evaluator (the GPU): the lines of a batch on the scenario's via
+/// points are one swarm; a line with its own `via` is a swarm of one on its own problem.
 fn run_batch(
     args: &EvalArgs,
     kind: BackendKind,
     problem: &TrajectoryProblem,
     selected: &mut Selected<'_>,
 ) -> ExitCode {
-    let mut answer = |req: EvalRequest| -> Result<Value> {
-        let dt = request_dt(problem, &req)?;
-        match &req.via {
-            None => batch_answer(problem, selected, &dt),
-            Some(via) => {
-                let replaced = problem.with_via(via.clone())?;
-                let mut other = select_backend(kind, &replaced)?;
-                batch_answer(&replaced, &mut other, &dt)
-            }
-        }
+    // A line with its own via points: a swarm of one on its own problem.
+    let with_via = |req: &EvalRequest, via: &[Vec<f64>]| -> Result<Value> {
+        let dt = request_dt(problem, req)?;
+        let replaced = problem.with_via(via.to_vec())?;
+        let mut other = select_backend(kind, &replaced)?;
+        batch_answers(&replaced, &mut other, &dt).remove(0)
     };
     match (&args.times, &args.dt) {
-        (None, None) => jsonl::run(std::io::stdin().lock(), std::io::stdout().lock(), answer),
+        (None, None) => jsonl::run_batched(stdin(), std::io::stdout().lock(), |batch| {
+            let mut replies: Vec<Option<Result<Value>>> = Vec::with_capacity(batch.len());
+            let (mut xs, mut rows) = (Vec::new(), Vec::new());
+            for request in batch {
+                let reply = request.and_then(|req: EvalRequest| match &req.via {
+                    None => request_dt(problem, &req).map(|dt| {
+                        xs.extend(dt);
+                        rows.push(replies.len());
+                        None
+                    }),
+                    Some(via) => Ok(Some(with_via(&req, via))),
+                });
+                replies.push(reply.transpose().map(|r| r.and_then(|v| v)));
+            }
+            if !rows.is_empty() {
+                for (row, reply) in rows.into_iter().zip(batch_answers(problem, selected, &xs)) {
+                    replies[row] = Some(reply);
+                }
+            }
+            replies.into_iter().flatten().collect()
+        }),
         (times, dt) => {
             let req = EvalRequest {
                 times: times.clone(),
                 dt: dt.clone(),
                 via: None,
             };
-            match answer(req) {
+            let reply = request_dt(problem, &req)
+                .and_then(|dt| batch_answers(problem, selected, &dt).remove(0));
+            match reply {
                 Ok(v) => {
                     println!("{v}");
                     ExitCode::SUCCESS
@@ -124,7 +149,8 @@ fn run_batch(
     }
 }
 
-/// The time intervals of a request (checked like the CPU path does).
+/// The time intervals of a request for the batch evaluator: checked like the CPU path does,
+/// and within the float32 range of the GPU.
 fn request_dt(problem: &TrajectoryProblem, req: &EvalRequest) -> Result<Vec<f64>> {
     let m = problem.n_intervals();
     match (&req.times, &req.dt) {
@@ -144,50 +170,89 @@ fn request_dt(problem: &TrajectoryProblem, req: &EvalRequest) -> Result<Vec<f64>
             "give exactly one of \"times\" and \"dt\"",
         )),
     }
+    .and_then(|dt| {
+        // The batch evaluator is the GPU's (float32): a wider interval would fail the batch.
+        match dt.iter().position(|d| *d > f64::from(f32::MAX)) {
+            Some(j) => Err(Error::invalid(
+                format!("dt[{j}]"),
+                format!(
+                    "{:?} s is beyond the float32 range of the GPU backend",
+                    dt[j]
+                ),
+            )),
+            None => Ok(dt),
+        }
+    })
 }
 
-/// One trajectory through the batch evaluator, answered in the CPU path's JSON shape.
-fn batch_answer(
+/// The trajectories with intervals `xs` (`rows × m`, each checked by [`request_dt`]) through
+/// the batch evaluator as one swarm, answered in the CPU path's JSON shape, one result per row.
+/// A row whose values are not all finite is an error.
+fn batch_answers(
     problem: &TrajectoryProblem,
     selected: &mut Selected<'_>,
-    dt: &[f64],
-) -> Result<Value> {
+    xs: &[f64],
+) -> Vec<Result<Value>> {
+    let (m, n) = (problem.n_intervals(), problem.n_joints());
+    let rows = xs.len() / m;
     let mut out = Evaluations::default();
-    selected.evaluator.evaluate(dt, &mut out)?;
-    let n = problem.n_joints();
-    let ratio = |c: usize| -> Vec<f64> {
-        out.constraints[c * n..(c + 1) * n]
-            .iter()
-            .map(|g| g + 1.0)
-            .collect()
-    };
-    Ok(json!({
-        "objectives": out.objectives,
-        "feasible": out.constraints.iter().all(|&g| g <= 0.0),
-        "ratios": {
-            "angle": ratio(0),
-            "velocity": ratio(1),
-            "acceleration": ratio(2),
-            "torque": ratio(3),
-        },
-    }))
+    if let Err(e) = selected.evaluator.evaluate(xs, &mut out) {
+        let text = e.to_string();
+        return (0..rows)
+            .map(|_| Err(Error::invalid("evaluation", text.clone())))
+            .collect();
+    }
+    let c = out.constraints.len() / rows.max(1);
+    (0..rows)
+        .map(|r| {
+            let objectives = &out.objectives[r * 3..(r + 1) * 3];
+            let g = &out.constraints[r * c..(r + 1) * c];
+            jsonl::finite_result("objectives", objectives)?;
+            jsonl::finite_result("constraints", g)?;
+            let ratio =
+                |k: usize| -> Vec<f64> { g[k * n..(k + 1) * n].iter().map(|g| g + 1.0).collect() };
+            Ok(json!({
+                "objectives": objectives,
+                "feasible": g.iter().all(|&g| g <= 0.0),
+                "ratios": {
+                    "angle": ratio(0),
+                    "velocity": ratio(1),
+                    "acceleration": ratio(2),
+                    "torque": ratio(3),
+                },
+            }))
+        })
+        .collect()
+}
+
+/// Standard input for the JSON Lines loop (read on its own thread).
+fn stdin() -> std::io::BufReader<std::io::Stdin> {
+    std::io::BufReader::new(std::io::stdin())
 }
 
 /// Answers with the CPU's details.
 fn run_cpu(args: &EvalArgs, scenario: &Scenario, problem: &TrajectoryProblem) -> ExitCode {
     match (&args.times, &args.dt) {
-        (None, None) => jsonl::run(
-            std::io::stdin().lock(),
-            std::io::stdout().lock(),
-            |req: EvalRequest| answer(problem, req),
-        ),
+        (None, None) => jsonl::run_batched(stdin(), std::io::stdout().lock(), |batch| {
+            batch
+                .into_par_iter()
+                .map_init(
+                    || problem.workspace(),
+                    |ws, request| {
+                        request
+                            .and_then(|req| evaluate(problem, ws, &req))
+                            .map(|d| to_json(&d))
+                    },
+                )
+                .collect()
+        }),
         (times, dt) => {
             let req = EvalRequest {
                 times: times.clone(),
                 dt: dt.clone(),
                 via: None,
             };
-            let result = evaluate(problem, &req).map(|d| {
+            let result = evaluate(problem, &mut problem.workspace(), &req).map(|d| {
                 if args.table {
                     table(scenario, problem, &d)
                 } else {
@@ -223,34 +288,38 @@ fn prepare(args: &EvalArgs) -> Result<(Scenario, TrajectoryProblem)> {
     Ok((scenario, problem))
 }
 
-fn evaluate(problem: &TrajectoryProblem, req: &EvalRequest) -> Result<TrajectoryDetails> {
+/// A request in detail on the CPU. `ws` is a workspace of `problem`, used for requests on its
+/// via points (a request with its own `via` gets a problem and a workspace of its own).
+fn evaluate(
+    problem: &TrajectoryProblem,
+    ws: &mut TrajectoryWorkspace,
+    req: &EvalRequest,
+) -> Result<TrajectoryDetails> {
     let replaced;
-    let problem = match &req.via {
+    let mut own_ws;
+    let (problem, ws) = match &req.via {
         Some(via) => {
             replaced = problem.with_via(via.clone())?;
-            &replaced
+            own_ws = replaced.workspace();
+            (&replaced, &mut own_ws)
         }
-        None => problem,
+        None => (problem, ws),
     };
     let m = problem.n_intervals();
     match (&req.times, &req.dt) {
         (Some(times), None) => {
             jsonl::finite_vec("times", times, m + 1)?;
-            problem.evaluate_times(times)
+            problem.evaluate_times_in(ws, times)
         }
         (None, Some(dt)) => {
             jsonl::finite_vec("dt", dt, m)?;
-            problem.evaluate_details(dt)
+            problem.evaluate_times_in(ws, &problem.times_from_dt(dt)?)
         }
         _ => Err(Error::invalid(
             "request",
             "give exactly one of \"times\" and \"dt\"",
         )),
     }
-}
-
-fn answer(problem: &TrajectoryProblem, req: EvalRequest) -> Result<Value> {
-    evaluate(problem, &req).map(|d| to_json(&d))
 }
 
 fn to_json(d: &TrajectoryDetails) -> Value {

@@ -27,7 +27,7 @@ use clap::Args;
 
 use super::fail;
 use super::front_files::{self, Outcome};
-use super::plan_checks::{check_memory, check_picture_options, check_sizes, parse_gib};
+use super::plan_checks::{check_memory, check_picture_options, parse_gib};
 use super::progress::{Progress, RunLog};
 use crate::error::{Error, Result};
 use crate::eval::{
@@ -254,7 +254,7 @@ fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<MopsoConfig> {
         c.archive = a;
     }
     c.validate()?;
-    check_sizes(&c)?;
+    crate::maxima::check_optimizer(&c, "")?;
     Ok(c)
 }
 

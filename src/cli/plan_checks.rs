@@ -1,40 +1,17 @@
-//! What `trajswarm plan` checks before it computes anything: sizes within their documented
-//! maxima, an estimate of the memory the run needs against the machine's memory (or
+//! What `trajswarm plan` checks before it computes anything besides the sizes of
+//! [`crate::maxima`]: an estimate of the memory the run needs against the machine's memory (or
 //! `--max-memory`), and options that would silently have no effect.
 
 use crate::error::{Error, Result};
 use crate::eval::Dims;
 use crate::mopso::MopsoConfig;
 
-/// Most particles of a run.
-pub const MAX_POPULATION: usize = 100_000_000;
-/// Most iterations of a run.
-pub const MAX_ITERATIONS: usize = 100_000_000;
-/// Largest archive cap.
-pub const MAX_ARCHIVE: usize = 1_000_000;
 /// Share of the machine's memory a run may plan to use unless `--max-memory` says otherwise.
 pub const DEFAULT_MEMORY_SHARE: f64 = 0.75;
 /// The limit when the machine's memory cannot be read \[GiB\].
 const FALLBACK_LIMIT_GIB: f64 = 16.0;
 
 const GIB: f64 = 1024.0 * 1024.0 * 1024.0;
-
-/// Checks the run's sizes against [`MAX_POPULATION`], [`MAX_ITERATIONS`] and [`MAX_ARCHIVE`].
-pub fn check_sizes(config: &MopsoConfig) -> Result<()> {
-    for (name, value, max) in [
-        ("population", config.population, MAX_POPULATION),
-        ("iterations", config.iterations, MAX_ITERATIONS),
-        ("archive", config.archive, MAX_ARCHIVE),
-    ] {
-        if value > max {
-            return Err(Error::invalid(
-                name,
-                format!("{value} is above the maximum of {max}"),
-            ));
-        }
-    }
-    Ok(())
-}
 
 /// An estimate of the bytes a run of `config` on a problem of `dims` holds at once: per
 /// particle its position, velocity and personal best (`3 n_vars`), the personal best's and the
@@ -162,8 +139,6 @@ mod tests {
             population: 1_000_000_000,
             ..MopsoConfig::default()
         };
-        let e = check_sizes(&config).unwrap_err().to_string();
-        assert!(e.contains("population") && e.contains("maximum"), "{e}");
         // 1e9 × (8 × (20 + 108) + 128) B for the swarm alone: about 1 TB.
         let need = memory_estimate(&config, DIMS);
         assert!(need > 1.0e12 && need < 2.0e12, "{need}");

@@ -48,7 +48,7 @@ where
     };
     let mut answer = answer;
     jsonl::run(
-        std::io::stdin().lock(),
+        std::io::BufReader::new(std::io::stdin()),
         std::io::stdout().lock(),
         |req: T| answer(&model, req),
     )
@@ -121,6 +121,7 @@ pub fn rne_tool(args: &RobotArgs) -> ExitCode {
         let ws = ws.get_or_insert_with(|| RneWorkspace::new(model));
         tau.resize(n, 0.0);
         rne(model, ws, &req.q, &req.qd, &req.qdd, &mut tau);
+        jsonl::finite_result("tau", &tau)?;
         Ok(json!({ "tau": tau }))
     })
 }

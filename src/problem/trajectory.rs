@@ -17,6 +17,7 @@
 //! ratios against [`TrajectoryProblem::limits`].
 
 use crate::error::{Error, Result};
+use crate::maxima::{MAX_DT, MAX_TORQUE_SAMPLES, MAX_VIA_ANGLE, MAX_VIA_POINTS, MIN_DT, check_max};
 use crate::problem::Problem;
 use crate::robot::{JointLimits, RneWorkspace, RobotModel, rne};
 use crate::trajectory::constraints::kinematic_maxima_with;
@@ -99,23 +100,33 @@ impl TrajectoryBuilder {
                 format!("at least 2 via points are needed, got {}", self.via.len()),
             ));
         }
+        check_max("via", self.via.len(), MAX_VIA_POINTS)?;
         let m = self.via.len() - 1;
         let mut via = Vec::with_capacity((m + 1) * n);
         for (i, row) in self.via.iter().enumerate() {
             check_finite(&format!("via[{i}]"), row, n)?;
+            if let Some(j) = row.iter().position(|q| q.abs() > MAX_VIA_ANGLE) {
+                return Err(Error::invalid(
+                    format!("via[{i}][{j}]"),
+                    format!(
+                        "{:?} rad is beyond the maximum of ±{MAX_VIA_ANGLE:?} rad",
+                        row[j]
+                    ),
+                ));
+            }
             via.extend_from_slice(row);
         }
         let (lo, hi) = self.dt_bounds;
-        if !(lo.is_finite() && lo > 0.0) {
+        if !(lo.is_finite() && lo >= MIN_DT) {
             return Err(Error::invalid(
                 "dt_min",
-                format!("must be a positive finite time [s], got {lo}"),
+                format!("must be a finite time >= {MIN_DT:?} s, got {lo:?}"),
             ));
         }
-        if !(hi.is_finite() && hi >= lo) {
+        if !(hi.is_finite() && hi >= lo && hi <= MAX_DT) {
             return Err(Error::invalid(
                 "dt_max",
-                format!("must be finite and >= dt_min = {lo} [s], got {hi}"),
+                format!("must be finite, >= dt_min = {lo:?} s and <= {MAX_DT:?} s, got {hi:?}"),
             ));
         }
         let limits = self.limits.unwrap_or_else(|| self.robot.limits.clone());
@@ -144,6 +155,8 @@ impl TrajectoryBuilder {
         if self.torque_samples == 0 {
             return Err(Error::invalid("torque_samples", "must be at least 1"));
         }
+        check_max("torque_samples", self.torque_samples, MAX_TORQUE_SAMPLES)?;
+        fits_at_the_bounds(&via, n, m, lo, hi, &boundary)?;
         Ok(TrajectoryProblem {
             robot: self.robot,
             n,
@@ -158,6 +171,61 @@ impl TrajectoryBuilder {
             sampling: TorqueSampling::from_total(self.torque_samples, m),
         })
     }
+}
+
+/// Checks that the spline through `via` (`(m + 1) × n`) can be fitted, with finite
+/// coefficients, when every interval is at its lower bound, at its upper bound, and when they
+/// alternate between the two (the worst-scaled collocation matrix the bounds allow). The error
+/// names `dt_min` (or `dt_max`) and the intervals tried.
+fn fits_at_the_bounds(
+    via: &[f64],
+    n: usize,
+    m: usize,
+    lo: f64,
+    hi: f64,
+    boundary: &BoundaryConditions,
+) -> Result<()> {
+    // (field to blame, interval j is `lo` when j % 2 is in the set, else `hi`)
+    let patterns = [
+        ("dt_min", [true, true]),
+        ("dt_max", [false, false]),
+        ("dt_min", [true, false]),
+    ];
+    let mut spline = QuinticBSpline::with_joints(n);
+    let mut times = Vec::with_capacity(m + 1);
+    for (field, low) in patterns {
+        let dt: Vec<f64> = (0..m).map(|j| if low[j % 2] { lo } else { hi }).collect();
+        fill_times(&dt, &mut times);
+        let fitted = spline.refit(&times, via, boundary);
+        let finite = fitted.is_ok()
+            && spline.control_points().iter().all(|c| c.is_finite())
+            && (0..m).all(|span| {
+                (0..n).all(|j| {
+                    spline
+                        .span_coefficients(span, j)
+                        .iter()
+                        .all(|c| c.is_finite())
+                })
+            });
+        if !finite {
+            let why = match fitted {
+                Err(e) => e.to_string(),
+                Ok(()) => "its coefficients are not finite".into(),
+            };
+            return Err(Error::invalid(
+                field,
+                format!(
+                    "with intervals of {} s ({lo:?} to {hi:?} s) the spline through the via \
+                     points cannot be fitted ({why}): widen the bounds",
+                    dt.iter()
+                        .map(|d| format!("{d:?}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Per-thread scratch for [`TrajectoryProblem`]: everything an evaluation writes, so that
@@ -290,6 +358,16 @@ impl TrajectoryProblem {
     /// As [`TrajectoryProblem::evaluate_details`] for via times `times` (`m + 1`, strictly
     /// increasing; `t_0` need not be 0).
     pub fn evaluate_times(&self, times: &[f64]) -> Result<TrajectoryDetails> {
+        self.evaluate_times_in(&mut self.workspace(), times)
+    }
+
+    /// As [`TrajectoryProblem::evaluate_times`] with a reusable workspace (from
+    /// [`Problem::workspace`] of this problem), for evaluating many trajectories in detail.
+    pub fn evaluate_times_in(
+        &self,
+        ws: &mut TrajectoryWorkspace,
+        times: &[f64],
+    ) -> Result<TrajectoryDetails> {
         if times.len() != self.m + 1 {
             return Err(Error::invalid(
                 "times",
@@ -300,9 +378,8 @@ impl TrajectoryProblem {
                 ),
             ));
         }
-        let mut ws = self.workspace();
         ws.spline.refit(times, &self.via, &self.boundary)?;
-        self.evaluate_fitted(&mut ws);
+        self.evaluate_fitted(ws);
         let mut ratios: [Vec<f64>; 4] = Default::default();
         let maxima = [
             &ws.kinematic.angle,
@@ -317,13 +394,14 @@ impl TrajectoryProblem {
                 .collect();
             constraints.extend(ratios[c].iter().map(|r| r - 1.0));
         }
+        check_finite_result(&ws.objectives.as_array(), &ratios)?;
         let violations: Vec<f64> = constraints.iter().map(|g| g.max(0.0)).collect();
         Ok(TrajectoryDetails {
             times: times.to_vec(),
             feasible: constraints.iter().all(|&g| g <= 0.0),
-            objectives: ws.objectives,
-            kinematic: ws.kinematic,
-            torque: ws.torque,
+            objectives: ws.objectives.clone(),
+            kinematic: ws.kinematic.clone(),
+            torque: ws.torque.clone(),
             ratios,
             constraints,
             violations,
@@ -348,6 +426,47 @@ impl TrajectoryProblem {
             |q, qd, qdd, tau| rne(robot, rne_ws, q, qd, qdd, tau),
             &mut ws.torque,
         );
+    }
+}
+
+/// An evaluation whose objectives or ratios are not finite (an overflow: via points, boundary
+/// conditions or a robot too large for float64, or times too close together) is an error that
+/// names what overflowed; no non-finite number is ever reported as a result.
+fn check_finite_result(objectives: &[f64; 3], ratios: &[Vec<f64>; 4]) -> Result<()> {
+    let mut bad: Vec<String> = ["S1", "S2", "S3"]
+        .iter()
+        .zip(objectives)
+        .filter(|(_, v)| !v.is_finite())
+        .map(|(name, v)| format!("{name} = {v}"))
+        .collect();
+    for (cat, r) in CATEGORIES.iter().zip(ratios) {
+        if let Some(j) = r.iter().position(|v| !v.is_finite()) {
+            bad.push(format!("{cat} ratio of joint {} = {}", j + 1, r[j]));
+        }
+    }
+    if bad.is_empty() {
+        return Ok(());
+    }
+    Err(Error::invalid(
+        "trajectory",
+        format!(
+            "{} not finite (float64 overflow): the via points, boundary conditions, robot or \
+             times are out of range",
+            bad.join(", ")
+        ),
+    ))
+}
+
+/// Replaces a result with a non-finite objective or constraint by `+inf` everywhere (an
+/// infeasible trajectory that everything dominates), as for invalid intervals.
+fn poison_non_finite(objectives: &mut [f64], constraints: &mut [f64]) {
+    if !objectives
+        .iter()
+        .chain(constraints.iter())
+        .all(|v| v.is_finite())
+    {
+        objectives.fill(f64::INFINITY);
+        constraints.fill(f64::INFINITY);
     }
 }
 
@@ -413,7 +532,7 @@ impl Problem for TrajectoryProblem {
 
     /// Evaluates the intervals `x` (length `m`, \[s\]). Intervals that are not positive and
     /// finite cannot be a trajectory: all objectives and constraints are then `+inf`
-    /// (infeasible, dominated by everything).
+    /// (infeasible, dominated by everything), and so they are when any of them overflows.
     fn evaluate(
         &self,
         x: &[f64],
@@ -436,6 +555,7 @@ impl Problem for TrajectoryProblem {
         self.evaluate_fitted(ws);
         objectives.copy_from_slice(&ws.objectives.as_array());
         self.write_constraints(&ws.kinematic, &ws.torque, constraints);
+        poison_non_finite(objectives, constraints);
     }
 
     /// The batched path: groups of [`LANES`] trajectories share the structure-of-arrays torque
@@ -496,6 +616,7 @@ impl Problem for TrajectoryProblem {
                 kinematic_maxima_with(spline, bounds, &mut ws.kinematic);
                 obj.copy_from_slice(&ws.objectives.as_array());
                 self.write_constraints(&ws.kinematic, &b.torque[lane], con);
+                poison_non_finite(obj, con);
             }
         }
     }
@@ -582,6 +703,45 @@ mod tests {
         let d = p.evaluate_details(&[1.0, 2.0]).unwrap();
         assert_eq!(o, d.objectives.as_array());
         assert_eq!(c.to_vec(), d.constraints);
+    }
+
+    /// An overflow (here a link of 1e308 kg, whose weight is not a float64) is an error naming
+    /// what overflowed in the details, and `+inf` everywhere (infeasible) for the optimiser, on
+    /// the scalar and the lane path alike.
+    #[test]
+    fn overflowing_results_are_errors_or_infinite() {
+        let mut robot = RobotModel::puma560();
+        robot.links[1].mass = 1e308;
+        let p = TrajectoryProblem::builder(robot, paper_via())
+            .build()
+            .unwrap();
+        let e = p.evaluate_details(&[1.0, 2.0]).unwrap_err().to_string();
+        assert!(
+            e.contains("torque ratio of joint") && e.contains("not finite"),
+            "{e}"
+        );
+        let mut ws = p.workspace();
+        let (mut o, mut c) = ([0.0; 3], [0.0; 24]);
+        p.evaluate(&[1.0, 2.0], &mut ws, &mut o, &mut c);
+        assert!(o.iter().chain(&c).all(|v| *v == f64::INFINITY));
+        let (mut ob, mut cb) = (vec![0.0; 9], vec![0.0; 72]);
+        p.evaluate_batch(&[1.0, 2.0, 1.5, 1.5, 3.0, 3.0], &mut ws, &mut ob, &mut cb);
+        assert!(ob.iter().chain(&cb).all(|v| *v == f64::INFINITY));
+        // Bounds whose collocation cannot be fitted are refused when the problem is built.
+        let far = vec![vec![1e6; 6], vec![-1e6; 6], vec![1e6; 6]];
+        let b = TrajectoryProblem::builder(RobotModel::puma560(), far);
+        assert!(b.clone().dt_bounds(1e-6, 1e-6).build().is_ok());
+        let e = TrajectoryProblem::builder(RobotModel::puma560(), paper_via())
+            .dt_bounds(1e-7, 1.0)
+            .build()
+            .unwrap_err();
+        assert!(e.to_string().contains("dt_min"), "{e}");
+        let mut v = paper_via();
+        v[1][2] = 2e6;
+        let e = TrajectoryProblem::builder(RobotModel::puma560(), v)
+            .build()
+            .unwrap_err();
+        assert!(e.to_string().contains("via[1][2]"), "{e}");
     }
 
     /// The batched (lane) path agrees with the scalar one row by row, gives +inf for invalid

@@ -154,7 +154,11 @@ impl RobotModel {
     /// Reads a robot from a TOML file (format: [`RobotModel::from_toml_str`]).
     pub fn from_toml_file(path: impl AsRef<Path>) -> Result<RobotModel> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+            what: "robot file",
+            path: path.to_path_buf(),
+            source,
+        })?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -168,6 +172,7 @@ impl RobotModel {
         if n == 0 {
             return Err(Error::invalid("links", "at least one link is needed"));
         }
+        crate::maxima::check_max("links", n, crate::maxima::MAX_JOINTS)?;
         finite("gravity", &self.gravity)?;
         for (i, l) in self.links.iter().enumerate() {
             let f = |name: &str| format!("links[{i}].{name}");
