@@ -81,7 +81,7 @@ fn mutate(text: &str, u: &mut Unstructured) -> String {
         let i = u.choose_index(lines.len()).unwrap_or(0);
         match u.int_in_range(0..=6).unwrap_or(0) {
             // Replace one number (or value) of a line by a nasty one.
-            0 | 1 | 2 => {
+            0..=2 => {
                 let line = &lines[i];
                 let spans: Vec<(usize, usize)> = number_spans(line);
                 if let Ok(k) = u.choose_index(spans.len().max(1)) {
