@@ -534,3 +534,59 @@ fn overflowing_lines_get_errors_not_nulls() {
         assert!(lines[3].contains("\"feasible\":true"), "{backend}: {out}");
     }
 }
+
+/// Row "front.json row: objectives from the backend but `feasible` from an f64
+/// re-evaluation": front.json, front.csv and the summary show one float64 evaluation per row;
+/// on the GPU the reference check is recorded (and counts its disagreements).
+#[test]
+fn reported_rows_come_from_one_evaluation() {
+    for backend in ["cpu", "gpu"] {
+        let dir = temp_dir(&format!("rows-{backend}"));
+        let mut a = small_plan(&dir, "5", &["--no-plots"]);
+        let at = a.iter().position(|s| s == "cpu").unwrap();
+        a[at] = backend.into();
+        let (ok, stdout, stderr) = run(&args(&a), "");
+        if !ok && backend == "gpu" && stderr.contains("GPU backend:") {
+            continue; // no adapter on this machine
+        }
+        assert!(ok, "{backend}: {stderr}");
+        let front: Value =
+            serde_json::from_slice(&std::fs::read(dir.join("front.json")).unwrap()).unwrap();
+        let check = &front["reference_check"];
+        assert_eq!(check["reported_from"], "cpu (f64)", "{front}");
+        assert!(check["feasibility_disagreements"].as_u64().is_some());
+        if backend == "cpu" {
+            assert_eq!(check["max_objective_rel_diff"], 0.0, "{check}");
+        } else {
+            assert!(
+                check["max_objective_rel_diff"].as_f64().unwrap() > 0.0,
+                "{check}"
+            );
+        }
+        let csv = std::fs::read_to_string(dir.join("front.csv")).unwrap();
+        let entries = front["front"].as_array().unwrap();
+        let rows: Vec<&str> = csv.lines().skip(1).collect();
+        assert_eq!(rows.len(), entries.len());
+        let mut feasible = 0;
+        for (row, e) in rows.iter().zip(entries) {
+            let cells: Vec<&str> = row.split(',').collect();
+            for k in 0..3 {
+                // (serde_json reads floats to within an ulp unless float_roundtrip is on)
+                let v: f64 = cells[1 + k].parse().unwrap();
+                let j = e["objectives"][k].as_f64().unwrap();
+                assert!((v - j).abs() <= 4e-16 * j.abs(), "{backend}: {row} vs {j}");
+            }
+            assert_eq!(cells[4], e["feasible"].as_bool().unwrap().to_string());
+            feasible += usize::from(e["feasible"] == Value::Bool(true));
+            let torque: Vec<f64> = serde_json::from_value(e["ratios"]["torque"].clone()).unwrap();
+            let ok = torque.iter().all(|r| *r <= 1.0);
+            assert!(!(e["feasible"] == Value::Bool(true)) || ok, "{e}");
+        }
+        assert_eq!(front["feasible_count"], feasible);
+        assert!(
+            stdout.contains(&format!("{feasible} feasible")),
+            "{backend}: summary: {stdout}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
