@@ -11,28 +11,25 @@
 //! prints it as a readable table.
 //!
 //! The backend is chosen by [`crate::eval::select_backend`] (its reason goes to stderr). Lines
-//! are answered in batches of up to [`jsonl::BATCH`] ([`jsonl::run_batched`]). The CPU answers
-//! from [`TrajectoryProblem::evaluate_details`], the lines of a batch in parallel; the GPU
-//! evaluates the lines of a batch that use the scenario's via points as one swarm (float32) and
-//! answers the same fields from its objectives and constraint values. A result that is not
-//! finite (an overflow) is an error for its line on either backend. `--table` needs the CPU's details (times of the maxima): with `--backend auto` it
+//! are answered in batches of up to [`jsonl::BATCH`] ([`jsonl::run_batched`]): the lines of a
+//! batch that use the scenario's via points are evaluated as one swarm by the batch evaluator
+//! (the CPU's float64 lanes, or the GPU's float32), whose objectives and constraint values give
+//! the answer (ratio = g + 1). One trajectory on the command line (`--times`, `--dt`) is
+//! answered on the CPU from [`TrajectoryProblem::evaluate_details`]. A result that is not finite
+//! (an overflow) is an error for its line on either backend. `--table` needs the CPU's details (times of the maxima): with `--backend auto` it
 //! uses the CPU, with `--backend gpu` it is an error.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use rayon::prelude::*;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
 use super::{fail, jsonl};
 use crate::error::{Error, Result};
 use crate::eval::{BackendKind, Evaluations, Selected, select_backend};
-use crate::problem::Problem;
-use crate::problem::trajectory::{
-    CATEGORIES, TrajectoryDetails, TrajectoryProblem, TrajectoryWorkspace,
-};
+use crate::problem::trajectory::{CATEGORIES, TrajectoryDetails, TrajectoryProblem};
 use crate::scenario::Scenario;
 
 /// Arguments of `trajswarm eval`.
@@ -79,7 +76,7 @@ pub fn run(args: &EvalArgs) -> ExitCode {
             };
             match select_backend(kind, &problem) {
                 Err(e) => fail(&e),
-                Ok(selected) if !selected.on_gpu => {
+                Ok(selected) if !selected.on_gpu && (args.times.is_some() || args.dt.is_some()) => {
                     eprintln!("trajswarm: {}", selected.reason);
                     drop(selected);
                     run_cpu(args, &scenario, &problem)
@@ -93,18 +90,20 @@ pub fn run(args: &EvalArgs) -> ExitCode {
     }
 }
 
-/// Answers with the batch evaluator (the GPU): the lines of a batch on the scenario's via
-/// points are one swarm; a line with its own `via` is a swarm of one on its own problem.
+/// Answers with the batch evaluator (the CPU's or the GPU's, as for `plan`): the lines of a
+/// batch on the scenario's via points are one swarm; a line with its own `via` is a swarm of
+/// one on its own problem.
 fn run_batch(
     args: &EvalArgs,
     kind: BackendKind,
     problem: &TrajectoryProblem,
     selected: &mut Selected<'_>,
 ) -> ExitCode {
+    let gpu = selected.on_gpu;
     // A line with its own via points: a swarm of one on its own problem.
     let with_via = |req: &EvalRequest, via: &[Vec<f64>]| -> Result<Value> {
-        let dt = request_dt(problem, req)?;
         let replaced = problem.with_via(via.to_vec())?;
+        let dt = request_dt(&replaced, req, gpu)?;
         let mut other = select_backend(kind, &replaced)?;
         batch_answers(&replaced, &mut other, &dt).remove(0)
     };
@@ -114,7 +113,7 @@ fn run_batch(
             let (mut xs, mut rows) = (Vec::new(), Vec::new());
             for request in batch {
                 let reply = request.and_then(|req: EvalRequest| match &req.via {
-                    None => request_dt(problem, &req).map(|dt| {
+                    None => request_dt(problem, &req, gpu).map(|dt| {
                         xs.extend(dt);
                         rows.push(replies.len());
                         None
@@ -136,7 +135,7 @@ fn run_batch(
                 dt: dt.clone(),
                 via: None,
             };
-            let reply = request_dt(problem, &req)
+            let reply = request_dt(problem, &req, gpu)
                 .and_then(|dt| batch_answers(problem, selected, &dt).remove(0));
             match reply {
                 Ok(v) => {
@@ -150,12 +149,22 @@ fn run_batch(
 }
 
 /// The time intervals of a request for the batch evaluator: checked like the CPU path does,
-/// and within the float32 range of the GPU.
-fn request_dt(problem: &TrajectoryProblem, req: &EvalRequest) -> Result<Vec<f64>> {
+/// and for the `gpu` within the float32 range.
+fn request_dt(problem: &TrajectoryProblem, req: &EvalRequest, gpu: bool) -> Result<Vec<f64>> {
     let m = problem.n_intervals();
     match (&req.times, &req.dt) {
         (Some(times), None) => {
             jsonl::finite_vec("times", times, m + 1)?;
+            if let Some(k) = (1..times.len()).find(|&k| times[k] <= times[k - 1]) {
+                return Err(Error::invalid(
+                    format!("times[{k}]"),
+                    format!(
+                        "via times must increase, got {:?} after {:?}",
+                        times[k],
+                        times[k - 1]
+                    ),
+                ));
+            }
             let dt: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
             problem.times_from_dt(&dt)?;
             Ok(dt)
@@ -172,7 +181,7 @@ fn request_dt(problem: &TrajectoryProblem, req: &EvalRequest) -> Result<Vec<f64>
     }
     .and_then(|dt| {
         // The batch evaluator is the GPU's (float32): a wider interval would fail the batch.
-        match dt.iter().position(|d| *d > f64::from(f32::MAX)) {
+        match dt.iter().position(|d| gpu && *d > f64::from(f32::MAX)) {
             Some(j) => Err(Error::invalid(
                 format!("dt[{j}]"),
                 format!(
@@ -230,43 +239,26 @@ fn stdin() -> std::io::BufReader<std::io::Stdin> {
     std::io::BufReader::new(std::io::stdin())
 }
 
-/// Answers with the CPU's details.
+/// Answers one trajectory of the command line with the CPU's details.
 fn run_cpu(args: &EvalArgs, scenario: &Scenario, problem: &TrajectoryProblem) -> ExitCode {
-    match (&args.times, &args.dt) {
-        (None, None) => jsonl::run_batched(stdin(), std::io::stdout().lock(), |batch| {
-            batch
-                .into_par_iter()
-                .map_init(
-                    || problem.workspace(),
-                    |ws, request| {
-                        request
-                            .and_then(|req| evaluate(problem, ws, &req))
-                            .map(|d| to_json(&d))
-                    },
-                )
-                .collect()
-        }),
-        (times, dt) => {
-            let req = EvalRequest {
-                times: times.clone(),
-                dt: dt.clone(),
-                via: None,
-            };
-            let result = evaluate(problem, &mut problem.workspace(), &req).map(|d| {
-                if args.table {
-                    table(scenario, problem, &d)
-                } else {
-                    to_json(&d).to_string()
-                }
-            });
-            match result {
-                Ok(text) => {
-                    println!("{text}");
-                    ExitCode::SUCCESS
-                }
-                Err(e) => fail(&e),
-            }
+    let req = EvalRequest {
+        times: args.times.clone(),
+        dt: args.dt.clone(),
+        via: None,
+    };
+    let result = evaluate(problem, &req).map(|d| {
+        if args.table {
+            table(scenario, problem, &d)
+        } else {
+            to_json(&d).to_string()
         }
+    });
+    match result {
+        Ok(text) => {
+            println!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(&e),
     }
 }
 
@@ -288,32 +280,17 @@ fn prepare(args: &EvalArgs) -> Result<(Scenario, TrajectoryProblem)> {
     Ok((scenario, problem))
 }
 
-/// A request in detail on the CPU. `ws` is a workspace of `problem`, used for requests on its
-/// via points (a request with its own `via` gets a problem and a workspace of its own).
-fn evaluate(
-    problem: &TrajectoryProblem,
-    ws: &mut TrajectoryWorkspace,
-    req: &EvalRequest,
-) -> Result<TrajectoryDetails> {
-    let replaced;
-    let mut own_ws;
-    let (problem, ws) = match &req.via {
-        Some(via) => {
-            replaced = problem.with_via(via.clone())?;
-            own_ws = replaced.workspace();
-            (&replaced, &mut own_ws)
-        }
-        None => (problem, ws),
-    };
+/// A request in detail on the CPU.
+fn evaluate(problem: &TrajectoryProblem, req: &EvalRequest) -> Result<TrajectoryDetails> {
     let m = problem.n_intervals();
     match (&req.times, &req.dt) {
         (Some(times), None) => {
             jsonl::finite_vec("times", times, m + 1)?;
-            problem.evaluate_times_in(ws, times)
+            problem.evaluate_times(times)
         }
         (None, Some(dt)) => {
             jsonl::finite_vec("dt", dt, m)?;
-            problem.evaluate_times_in(ws, &problem.times_from_dt(dt)?)
+            problem.evaluate_details(dt)
         }
         _ => Err(Error::invalid(
             "request",
