@@ -4,9 +4,11 @@
 //! * `front.json`: `{"problem", "algorithm", "seed", "population", "iterations", "archive",
 //!   "settings": {every MopsoConfig key}, …problem-specific settings (scenario name; IGD for
 //!   benchmarks)…, "backend", "evaluations", "timing": {"optimise_s"}, "hv_reference",
-//!   "hypervolume", "front_size", "feasible_count", "front": [...]}`; a trajectory front entry is
-//!   `{"dt", "times", "objectives", "ratios": {"angle", "velocity", "acceleration", "torque"},
-//!   "feasible"}`, a benchmark entry `{"x", "objectives", "feasible"}`.
+//!   "hypervolume", "front_size", "feasible_count", "reference_check", "files", "front": [...]}`
+//!   (the typed [`crate::report::front_file::FrontFile`], which `select` and `export` read); a
+//!   trajectory front entry is `{"dt", "times", "objectives", "ratios": {"angle", "velocity",
+//!   "acceleration", "torque"}, "feasible"}`, a benchmark entry `{"x", "objectives",
+//!   "feasible"}`.
 //! * `front.csv`: `index, objectives…, feasible, violation, decision variables…`, sorted by the
 //!   first objective.
 //! * `history.csv`: `iteration, evaluations, archive_size, swarm_feasible, archive_feasible,
