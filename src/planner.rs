@@ -228,7 +228,8 @@ impl PlanConfig {
 }
 
 /// What the refinement did.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct RefineStats {
     /// Evaluations of the refinement.
     pub evaluations: usize,

@@ -10,10 +10,13 @@
 //! With `--times` or `--dt` one trajectory is taken from the command line instead; `--table`
 //! prints it as a readable table.
 //!
-//! The backend is chosen by [`crate::eval::select_backend`] (its reason goes to stderr). The
-//! CPU answers from [`TrajectoryProblem::evaluate_details`]; the GPU evaluates the trajectory as
-//! a swarm of one (float32) and answers the same fields from its objectives and constraint
-//! values. `--table` needs the CPU's details (times of the maxima): with `--backend auto` it
+//! The backend is chosen by [`crate::eval::select_backend`] (its reason goes to stderr). Lines
+//! are answered in batches of up to [`jsonl::BATCH`] ([`jsonl::run_batched`]): the lines of a
+//! batch that use the scenario's via points are evaluated as one swarm by the batch evaluator
+//! (the CPU's float64 lanes, or the GPU's float32), whose objectives and constraint values give
+//! the answer (ratio = g + 1). One trajectory on the command line (`--times`, `--dt`) is
+//! answered on the CPU from [`TrajectoryProblem::evaluate_details`]. A result that is not finite
+//! (an overflow) is an error for its line on either backend. `--table` needs the CPU's details (times of the maxima): with `--backend auto` it
 //! uses the CPU, with `--backend gpu` it is an error.
 
 use std::path::PathBuf;
@@ -73,7 +76,7 @@ pub fn run(args: &EvalArgs) -> ExitCode {
             };
             match select_backend(kind, &problem) {
                 Err(e) => fail(&e),
-                Ok(selected) if !selected.on_gpu => {
+                Ok(selected) if !selected.on_gpu && (args.times.is_some() || args.dt.is_some()) => {
                     eprintln!("trajswarm: {}", selected.reason);
                     drop(selected);
                     run_cpu(args, &scenario, &problem)
@@ -87,33 +90,54 @@ pub fn run(args: &EvalArgs) -> ExitCode {
     }
 }
 
-/// Answers with the batch evaluator (the GPU): each request is a swarm of one.
+/// Answers with the batch evaluator (the CPU's or the GPU's, as for `plan`): the lines of a
+/// batch on the scenario's via points are one swarm; a line with its own `via` is a swarm of
+/// one on its own problem.
 fn run_batch(
     args: &EvalArgs,
     kind: BackendKind,
     problem: &TrajectoryProblem,
     selected: &mut Selected<'_>,
 ) -> ExitCode {
-    let mut answer = |req: EvalRequest| -> Result<Value> {
-        let dt = request_dt(problem, &req)?;
-        match &req.via {
-            None => batch_answer(problem, selected, &dt),
-            Some(via) => {
-                let replaced = problem.with_via(via.clone())?;
-                let mut other = select_backend(kind, &replaced)?;
-                batch_answer(&replaced, &mut other, &dt)
-            }
-        }
+    let gpu = selected.on_gpu;
+    // A line with its own via points: a swarm of one on its own problem.
+    let with_via = |req: &EvalRequest, via: &[Vec<f64>]| -> Result<Value> {
+        let replaced = problem.with_via(via.to_vec())?;
+        let dt = request_dt(&replaced, req, gpu)?;
+        let mut other = select_backend(kind, &replaced)?;
+        batch_answers(&replaced, &mut other, &dt).remove(0)
     };
     match (&args.times, &args.dt) {
-        (None, None) => jsonl::run(std::io::stdin().lock(), std::io::stdout().lock(), answer),
+        (None, None) => jsonl::run_batched(stdin(), std::io::stdout().lock(), |batch| {
+            let mut replies: Vec<Option<Result<Value>>> = Vec::with_capacity(batch.len());
+            let (mut xs, mut rows) = (Vec::new(), Vec::new());
+            for request in batch {
+                let reply = request.and_then(|req: EvalRequest| match &req.via {
+                    None => request_dt(problem, &req, gpu).map(|dt| {
+                        xs.extend(dt);
+                        rows.push(replies.len());
+                        None
+                    }),
+                    Some(via) => Ok(Some(with_via(&req, via))),
+                });
+                replies.push(reply.transpose().map(|r| r.and_then(|v| v)));
+            }
+            if !rows.is_empty() {
+                for (row, reply) in rows.into_iter().zip(batch_answers(problem, selected, &xs)) {
+                    replies[row] = Some(reply);
+                }
+            }
+            replies.into_iter().flatten().collect()
+        }),
         (times, dt) => {
             let req = EvalRequest {
                 times: times.clone(),
                 dt: dt.clone(),
                 via: None,
             };
-            match answer(req) {
+            let reply = request_dt(problem, &req, gpu)
+                .and_then(|dt| batch_answers(problem, selected, &dt).remove(0));
+            match reply {
                 Ok(v) => {
                     println!("{v}");
                     ExitCode::SUCCESS
@@ -124,12 +148,23 @@ fn run_batch(
     }
 }
 
-/// The time intervals of a request (checked like the CPU path does).
-fn request_dt(problem: &TrajectoryProblem, req: &EvalRequest) -> Result<Vec<f64>> {
+/// The time intervals of a request for the batch evaluator: checked like the CPU path does,
+/// and for the `gpu` within the float32 range.
+fn request_dt(problem: &TrajectoryProblem, req: &EvalRequest, gpu: bool) -> Result<Vec<f64>> {
     let m = problem.n_intervals();
     match (&req.times, &req.dt) {
         (Some(times), None) => {
             jsonl::finite_vec("times", times, m + 1)?;
+            if let Some(k) = (1..times.len()).find(|&k| times[k] <= times[k - 1]) {
+                return Err(Error::invalid(
+                    format!("times[{k}]"),
+                    format!(
+                        "via times must increase, got {:?} after {:?}",
+                        times[k],
+                        times[k - 1]
+                    ),
+                ));
+            }
             let dt: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
             problem.times_from_dt(&dt)?;
             Ok(dt)
@@ -144,64 +179,86 @@ fn request_dt(problem: &TrajectoryProblem, req: &EvalRequest) -> Result<Vec<f64>
             "give exactly one of \"times\" and \"dt\"",
         )),
     }
+    .and_then(|dt| {
+        // The batch evaluator is the GPU's (float32): a wider interval would fail the batch.
+        match dt.iter().position(|d| gpu && *d > f64::from(f32::MAX)) {
+            Some(j) => Err(Error::invalid(
+                format!("dt[{j}]"),
+                format!(
+                    "{:?} s is beyond the float32 range of the GPU backend",
+                    dt[j]
+                ),
+            )),
+            None => Ok(dt),
+        }
+    })
 }
 
-/// One trajectory through the batch evaluator, answered in the CPU path's JSON shape.
-fn batch_answer(
+/// The trajectories with intervals `xs` (`rows × m`, each checked by [`request_dt`]) through
+/// the batch evaluator as one swarm, answered in the CPU path's JSON shape, one result per row.
+/// A row whose values are not all finite is an error.
+fn batch_answers(
     problem: &TrajectoryProblem,
     selected: &mut Selected<'_>,
-    dt: &[f64],
-) -> Result<Value> {
+    xs: &[f64],
+) -> Vec<Result<Value>> {
+    let (m, n) = (problem.n_intervals(), problem.n_joints());
+    let rows = xs.len() / m;
     let mut out = Evaluations::default();
-    selected.evaluator.evaluate(dt, &mut out)?;
-    let n = problem.n_joints();
-    let ratio = |c: usize| -> Vec<f64> {
-        out.constraints[c * n..(c + 1) * n]
-            .iter()
-            .map(|g| g + 1.0)
-            .collect()
-    };
-    Ok(json!({
-        "objectives": out.objectives,
-        "feasible": out.constraints.iter().all(|&g| g <= 0.0),
-        "ratios": {
-            "angle": ratio(0),
-            "velocity": ratio(1),
-            "acceleration": ratio(2),
-            "torque": ratio(3),
-        },
-    }))
+    if let Err(e) = selected.evaluator.evaluate(xs, &mut out) {
+        let text = e.to_string();
+        return (0..rows)
+            .map(|_| Err(Error::invalid("evaluation", text.clone())))
+            .collect();
+    }
+    let c = out.constraints.len() / rows.max(1);
+    (0..rows)
+        .map(|r| {
+            let objectives = &out.objectives[r * 3..(r + 1) * 3];
+            let g = &out.constraints[r * c..(r + 1) * c];
+            jsonl::finite_result("objectives", objectives)?;
+            jsonl::finite_result("constraints", g)?;
+            let ratio =
+                |k: usize| -> Vec<f64> { g[k * n..(k + 1) * n].iter().map(|g| g + 1.0).collect() };
+            Ok(json!({
+                "objectives": objectives,
+                "feasible": g.iter().all(|&g| g <= 0.0),
+                "ratios": {
+                    "angle": ratio(0),
+                    "velocity": ratio(1),
+                    "acceleration": ratio(2),
+                    "torque": ratio(3),
+                },
+            }))
+        })
+        .collect()
 }
 
-/// Answers with the CPU's details.
+/// Standard input for the JSON Lines loop (read on its own thread).
+fn stdin() -> std::io::BufReader<std::io::Stdin> {
+    std::io::BufReader::new(std::io::stdin())
+}
+
+/// Answers one trajectory of the command line with the CPU's details.
 fn run_cpu(args: &EvalArgs, scenario: &Scenario, problem: &TrajectoryProblem) -> ExitCode {
-    match (&args.times, &args.dt) {
-        (None, None) => jsonl::run(
-            std::io::stdin().lock(),
-            std::io::stdout().lock(),
-            |req: EvalRequest| answer(problem, req),
-        ),
-        (times, dt) => {
-            let req = EvalRequest {
-                times: times.clone(),
-                dt: dt.clone(),
-                via: None,
-            };
-            let result = evaluate(problem, &req).map(|d| {
-                if args.table {
-                    table(scenario, problem, &d)
-                } else {
-                    to_json(&d).to_string()
-                }
-            });
-            match result {
-                Ok(text) => {
-                    println!("{text}");
-                    ExitCode::SUCCESS
-                }
-                Err(e) => fail(&e),
-            }
+    let req = EvalRequest {
+        times: args.times.clone(),
+        dt: args.dt.clone(),
+        via: None,
+    };
+    let result = evaluate(problem, &req).map(|d| {
+        if args.table {
+            table(scenario, problem, &d)
+        } else {
+            to_json(&d).to_string()
         }
+    });
+    match result {
+        Ok(text) => {
+            println!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(&e),
     }
 }
 
@@ -223,15 +280,8 @@ fn prepare(args: &EvalArgs) -> Result<(Scenario, TrajectoryProblem)> {
     Ok((scenario, problem))
 }
 
+/// A request in detail on the CPU.
 fn evaluate(problem: &TrajectoryProblem, req: &EvalRequest) -> Result<TrajectoryDetails> {
-    let replaced;
-    let problem = match &req.via {
-        Some(via) => {
-            replaced = problem.with_via(via.clone())?;
-            &replaced
-        }
-        None => problem,
-    };
     let m = problem.n_intervals();
     match (&req.times, &req.dt) {
         (Some(times), None) => {
@@ -247,10 +297,6 @@ fn evaluate(problem: &TrajectoryProblem, req: &EvalRequest) -> Result<Trajectory
             "give exactly one of \"times\" and \"dt\"",
         )),
     }
-}
-
-fn answer(problem: &TrajectoryProblem, req: EvalRequest) -> Result<Value> {
-    evaluate(problem, &req).map(|d| to_json(&d))
 }
 
 fn to_json(d: &TrajectoryDetails) -> Value {

@@ -4,24 +4,42 @@
 //! * `front.json`: `{"problem", "algorithm", "seed", "population", "iterations", "archive",
 //!   "settings": {every MopsoConfig key}, …problem-specific settings (scenario name; IGD for
 //!   benchmarks)…, "backend", "evaluations", "timing": {"optimise_s"}, "hv_reference",
-//!   "hypervolume", "front_size", "feasible_count", "front": [...]}`; a trajectory front entry is
-//!   `{"dt", "times", "objectives", "ratios": {"angle", "velocity", "acceleration", "torque"},
-//!   "feasible"}`, a benchmark entry `{"x", "objectives", "feasible"}`.
+//!   "hypervolume", "front_size", "feasible_count", "reference_check", "files", "front": [...]}`
+//!   (the typed [`crate::report::front_file::FrontFile`], which `select` and `export` read); a
+//!   trajectory front entry is `{"dt", "times", "objectives", "ratios": {"angle", "velocity",
+//!   "acceleration", "torque"}, "feasible"}`, a benchmark entry `{"x", "objectives",
+//!   "feasible"}`.
 //! * `front.csv`: `index, objectives…, feasible, violation, decision variables…`, sorted by the
 //!   first objective.
 //! * `history.csv`: `iteration, evaluations, archive_size, swarm_feasible, archive_feasible,
-//!   hypervolume, best_<objective>…` (iteration 0 = the initial swarm).
+//!   hypervolume, best_<objective>…` (iteration 0 = the initial swarm; refinement rounds follow
+//!   the swarm's iterations).
+//! * `archive.json` (`{"problem", "objective_names", "evaluations", "size", "archive": [{"x",
+//!   "objectives", "violation", "feasible"}…]}`) and `archive.csv` (as `front.csv`): the whole
+//!   archive the front was chosen from.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use serde_json::{Map, Value, json};
+use serde_json::{Value, json};
 
 use crate::error::{Error, Result};
 use crate::indicators::hypervolume;
 use crate::mopso::{MopsoConfig, RunResult, Solution};
+use crate::report::front_file::{FrontEntry, FrontFile, ReferenceCheck, RunSettings, Timing};
+use crate::report::output_dir::Staging;
 use crate::report::paper::counterpart;
 use crate::report::select::{Method, select};
+
+/// The names of the data files, in the order they are moved into place (`front.json` last:
+/// once it is there, the files it lists are).
+pub const DATA_FILES: [&str; 5] = [
+    "front.csv",
+    "history.csv",
+    "archive.csv",
+    "archive.json",
+    "front.json",
+];
 
 /// A finished run with everything the files and the summary need.
 pub struct Outcome {
@@ -31,12 +49,13 @@ pub struct Outcome {
     pub objective_names: Vec<String>,
     /// The configuration that ran.
     pub config: MopsoConfig,
-    /// The optimiser's result.
+    /// The optimiser's result. For a trajectory run its front's objectives, constraints and
+    /// violations are the CPU's float64 re-evaluation ([`Outcome::reference_check`] compares).
     pub result: RunResult,
     /// Wall time of the optimisation \[s\].
     pub seconds: f64,
     /// `front.json` entries, one per front member, in front order.
-    pub entries: Vec<Value>,
+    pub entries: Vec<FrontEntry>,
     /// Prefix of the decision-variable columns in `front.csv` (`"x_"`, `"dt_"`).
     pub decision_prefix: &'static str,
     /// The run's name in the summary and the pictures (e.g. `"improved, refined"`).
@@ -44,7 +63,10 @@ pub struct Outcome {
     /// Published points to set the front against in the summary, `(name, objectives)`: the
     /// paper's Table 4 points on the paper scenario, none elsewhere.
     pub reference_points: Vec<(String, Vec<f64>)>,
-    settings: Map<String, Value>,
+    /// Problem-specific settings (also shown in the summary).
+    pub settings: RunSettings,
+    /// How the optimiser's values compare with the reported re-evaluation.
+    pub reference_check: Option<ReferenceCheck>,
 }
 
 impl Outcome {
@@ -58,6 +80,7 @@ impl Outcome {
     ) -> Self {
         Self {
             label: config.algorithm.to_string(),
+            reference_points: Vec::new(),
             problem: problem.into(),
             objective_names,
             config,
@@ -65,14 +88,9 @@ impl Outcome {
             seconds,
             entries: Vec::new(),
             decision_prefix: "x_",
-            reference_points: Vec::new(),
-            settings: Map::new(),
+            settings: RunSettings::default(),
+            reference_check: None,
         }
-    }
-
-    /// Adds a top-level `front.json` field (also shown in the summary).
-    pub fn setting(&mut self, key: &str, value: Value) {
-        self.settings.insert(key.into(), value);
     }
 
     fn feasible_count(&self) -> usize {
@@ -95,36 +113,44 @@ impl Outcome {
         hypervolume(&f, &self.result.hv_reference).ok()
     }
 
-    fn json(&self) -> Value {
+    /// The `front.json` document, listing `files` as the run's files.
+    pub fn front_file(&self, files: &[String]) -> FrontFile {
         let c = &self.config;
-        let mut v = json!({
-            "problem": self.problem,
-            "algorithm": c.algorithm,
-            "seed": c.seed,
-            "population": c.population,
-            "iterations": c.iterations,
-            "archive": c.archive,
-            "settings": c,
-            "backend": self.result.backend,
-            "evaluations": self.result.evaluations,
-            "timing": { "optimise_s": self.seconds },
-            "hv_reference": self.result.hv_reference,
-            "hypervolume": self.final_hypervolume(),
-            "front_size": self.result.front.len(),
-            "feasible_count": self.feasible_count(),
-        });
-        if let Value::Object(map) = &mut v {
-            for (key, value) in &self.settings {
-                map.insert(key.clone(), value.clone());
-            }
-            map.insert("front".into(), Value::Array(self.entries.clone()));
+        FrontFile {
+            problem: self.problem.clone(),
+            algorithm: c.algorithm,
+            seed: c.seed,
+            population: c.population,
+            iterations: c.iterations,
+            archive: c.archive,
+            settings: c.clone(),
+            run: self.settings.clone(),
+            backend: self.result.backend.clone(),
+            evaluations: self.result.evaluations,
+            timing: Timing {
+                optimise_s: self.seconds,
+            },
+            hv_reference: self.result.hv_reference.clone(),
+            hypervolume: self.final_hypervolume(),
+            front_size: self.result.front.len(),
+            feasible_count: self.feasible_count(),
+            reference_check: self.reference_check.clone(),
+            selected: None,
+            files: files.to_vec(),
+            front: self.entries.clone(),
         }
-        v
+    }
+
+    /// `front.json` as text.
+    fn front_json(&self, files: &[String]) -> Result<String> {
+        serde_json::to_string_pretty(&self.front_file(files))
+            .map(|t| t + "\n")
+            .map_err(|e| Error::invalid("front.json", e.to_string()))
     }
 
     /// `archive.json`: every archive member (the front is chosen from them) with its decision
     /// vector, objectives, total violation and feasibility.
-    fn archive_json(&self) -> Value {
+    fn archive_json(&self) -> Result<String> {
         let members: Vec<Value> = self
             .result
             .archive
@@ -138,13 +164,16 @@ impl Outcome {
                 })
             })
             .collect();
-        json!({
+        let doc = json!({
             "problem": self.problem,
             "objective_names": self.objective_names,
             "evaluations": self.result.evaluations,
             "size": members.len(),
             "archive": members,
-        })
+        });
+        serde_json::to_string(&doc)
+            .map(|t| t + "\n")
+            .map_err(|e| Error::invalid("archive.json", e.to_string()))
     }
 
     fn front_csv(&self) -> String {
@@ -200,28 +229,28 @@ impl Outcome {
     }
 }
 
-/// Writes the three files into `dir` (created if needed); returns their paths. An error names
-/// the path that failed.
-pub fn write(dir: &Path, outcome: &Outcome) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let json = serde_json::to_string_pretty(&outcome.json())
-        .map_err(|e| Error::invalid("front.json", e.to_string()))?;
-    let archive = serde_json::to_string(&outcome.archive_json())
-        .map_err(|e| Error::invalid("archive.json", e.to_string()))?;
-    let files = [
-        ("front.json", json + "\n"),
-        ("front.csv", outcome.front_csv()),
-        ("history.csv", outcome.history_csv()),
-        ("archive.json", archive + "\n"),
-        ("archive.csv", outcome.members_csv(&outcome.result.archive)),
-    ];
-    let mut paths = Vec::new();
-    for (name, text) in files {
-        let path = dir.join(name);
+/// Stages the data files ([`DATA_FILES`]) and moves them into the output folder, `front.json`
+/// last, listing `files` (names) besides the data files; returns their paths.
+pub fn write(staging: &Staging, outcome: &Outcome, files: &[String]) -> Result<Vec<PathBuf>> {
+    let mut listed: Vec<String> = DATA_FILES.iter().map(|s| s.to_string()).collect();
+    listed.extend(files.iter().filter(|f| !is_data_file(f)).cloned());
+    for name in DATA_FILES {
+        let text = match name {
+            "front.csv" => outcome.front_csv(),
+            "history.csv" => outcome.history_csv(),
+            "archive.csv" => outcome.members_csv(&outcome.result.archive),
+            "archive.json" => outcome.archive_json()?,
+            _ => outcome.front_json(&listed)?,
+        };
+        let path = staging.path().join(name);
         std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
-        paths.push(path);
     }
-    Ok(paths)
+    DATA_FILES.iter().map(|name| staging.commit(name)).collect()
+}
+
+/// Whether `name` is one of the data files ([`DATA_FILES`]).
+pub fn is_data_file(name: &str) -> bool {
+    DATA_FILES.contains(&name)
 }
 
 /// Indices of up to `count` front members spread along the first objective (like the paper's
@@ -296,8 +325,10 @@ pub fn summary(outcome: &Outcome) -> String {
         c.archive,
         r.archive.len()
     );
-    for (key, value) in &outcome.settings {
-        let _ = writeln!(s, "  {key}: {value}");
+    if let Ok(serde_json::Value::Object(settings)) = serde_json::to_value(&outcome.settings) {
+        for (key, value) in &settings {
+            let _ = writeln!(s, "  {key}: {value}");
+        }
     }
     let _ = writeln!(
         s,

@@ -8,32 +8,45 @@
 //! `--no-plots` or `[output] plots = false`): `--compare` adds the other variant, `--seeds N`
 //! runs each variant on N seeds, `--report` writes REPORT.md, `--svg` SVG copies.
 //!
-//! Options given on the command line override the scenario's `[optimizer]` table. A progress
-//! bar is drawn on stderr only when it is a terminal. If the output cannot be written the
-//! summary is still printed, the error names the path, and the exit status is non-zero.
+//! Options given on the command line override the scenario's `[optimizer]` table. Progress:
+//! see [`super::progress`] (a bar on a terminal, else a line every 5 s; `--log FILE.jsonl`).
+//!
+//! Before optimising, the output folder must be creatable and writable, the sizes within their
+//! maxima and the memory estimate within the limit ([`super::plan_checks`]). The outputs are
+//! written atomically ([`crate::report::output_dir`]): the data files first (a picture that
+//! fails is a warning and loses nothing), `front.json` listing the run's files, and files of
+//! the kinds a run writes that this run did not produce are removed. If the output cannot be
+//! written the summary is still printed, the error names the path, and the exit status is
+//! non-zero.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
-use serde_json::{Map, json};
 
 use super::fail;
 use super::front_files::{self, Outcome};
+use super::plan_checks::{check_memory, check_picture_options, parse_gib};
+use super::progress::{Progress, RunLog};
 use crate::error::{Error, Result};
-use crate::eval::{BackendKind, Capped, CpuEvaluator, Evaluator, ObjectiveCaps, select_backend};
+use crate::eval::{
+    BackendKind, Capped, CpuEvaluator, Dims, Evaluator, ObjectiveCaps, select_backend,
+};
 use crate::indicators::igd;
 use crate::mopso::{MopsoConfig, RunResult, Variant};
+use crate::pareto::violation;
 use crate::planner::{self, Method, PlanConfig, Planned};
 use crate::problem::Problem;
 use crate::problem::dtlz::Dtlz2;
-use crate::problem::trajectory::{CATEGORIES, TrajectoryProblem};
+use crate::problem::trajectory::TrajectoryProblem;
 use crate::problem::zdt::{Zdt, ZdtKind};
+use crate::report::front_file::{FrontEntry, Ratios, ReferenceCheck};
+use crate::report::output_dir::{Staging, check_writable, remove_stale};
 use crate::report::paper::table4_points;
-use crate::report::run_report::{ReportOptions, ReportRun, is_paper_scenario, write_all};
+use crate::report::run_report::{
+    ReportOptions, ReportRun, Written, is_paper_scenario, is_picture_or_report, write_all,
+};
 use crate::scenario::Scenario;
 
 /// Arguments of `trajswarm plan`.
@@ -91,8 +104,15 @@ pub struct PlanArgs {
     #[arg(long, conflicts_with = "problem")]
     svg: bool,
     /// Write no pictures (overrides the scenario's `[output] plots`; a `--problem` run draws none).
-    #[arg(long, conflicts_with_all = ["report", "svg"])]
+    #[arg(long, conflicts_with_all = ["report", "svg", "compare"])]
     no_plots: bool,
+    /// Also write one JSON record per generation to this file (JSON Lines).
+    #[arg(long, value_name = "FILE.jsonl")]
+    log: Option<PathBuf>,
+    /// Refuse runs whose memory estimate is above this many GiB [default: 75 % of the
+    /// machine's memory].
+    #[arg(long, value_name = "GIB", value_parser = parse_gib)]
+    max_memory: Option<f64>,
     /// Only trajectories of total time S1 <= this \[s\] count as feasible (overrides the
     /// scenario's `[objectives] max_s1`).
     #[arg(
@@ -131,7 +151,7 @@ struct Pictures {
 
 impl Pictures {
     /// Writes the pictures (and REPORT.md) of the main run `outcome` and the extra runs.
-    fn write(&self, dir: &Path, outcome: &Outcome) -> Result<Vec<PathBuf>> {
+    fn write(&self, dir: &Path, outcome: &Outcome) -> Result<Written> {
         let runs: Vec<ReportRun> = std::iter::once(ReportRun {
             variant: &outcome.label,
             seed: outcome.config.seed,
@@ -158,12 +178,7 @@ pub fn run(args: &PlanArgs) -> ExitCode {
     match outcome {
         Err(e) => fail(&e),
         Ok((outcome, dir, pictures)) => {
-            let written = front_files::write(&dir, &outcome).and_then(|mut paths| {
-                if let Some(p) = &pictures {
-                    paths.extend(p.write(&dir, &outcome)?);
-                }
-                Ok(paths)
-            });
+            let written = save(&dir, &outcome, pictures.as_ref());
             print!("{}", front_files::summary(&outcome));
             match written {
                 Ok(paths) => {
@@ -179,6 +194,50 @@ pub fn run(args: &PlanArgs) -> ExitCode {
             }
         }
     }
+}
+
+/// Writes the run's files into `dir` atomically: the data files first, then the pictures (a
+/// picture that fails is a warning on stderr), then `front.json` again listing them all; then
+/// removes the files of the kinds a run writes that this run did not produce. Returns the
+/// paths written.
+fn save(dir: &Path, outcome: &Outcome, pictures: Option<&Pictures>) -> Result<Vec<PathBuf>> {
+    let staging = Staging::new(dir)?;
+    let mut paths = front_files::write(&staging, outcome, &[])?;
+    if let Some(p) = pictures {
+        let written = p
+            .write(staging.path(), outcome)
+            .unwrap_or_else(|e| Written {
+                paths: Vec::new(),
+                failures: vec![e],
+            });
+        for e in &written.failures {
+            eprintln!("trajswarm: warning: not written: {e}");
+        }
+        let mut names = Vec::new();
+        for path in &written.paths {
+            if let Some(name) = path.file_name().and_then(|n| n.to_str()) {
+                paths.push(staging.commit(name)?);
+                names.push(name.to_string());
+            }
+        }
+        front_files::write(&staging, outcome, &names)?;
+    }
+    let own_kind = |name: &str| front_files::is_data_file(name) || is_picture_or_report(name);
+    remove_stale(dir, own_kind, &paths)?;
+    Ok(paths)
+}
+
+/// The output folder: `--out`, else `default`; checked to be creatable and writable before
+/// anything is computed.
+fn output_folder(args: &PlanArgs, default: &Path) -> Result<PathBuf> {
+    let dir = args.out.clone().unwrap_or_else(|| default.to_path_buf());
+    check_writable(&dir)?;
+    Ok(dir)
+}
+
+/// The `--log` file, created before anything is computed.
+fn run_log(args: &PlanArgs) -> Result<Option<RunLog>> {
+    args.log.as_deref().map(RunLog::create).transpose()
 }
 
 /// The scenario's (or the default) configuration with the command-line overrides, validated.
@@ -219,43 +278,29 @@ fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<PlanConfig> {
         p.budget = None;
         p.improve_on.clear();
     }
-    p.resolved_swarm()?;
+    let swarm = p.resolved_swarm()?;
+    crate::maxima::check_optimizer(&swarm, "")?;
     Ok(p)
 }
 
-/// Runs the search with a progress bar (in evaluations) on a terminal; returns the result and
-/// its wall time \[s\].
+/// Runs the search with progress ([`Progress`], in evaluations); returns the result and its
+/// wall time \[s\].
 fn optimise(
     config: &PlanConfig,
     evaluator: &mut dyn Evaluator,
     lower: &[f64],
     upper: &[f64],
+    log: Option<&mut RunLog>,
 ) -> Result<(Planned, f64)> {
     let swarm = config.resolved_swarm()?;
     let total = match config.method {
         Method::Paper => swarm.population * (swarm.iterations + 1),
         Method::Refined => config.budget(),
     };
-    let bar = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(total as u64);
-        if let Ok(style) =
-            ProgressStyle::with_template("{elapsed:>4} [{bar:30}] {pos}/{len} evaluations {msg}")
-        {
-            b.set_style(style.progress_chars("=> "));
-        }
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let mut progress = Progress::new(&swarm, total, log);
     let started = Instant::now();
-    let result = planner::plan(config, evaluator, lower, upper, |r| {
-        bar.set_position(r.evaluations as u64);
-        let hv = r
-            .hypervolume
-            .map_or(String::new(), |h| format!(", HV {h:.5}"));
-        bar.set_message(format!("archive {}{hv}", r.archive_size));
-    });
-    bar.finish_and_clear();
+    let result = planner::plan(config, evaluator, lower, upper, |r| progress.update(r));
+    progress.finish()?;
     Ok((result?, started.elapsed().as_secs_f64()))
 }
 
@@ -266,11 +311,22 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     if config.swarm.hv_reference.is_none() {
         config.swarm.hv_reference = Some(trajectory_reference(&problem)?);
     }
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| scenario.output.dir.clone());
+    let drawing = !args.no_plots && (scenario.output.plots || args.report || args.svg);
+    let why_not = if args.no_plots {
+        "--no-plots is given"
+    } else {
+        "the scenario sets [output] plots = false (add --report or --svg)"
+    };
+    check_picture_options(args.compare, args.seeds, drawing, why_not)?;
     let caps = caps(&scenario, args)?;
+    let dims = Dims {
+        n_vars: problem.n_vars(),
+        n_objectives: problem.n_objectives(),
+        n_constraints: problem.n_constraints() + caps.caps().iter().flatten().count(),
+    };
+    check_memory(&config.resolved_swarm()?, dims, args.max_memory)?;
+    let dir = output_folder(args, &scenario.output.dir)?;
+    let mut log = run_log(args)?;
     let mut selected = select_backend(args.backend, &problem)?;
     let mut evaluator = Capped::new(selected.evaluator.as_mut(), caps.clone())?;
     let (planned, seconds) = optimise(
@@ -278,6 +334,7 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
         &mut evaluator,
         problem.lower_bounds(),
         problem.upper_bounds(),
+        log.as_mut(),
     )?;
     let mut outcome = planned_outcome(
         "trajectory",
@@ -287,22 +344,22 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
         seconds,
     );
     outcome.decision_prefix = "dt_";
-    outcome.setting("scenario", json!(scenario.name));
+    outcome.settings.scenario = Some(scenario.name.clone());
     if is_paper_scenario(&scenario) {
         outcome.reference_points = table4_points();
     }
-    outcome.setting("backend_choice", json!(selected.reason));
+    outcome.settings.backend_choice = Some(selected.reason.clone());
     if !caps.is_empty() {
-        outcome.setting("objective_caps", json!(caps.caps()));
+        outcome.settings.objective_caps = Some(caps.caps().to_vec());
     }
     fill_trajectory_entries(&mut outcome, &problem, &caps)?;
-    if args.no_plots || !(scenario.output.plots || args.report || args.svg) {
+    if !drawing {
         return Ok((outcome, dir, None));
     }
     // The other runs of the pictures and the report, each on `--seeds` seeds: the main one's
     // method and variant; with --compare also the paper's improved and traditional MOPSO (for a
     // paper run: the other variant).
-    let seeds: Vec<u64> = (0..args.seeds.max(1))
+    let seeds: Vec<u64> = (0..args.seeds)
         .map(|k| config.swarm.seed.wrapping_add(k))
         .collect();
     let main = (run_label(&config), config.swarm.seed);
@@ -328,8 +385,13 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
             let label = run_label(&cfg);
             if (label.clone(), seed) != main {
                 let lower = problem.lower_bounds();
-                let (planned, seconds) =
-                    optimise(&cfg, &mut evaluator, lower, problem.upper_bounds())?;
+                let (planned, seconds) = optimise(
+                    &cfg,
+                    &mut evaluator,
+                    lower,
+                    problem.upper_bounds(),
+                    log.as_mut(),
+                )?;
                 extra.push((label, seed, planned.result, seconds));
             }
         }
@@ -374,14 +436,10 @@ fn planned_outcome(
         seconds,
     );
     outcome.label = run_label(config);
-    outcome.setting("method", json!(config.method));
+    outcome.settings.method = Some(config.method);
     if config.method == Method::Refined {
-        let r = &planned.refine;
-        outcome.setting("budget", json!(config.budget()));
-        outcome.setting(
-            "refinement",
-            json!({"evaluations": r.evaluations, "rounds": r.rounds, "moves": r.moves, "restarts": r.restarts}),
-        );
+        outcome.settings.budget = Some(config.budget());
+        outcome.settings.refinement = Some(planned.refine);
     }
     outcome
 }
@@ -390,10 +448,31 @@ fn planned_outcome(
 /// the problem alone (so runs of any seed or variant compare): the longest possible travel time
 /// `m · dt_max`, and 1.1 times `S2` and `S3` of the fastest trajectory (every `dt = dt_min`),
 /// which bound the accelerations and jerks of a front.
+///
+/// When these are not finite the error names the inputs they come from.
 pub fn trajectory_reference(problem: &TrajectoryProblem) -> Result<Vec<f64>> {
-    let fastest = problem.evaluate_details(problem.lower_bounds())?.objectives;
+    let derived = |reason: String| {
+        Error::invalid(
+            "the default hv_reference",
+            format!(
+                "{reason}; it is derived from bounds.dt (every interval at its minimum {} s, \
+                 total at most {} s), the via points and the boundary conditions: change them \
+                 or set [optimizer] hv_reference",
+                problem.lower_bounds()[0],
+                problem.upper_bounds()[0]
+            ),
+        )
+    };
+    let fastest = problem
+        .evaluate_details(problem.lower_bounds())
+        .map_err(|e| derived(format!("the fastest trajectory cannot be evaluated ({e})")))?
+        .objectives;
     let t_max: f64 = problem.upper_bounds().iter().sum();
-    Ok(vec![t_max, 1.1 * fastest.s2, 1.1 * fastest.s3])
+    let reference = vec![t_max, 1.1 * fastest.s2, 1.1 * fastest.s3];
+    if let Some(i) = reference.iter().position(|v| !v.is_finite()) {
+        return Err(derived(format!("component {i} is {}", reference[i])));
+    }
+    Ok(reference)
 }
 
 /// The scenario's objective caps with the command line's `--max-s1` … over them.
@@ -406,28 +485,64 @@ fn caps(scenario: &Scenario, args: &PlanArgs) -> Result<ObjectiveCaps> {
     ObjectiveCaps::new(caps, &["--max-s1", "--max-s2", "--max-s3"])
 }
 
-/// Per front member: intervals, via times, objectives, constraint ratios and feasibility from
-/// the problem's detailed evaluation (the same computation as the optimiser's); a member
-/// outside the objective caps is not feasible.
+/// Relative tolerance of [`ReferenceCheck`]'s objective comparison: the GPU's float32 against
+/// the float64 reference (the stated objective tolerance of the GPU tests).
+const REFERENCE_TOLERANCE: f64 = 1e-4;
+
+/// Per front member: intervals, via times, objectives, constraint ratios and feasibility, all
+/// from one float64 evaluation on the CPU ([`TrajectoryProblem::evaluate_details`]); a member
+/// outside the objective caps is not feasible. The front's objectives, constraints and
+/// violations are replaced by that evaluation's (so that `front.json`, `front.csv`, the
+/// summary and the pictures agree), and how the optimiser's own values differ is counted in
+/// [`Outcome::reference_check`].
 fn fill_trajectory_entries(
     outcome: &mut Outcome,
     problem: &TrajectoryProblem,
     caps: &ObjectiveCaps,
 ) -> Result<()> {
-    for s in &outcome.result.front {
+    let mut check = ReferenceCheck {
+        reported_from: "cpu (f64)".into(),
+        tolerance: REFERENCE_TOLERANCE,
+        ..ReferenceCheck::default()
+    };
+    for s in &mut outcome.result.front {
         let d = problem.evaluate_details(&s.x)?;
-        let mut ratios = Map::new();
-        for (name, r) in CATEGORIES.iter().zip(&d.ratios) {
-            ratios.insert((*name).into(), json!(r));
+        let objectives = d.objectives.as_array().to_vec();
+        let mut constraints = d.constraints.clone();
+        constraints.extend(caps.constraints(&objectives));
+        let reported_violation = violation(&constraints);
+        if (reported_violation == 0.0) != s.feasible() {
+            check.feasibility_disagreements += 1;
         }
-        outcome.entries.push(json!({
-            "dt": s.x,
-            "times": d.times,
-            "objectives": s.objectives,
-            "ratios": ratios,
-            "feasible": d.feasible && caps.admits(&s.objectives),
-        }));
+        let worst = s
+            .objectives
+            .iter()
+            .zip(&objectives)
+            .map(|(a, b)| (a - b).abs() / b.abs().max(1e-12))
+            .fold(0.0, f64::max);
+        if worst > REFERENCE_TOLERANCE {
+            check.objective_disagreements += 1;
+        }
+        check.max_objective_rel_diff = check.max_objective_rel_diff.max(worst);
+        let [angle, velocity, acceleration, torque] = d.ratios;
+        outcome.entries.push(FrontEntry {
+            dt: Some(s.x.clone()),
+            times: Some(d.times),
+            objectives: objectives.clone(),
+            ratios: Some(Ratios {
+                angle,
+                velocity,
+                acceleration,
+                torque,
+            }),
+            feasible: Some(reported_violation == 0.0),
+            ..FrontEntry::default()
+        });
+        s.objectives = objectives;
+        s.constraints = constraints;
+        s.violation = reported_violation;
     }
+    outcome.reference_check = Some(check);
     Ok(())
 }
 
@@ -477,10 +592,12 @@ fn run_benchmark<P: Problem>(
     args: &PlanArgs,
 ) -> Result<(Outcome, PathBuf)> {
     let config = config(None, args)?;
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("trajswarm-out"));
+    let dims = Dims {
+        n_vars: problem.n_vars(),
+        n_objectives: problem.n_objectives(),
+        n_constraints: problem.n_constraints(),
+    };
+    check_memory(&config.resolved_swarm()?, dims, args.max_memory)?;
     if args.backend == BackendKind::Gpu {
         return Err(Error::invalid(
             "--backend",
@@ -490,12 +607,15 @@ fn run_benchmark<P: Problem>(
             ),
         ));
     }
+    let dir = output_folder(args, Path::new("trajswarm-out"))?;
+    let mut log = run_log(args)?;
     let mut evaluator = CpuEvaluator::new(problem);
     let (planned, seconds) = optimise(
         &config,
         &mut evaluator,
         problem.lower_bounds(),
         problem.upper_bounds(),
+        log.as_mut(),
     )?;
     let k = problem.n_objectives();
     let names = (1..=k).map(|i| format!("f{i}")).collect();
@@ -506,14 +626,15 @@ fn run_benchmark<P: Problem>(
         .iter()
         .flat_map(|s| s.objectives.iter().copied())
         .collect();
-    outcome.setting("igd", json!(igd(&f, &truth, k)?));
-    outcome.setting("true_front_points", json!(truth.len() / k));
+    outcome.settings.igd = Some(igd(&f, &truth, k)?);
+    outcome.settings.true_front_points = Some(truth.len() / k);
     for s in &outcome.result.front {
-        outcome.entries.push(json!({
-            "x": s.x,
-            "objectives": s.objectives,
-            "feasible": s.feasible(),
-        }));
+        outcome.entries.push(FrontEntry {
+            x: Some(s.x.clone()),
+            objectives: s.objectives.clone(),
+            feasible: Some(s.feasible()),
+            ..FrontEntry::default()
+        });
     }
     Ok((outcome, dir))
 }
