@@ -468,10 +468,10 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
     }
 
     // The optimiser's table is checked here too, so that every command rejects the same files.
-    let optimizer = PlanConfig::from_table(&raw.optimizer)
-        .and_then(|p| p.resolved_swarm())
+    let plan = PlanConfig::from_table(&raw.optimizer).map_err(|e| prefixed("optimizer", e))?;
+    check_optimizer(&plan.swarm, "optimizer.")?;
+    plan.resolved_swarm()
         .map_err(|e| prefixed("optimizer", e))?;
-    check_optimizer(&optimizer, "optimizer.")?;
     let scenario = Scenario {
         name: raw.name.unwrap_or_else(|| "unnamed".into()),
         description: raw.description.unwrap_or_default(),

@@ -28,11 +28,14 @@ fn temp_dir(name: &str) -> PathBuf {
 fn paper_scenario_small_budget_writes_every_file() {
     let dir = temp_dir("paper");
     let d = dir.to_str().unwrap();
+    // the swarm's 30 × 11 evaluations, the refinement the rest of the budget
     let (ok, stdout, stderr) = plan(&[
         "--population",
         "30",
         "--iterations",
         "10",
+        "--budget",
+        "1000",
         "--archive",
         "20",
         "--seed",
@@ -55,7 +58,10 @@ fn paper_scenario_small_budget_writes_every_file() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("front.json")).unwrap()).unwrap();
     assert_eq!(json["seed"], 4);
     assert_eq!(json["population"], 30);
-    assert_eq!(json["evaluations"], 30 * 11);
+    let evaluations = json["evaluations"].as_u64().unwrap();
+    assert!(evaluations > 30 * 11 && evaluations <= 1000, "{evaluations}");
+    assert_eq!(json["method"], "refined");
+    assert_eq!(json["refinement"]["evaluations"].as_u64().unwrap(), evaluations - 30 * 11);
     assert_eq!(json["scenario"], "paper");
     assert_eq!(json["algorithm"], "improved");
     let front = json["front"].as_array().unwrap();
@@ -83,7 +89,10 @@ fn paper_scenario_small_budget_writes_every_file() {
     assert!(csv.starts_with("index,S1,S2,S3,feasible,violation,dt_1"));
     assert_eq!(csv.lines().count(), front.len() + 1);
     let history = std::fs::read_to_string(dir.join("history.csv")).unwrap();
-    assert_eq!(history.lines().count(), 1 + 11);
+    // header, the initial swarm and 10 iterations, then one row per refinement round
+    let rounds = json["refinement"]["rounds"].as_u64().unwrap() as usize;
+    assert!(rounds > 0);
+    assert_eq!(history.lines().count(), 1 + 11 + rounds);
     assert!(history.starts_with("iteration,evaluations,archive_size"));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -292,7 +292,10 @@ fn plan_writes_every_picture_and_the_report() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names, ["front.csv", "front.json", "history.csv"]);
+    assert_eq!(
+        names,
+        ["archive.csv", "archive.json", "front.csv", "front.json", "history.csv"]
+    );
     let (ok, _, err) = run(&["plan", "--problem", "zdt1", "--report"]);
     assert!(!ok && err.contains("--report"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();

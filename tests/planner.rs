@@ -75,7 +75,7 @@ fn evaluations_never_exceed_the_budget() {
             40 * (r.swarm.iterations + 1) + r.refine.evaluations
         );
         assert!(r.refine.rounds > 0 && r.refine.moves > 0);
-        assert_eq!(r.result.front.len(), 30);
+        assert_eq!(r.result.front.len(), r.result.archive.len().min(30));
         // the front is part of the archive and nothing in the archive dominates it
         for s in &r.result.front {
             assert!(r.result.archive.contains(s));

@@ -40,6 +40,9 @@ fn small_plan(dir: &Path, seed: &str, extra: &[&str]) -> Vec<String> {
         seed,
         "--out",
         dir.to_str().unwrap(),
+        // the paper's method: these runs check outputs and progress per generation, not the
+        // refined search
+        "--paper",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -189,7 +192,14 @@ fn a_rerun_with_fewer_outputs_leaves_one_run() {
     assert!(hidden.is_empty());
     assert_eq!(
         files.keys().map(String::as_str).collect::<Vec<_>>(),
-        ["front.csv", "front.json", "history.csv", "notes.txt"]
+        [
+            "archive.csv",
+            "archive.json",
+            "front.csv",
+            "front.json",
+            "history.csv",
+            "notes.txt"
+        ]
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }

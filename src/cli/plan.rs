@@ -278,8 +278,8 @@ fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<PlanConfig> {
         p.budget = None;
         p.improve_on.clear();
     }
-    let swarm = p.resolved_swarm()?;
-    crate::maxima::check_optimizer(&swarm, "")?;
+    // the sizes first (a clear maximum beats a budget that cannot cover them)
+    crate::maxima::check_optimizer(&p.swarm, "")?;
     Ok(p)
 }
 
@@ -324,7 +324,8 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
         n_objectives: problem.n_objectives(),
         n_constraints: problem.n_constraints() + caps.caps().iter().flatten().count(),
     };
-    check_memory(&config.resolved_swarm()?, dims, args.max_memory)?;
+    check_memory(&config.swarm, dims, args.max_memory)?;
+    config.resolved_swarm()?;
     let dir = output_folder(args, &scenario.output.dir)?;
     let mut log = run_log(args)?;
     let mut selected = select_backend(args.backend, &problem)?;
@@ -597,7 +598,8 @@ fn run_benchmark<P: Problem>(
         n_objectives: problem.n_objectives(),
         n_constraints: problem.n_constraints(),
     };
-    check_memory(&config.resolved_swarm()?, dims, args.max_memory)?;
+    check_memory(&config.swarm, dims, args.max_memory)?;
+    config.resolved_swarm()?;
     if args.backend == BackendKind::Gpu {
         return Err(Error::invalid(
             "--backend",

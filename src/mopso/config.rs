@@ -12,6 +12,10 @@ use serde::{Deserialize, Serialize};
 use super::archive::Truncation;
 use crate::error::{Error, Result};
 
+/// Keys of a scenario's `[optimizer]` table that the planner reads ([`crate::planner`]), not the
+/// swarm: [`MopsoConfig::from_table`] skips them.
+pub const PLANNER_KEYS: [&str; 4] = ["method", "budget", "swarm_share", "improve_on"];
+
 /// Which MOPSO runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -172,7 +176,11 @@ impl MopsoConfig {
     /// Reads a scenario's `[optimizer]` table: the keys of [`MopsoConfig`], missing ones at their
     /// defaults; an unknown key or a wrong type is an error naming it. The result is validated.
     pub fn from_table(table: &toml::Table) -> Result<Self> {
-        let config: Self = toml::Value::Table(table.clone())
+        let mut table = table.clone();
+        for key in PLANNER_KEYS {
+            table.remove(key);
+        }
+        let config: Self = toml::Value::Table(table)
             .try_into()
             .map_err(|e: toml::de::Error| Error::invalid("optimizer", e.message().to_string()))?;
         config.validate()?;
