@@ -77,7 +77,11 @@ fn cpu_bench_prints_one_consistent_row_per_size() {
             r.n,
             r.n
         );
-        assert_eq!(r.gpu, ["-", "-", "-"], "no GPU columns (evals/s, ms, gpu-only ms) for --backend cpu");
+        assert_eq!(
+            r.gpu,
+            ["-", "-", "-"],
+            "no GPU columns (evals/s, ms, gpu-only ms) for --backend cpu"
+        );
         let archive_ms: f64 = r.archive[0].parse().expect("archive [ms]");
         let share: f64 = r.archive[1].parse().expect("share cpu");
         assert!(archive_ms >= 0.0 && (0.0..100.0).contains(&share), "{out}");

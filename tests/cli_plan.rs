@@ -59,9 +59,15 @@ fn paper_scenario_small_budget_writes_every_file() {
     assert_eq!(json["seed"], 4);
     assert_eq!(json["population"], 30);
     let evaluations = json["evaluations"].as_u64().unwrap();
-    assert!(evaluations > 30 * 11 && evaluations <= 1000, "{evaluations}");
+    assert!(
+        evaluations > 30 * 11 && evaluations <= 1000,
+        "{evaluations}"
+    );
     assert_eq!(json["method"], "refined");
-    assert_eq!(json["refinement"]["evaluations"].as_u64().unwrap(), evaluations - 30 * 11);
+    assert_eq!(
+        json["refinement"]["evaluations"].as_u64().unwrap(),
+        evaluations - 30 * 11
+    );
     assert_eq!(json["scenario"], "paper");
     assert_eq!(json["algorithm"], "improved");
     let front = json["front"].as_array().unwrap();

@@ -294,7 +294,13 @@ fn plan_writes_every_picture_and_the_report() {
     names.sort();
     assert_eq!(
         names,
-        ["archive.csv", "archive.json", "front.csv", "front.json", "history.csv"]
+        [
+            "archive.csv",
+            "archive.json",
+            "front.csv",
+            "front.json",
+            "history.csv"
+        ]
     );
     let (ok, _, err) = run(&["plan", "--problem", "zdt1", "--report"]);
     assert!(!ok && err.contains("--report"), "{err}");

@@ -305,7 +305,9 @@ fn progress_lines_and_the_log() {
     let lines: Vec<&str> = stderr.lines().filter(|l| l.contains("iteration")).collect();
     assert_eq!(lines.len(), 7, "{stderr}");
     assert!(
-        lines[6].contains("iteration 6/6") && lines[6].contains("ETA") && lines[6].contains("HV"),
+        lines[6].contains("iteration 6, 112/112 evaluations")
+            && lines[6].contains("ETA")
+            && lines[6].contains("HV"),
         "{stderr}"
     );
     let text = std::fs::read_to_string(&log).unwrap();

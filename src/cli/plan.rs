@@ -325,7 +325,6 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
         n_constraints: problem.n_constraints() + caps.caps().iter().flatten().count(),
     };
     check_memory(&config.swarm, dims, args.max_memory)?;
-    config.resolved_swarm()?;
     let dir = output_folder(args, &scenario.output.dir)?;
     let mut log = run_log(args)?;
     let mut selected = select_backend(args.backend, &problem)?;
@@ -599,7 +598,6 @@ fn run_benchmark<P: Problem>(
         n_constraints: problem.n_constraints(),
     };
     check_memory(&config.swarm, dims, args.max_memory)?;
-    config.resolved_swarm()?;
     if args.backend == BackendKind::Gpu {
         return Err(Error::invalid(
             "--backend",
