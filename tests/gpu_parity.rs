@@ -253,7 +253,7 @@ fn one_and_eight_joint_robots(ctx: &Arc<GpuContext>) {
             .torque_samples(samples)
             .build()
             .expect("problem");
-        let mut gpu = gpu_for(&ctx, &problem);
+        let mut gpu = gpu_for(ctx, &problem);
         let e = compare(
             &format!("{n} joints"),
             &mut gpu,

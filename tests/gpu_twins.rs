@@ -189,7 +189,7 @@ fn stages_match_their_cpu_twins(ctx: &Arc<GpuContext>) {
             .build()
             .expect("problem");
         check_stages(
-            &ctx,
+            ctx,
             &format!("{n} joints, {via} via, {samples} samples"),
             &problem,
             count,

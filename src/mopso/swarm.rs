@@ -143,11 +143,7 @@ impl SwarmState {
     pub fn offer(&mut self, x: &[f64], evals: &Evaluations) -> Result<&HistoryRecord> {
         let mut viol = vec![0.0; evals.n];
         let k = self.hv_reference.len();
-        let nc = if evals.n == 0 {
-            0
-        } else {
-            evals.constraints.len() / evals.n
-        };
+        let nc = evals.constraints.len().checked_div(evals.n).unwrap_or(0);
         check_evaluations(evals, evals.n, k, nc)?;
         violations(evals, k, nc, &mut viol);
         self.archive.update(
