@@ -13,6 +13,7 @@ pub mod refine;
 pub mod report;
 pub mod robot;
 pub mod scenario;
+pub mod stats;
 pub mod trajectory;
 
 pub use error::{Error, Result};

@@ -1,16 +1,6 @@
 //! Median and range of a sample, shared by the study examples.
 
-/// The median of `v` (the mean of the two middle values for an even count).
-pub fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
+pub use trajswarm::stats::median;
 
 /// `(min, max)` of `v`.
 pub fn range(v: &[f64]) -> (f64, f64) {

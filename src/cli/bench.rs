@@ -27,6 +27,7 @@ use crate::pareto::violation;
 use crate::problem::Problem;
 use crate::problem::trajectory::TrajectoryProblem;
 use crate::scenario::Scenario;
+use crate::stats::median;
 
 /// Arguments of `trajswarm bench`.
 #[derive(Args)]
@@ -218,7 +219,7 @@ fn time_eval<E: Evaluator + ?Sized>(eval: &mut E, x: &[f64], repeats: usize) -> 
         eval.evaluate(x, &mut out)?;
         times.push(t.elapsed().as_secs_f64());
     }
-    Ok(median(&mut times))
+    Ok(median(&times))
 }
 
 /// As [`time_eval`] for the GPU, with the median GPU-only seconds of the same calls where the
@@ -233,8 +234,8 @@ fn time_gpu(eval: &mut Gpu, x: &[f64], repeats: usize) -> Result<(f64, Option<f6
         times.push(t.elapsed().as_secs_f64());
         gpu.extend(eval.gpu_seconds());
     }
-    let only = (gpu.len() == repeats).then(|| median(&mut gpu));
-    Ok((median(&mut times), only))
+    let only = (gpu.len() == repeats).then(|| median(&gpu));
+    Ok((median(&times), only))
 }
 
 /// Median seconds of one archive update with swarm `b` on an archive filled from swarm `a`
@@ -281,12 +282,7 @@ fn time_archive(
         );
         times.push(t.elapsed().as_secs_f64());
     }
-    Ok(median(&mut times))
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    Ok(median(&times))
 }
 
 /// The readable table.

@@ -5,6 +5,7 @@ use plotters::prelude::*;
 
 use super::ticks::linear_axis;
 use super::{CAPTION_PX, DESC_PX, DrawResult, Figure, TICK_PX, colour, padded_range};
+use crate::stats::median;
 
 /// One run's indicator history.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,17 +48,6 @@ struct Group {
     runs: usize,
 }
 
-/// Median of a non-empty slice (mean of the middle two for an even length); sorts it.
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 impl ConvergencePlot {
     /// The curves grouped by label, in order of first appearance (see [`HvCurve::label`]).
     fn groups(&self) -> Vec<Group> {
@@ -86,8 +76,8 @@ impl ConvergencePlot {
                     .filter_map(|&(x, _)| {
                         let mut ys: Vec<f64> =
                             members.iter().map(|c| at(c, x)).collect::<Option<_>>()?;
-                        let m = median(&mut ys);
-                        Some((x, ys[0], m, ys[ys.len() - 1]))
+                        ys.sort_by(f64::total_cmp);
+                        Some((x, ys[0], median(&ys), ys[ys.len() - 1]))
                     })
                     .collect();
                 let runs = members.len();
@@ -203,8 +193,6 @@ mod tests {
         );
         assert_eq!(g[1].legend, "traditional");
         assert_eq!(g[1].points[2], (2.0, 1.5, 1.5, 1.5));
-        let mut even = [4.0, 1.0, 3.0, 2.0];
-        assert_eq!(median(&mut even), 2.5);
 
         let path = std::env::temp_dir().join(format!("trajswarm-hv-{}.svg", std::process::id()));
         plot.save(&path).unwrap();
