@@ -19,6 +19,7 @@
 //! written the summary is still printed, the error names the path, and the exit status is
 //! non-zero.
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -179,12 +180,14 @@ pub fn run(args: &PlanArgs) -> ExitCode {
         Err(e) => fail(&e),
         Ok((outcome, dir, pictures)) => {
             let written = save(&dir, &outcome, pictures.as_ref());
-            print!("{}", front_files::summary(&outcome));
+            // a closed stdout (`plan | head`) must not panic: the files are what matters
+            let mut stdout = std::io::stdout().lock();
+            let _ = write!(stdout, "{}", front_files::summary(&outcome));
             match written {
                 Ok(paths) => {
                     let names: Vec<String> =
                         paths.iter().map(|p| p.display().to_string()).collect();
-                    println!("wrote {}", names.join(", "));
+                    let _ = writeln!(stdout, "wrote {}", names.join(", "));
                     ExitCode::SUCCESS
                 }
                 Err(e) => {

@@ -228,7 +228,7 @@ pub fn write_convergence(
 ) -> Result<Vec<PathBuf>> {
     let fig = ConvergencePlot {
         title: "convergence".into(),
-        x_label: "iteration".into(),
+        x_label: "evaluations".into(),
         y_label: y_label.to_string(),
         curves,
     };

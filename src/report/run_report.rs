@@ -174,7 +174,7 @@ pub fn write_all(
                 .result
                 .history
                 .iter()
-                .filter_map(|h| h.hypervolume.map(|v| (h.iteration as f64, v)))
+                .filter_map(|h| h.hypervolume.map(|v| (h.evaluations as f64, v)))
                 .collect(),
         })
         .collect();
@@ -550,7 +550,7 @@ pub fn report_markdown(
     let _ = writeln!(w, "\n## Pictures\n");
     for (file, caption) in [
         ("front.png", "Pareto front (paper Fig. 5)"),
-        ("convergence.png", "hypervolume per iteration"),
+        ("convergence.png", "hypervolume against evaluations"),
         (
             "joints_knee.png",
             "joint curves of the knee solution (paper Fig. 6)",

@@ -1,4 +1,4 @@
-//! Convergence of a run: a quality indicator (hypervolume) against the iteration.
+//! Convergence of a run: a quality indicator (hypervolume) against the evaluations made.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -13,7 +13,7 @@ pub struct HvCurve {
     /// Legend text. Curves with the same label (several seeds of one variant) are drawn as
     /// their median with a band from their minimum to their maximum, one legend entry.
     pub label: String,
-    /// `(iteration, indicator value)` pairs, in order.
+    /// `(evaluations, indicator value)` pairs, in order.
     pub points: Vec<(f64, f64)>,
 }
 
@@ -22,7 +22,7 @@ pub struct HvCurve {
 pub struct ConvergencePlot {
     /// Figure title.
     pub title: String,
-    /// Horizontal axis description, e.g. `"iteration"`.
+    /// Horizontal axis description, e.g. `"evaluations"`.
     pub x_label: String,
     /// Vertical axis description, e.g. `"hypervolume (normalised objectives)"`.
     pub y_label: String,
@@ -62,10 +62,17 @@ impl ConvergencePlot {
             .map(|label| {
                 let members: Vec<&HvCurve> =
                     self.curves.iter().filter(|c| c.label == label).collect();
+                // a curve's value at x: its last point at or before x (the indicator after x
+                // evaluations), none past its end or where that point is not finite
                 let at = |c: &HvCurve, x: f64| {
+                    let last = c.points.last()?;
+                    if x > last.0 {
+                        return None;
+                    }
                     c.points
                         .iter()
-                        .find(|p| p.0 == x)
+                        .take_while(|p| p.0 <= x)
+                        .last()
                         .map(|p| p.1)
                         .filter(|y| y.is_finite())
                 };
