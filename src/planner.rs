@@ -271,12 +271,7 @@ pub fn plan<E: Evaluator + ?Sized>(
             swarm,
         });
     }
-    let budget = config.budget();
-    let mut state = mopso.init(evaluator, lower, upper)?;
-    on_iteration(&state.history()[0]);
-    for _ in 0..swarm.iterations {
-        on_iteration(mopso.step(&mut state, evaluator)?);
-    }
+    // before any evaluation: a target must have one value per objective
     let k = evaluator.dims().n_objectives;
     if let Some((i, t)) = config
         .improve_on
@@ -290,6 +285,12 @@ pub fn plan<E: Evaluator + ?Sized>(
         ));
     }
     let mut poll = Poll::new(config.poll, lower, upper)?;
+    let budget = config.budget();
+    let mut state = mopso.init(evaluator, lower, upper)?;
+    on_iteration(&state.history()[0]);
+    for _ in 0..swarm.iterations {
+        on_iteration(mopso.step(&mut state, evaluator)?);
+    }
     // the members beating `improve_on` first (a round that hits the budget polls them first),
     // then the front's members
     let mut members: Vec<Member> = Vec::new();
@@ -339,10 +340,9 @@ pub fn plan<E: Evaluator + ?Sized>(
         if evals.n == 0 {
             break;
         }
-        let (x, evals) = (x.to_vec(), evals.clone());
         stats.evaluations += evals.n;
         stats.rounds += 1;
-        on_iteration(state.offer(&x, &evals)?);
+        on_iteration(state.offer(x, evals)?);
     }
     stats.moves += members.iter().map(|m| m.moves).sum::<usize>();
     let mut result = mopso.finish(state, evaluator);

@@ -11,7 +11,7 @@ mod gpu_support;
 
 use std::sync::Arc;
 
-use gpu_support::{floats, oracle, rel};
+use gpu_support::{floats, oracle, random_via, rel};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use trajswarm::eval::gpu::{GpuContext, GpuEvaluator};
@@ -167,21 +167,6 @@ fn every_reference_case(ctx: &Arc<GpuContext>) {
         worst.ratio = worst.ratio.max(e.ratio);
     }
     eprintln!("reference cases: {worst:?}");
-}
-
-/// Random via points inside half the angle limits.
-fn random_via(robot: &RobotModel, count: usize, seed: u64) -> Vec<Vec<f64>> {
-    let mut rng = Pcg64::seed_from_u64(seed);
-    (0..count)
-        .map(|_| {
-            robot
-                .limits
-                .angle
-                .iter()
-                .map(|&l| rng.random_range(-0.5 * l..0.5 * l))
-                .collect()
-        })
-        .collect()
 }
 
 fn three_joint_arm_with_four_via_points(ctx: &Arc<GpuContext>) {

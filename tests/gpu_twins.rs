@@ -10,6 +10,8 @@ mod gpu_support;
 
 use std::sync::Arc;
 
+use gpu_support::random_via;
+
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use trajswarm::eval::Evaluations;
@@ -17,7 +19,6 @@ use trajswarm::eval::gpu::twin::{self, TwinProblem};
 use trajswarm::eval::gpu::{GpuContext, GpuEvaluator, GpuProblemData};
 use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
-use trajswarm::robot::RobotModel;
 
 fn main() -> std::process::ExitCode {
     gpu_support::main(&[gpu!(stages_match_their_cpu_twins)], &[])
@@ -158,20 +159,6 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
         "{label}: {count} particles, {same_peak} of {} peaks identical",
         count * n
     );
-}
-
-fn random_via(robot: &RobotModel, count: usize, seed: u64) -> Vec<Vec<f64>> {
-    let mut rng = Pcg64::seed_from_u64(seed);
-    (0..count)
-        .map(|_| {
-            robot
-                .limits
-                .angle
-                .iter()
-                .map(|&l| rng.random_range(-0.5 * l..0.5 * l))
-                .collect()
-        })
-        .collect()
 }
 
 fn stages_match_their_cpu_twins(ctx: &Arc<GpuContext>) {

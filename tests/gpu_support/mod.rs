@@ -109,6 +109,22 @@ pub fn rel(a: f64, b: f64, floor: f64) -> f64 {
     (a - b).abs() / b.abs().max(floor)
 }
 
+/// `count` random via points inside half of `robot`'s angle limits, from `seed`.
+pub fn random_via(robot: &trajswarm::robot::RobotModel, count: usize, seed: u64) -> Vec<Vec<f64>> {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    (0..count)
+        .map(|_| {
+            robot
+                .limits
+                .angle
+                .iter()
+                .map(|&l| rng.random_range(-0.5 * l..0.5 * l))
+                .collect()
+        })
+        .collect()
+}
+
 /// The Puma 560 cut to `n` joints, or extended to `n` with copies of its last link and its
 /// limits (robots of 1 to 8 joints for the GPU tests).
 pub fn puma_with_joints(n: usize) -> trajswarm::robot::RobotModel {
