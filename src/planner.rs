@@ -7,11 +7,13 @@
 //!    keeps every mutually non-dominated solution found, thinned by crowding past the cap. The
 //!    leader roulette (eq. 52) and grid (eq. 51) work on it unchanged. The swarm takes
 //!    [`PlanConfig::swarm_share`] of the budget (or `iterations`, when given).
-//! 2. **Refinement.** The reported front's members so far are chosen by hypervolume
-//!    contribution and polled by the ε-constraint pattern search of [`crate::refine`] until
-//!    each has converged; then members are chosen again, by contribution among the archive
-//!    members not refined to convergence yet, until the budget is spent or every archive member
-//!    has converged. Every candidate is offered to the archive, so the archive converges onto the
+//! 2. **Refinement.** Rounds of the ε-constraint pattern search of [`crate::refine`]. Before
+//!    each round the members are chosen again: the reported front's size of archive members,
+//!    by hypervolume contribution among those not refined to convergence yet; a member chosen
+//!    again keeps its step and pattern move, a new one starts afresh. So a region that a round
+//!    opens (a segment of a disconnected front that a difference move found) gets members in
+//!    the next. The rounds go on until the budget is spent or every archive member has
+//!    converged. Every candidate is offered to the archive, so the archive converges onto the
 //!    front as the budget grows.
 //! 3. **The reported front**: the `archive` members chosen from the archive's feasible ones by
 //!    exact hypervolume contribution (the extremes of each objective kept), in objective space
@@ -24,7 +26,7 @@
 //! Evaluations never exceed the budget: the last refinement round polls only the members whose
 //! whole pattern still fits.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 use crate::error::{Error, Result};
 use crate::eval::Evaluator;
@@ -302,40 +304,45 @@ pub fn plan<E: Evaluator + ?Sized>(
         if left < poll.candidates_per_member() {
             break;
         }
-        if !members[targets.min(members.len())..]
-            .iter()
-            .any(|m| m.active(poll.config()))
-        {
-            let archive = sorted_members(state.archive());
-            if archive.is_empty() || !archive[0].feasible() {
-                break; // nothing feasible to refine
-            }
-            if members.is_empty() {
-                members.extend(config.improve_on.iter().map(|t| {
-                    let s = closest(&archive, t);
-                    poll.member(&s.x, &s.objectives, &s.constraints, Goal::Beat(t.clone()))
-                }));
-            } else {
-                stats.restarts += 1;
-            }
-            // restart from archive members that have not converged yet
-            converged.extend(members[targets..].iter().map(|m| bits(&m.x)));
-            let fresh: Vec<Solution> = archive
-                .into_iter()
-                .filter(|s| !converged.contains(&bits(&s.x)))
-                .collect();
-            if fresh.is_empty() {
-                break; // every member of the archive has converged
-            }
-            let front = front_of(&fresh, swarm.archive, &[])?;
-            stats.moves += members[targets..].iter().map(|m| m.moves).sum::<usize>();
-            members.truncate(targets);
-            members.extend(
-                front
-                    .iter()
-                    .map(|s| poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front)),
-            );
+        let archive = sorted_members(state.archive());
+        if archive.is_empty() || !archive[0].feasible() {
+            break; // nothing feasible to refine
         }
+        if members.is_empty() {
+            members.extend(config.improve_on.iter().map(|t| {
+                let s = closest(&archive, t);
+                poll.member(&s.x, &s.objectives, &s.constraints, Goal::Beat(t.clone()))
+            }));
+        } else if !members[targets..].iter().any(|m| m.active(poll.config())) {
+            stats.restarts += 1;
+        }
+        // every round: the front members again, by contribution among the archive members not
+        // refined to convergence; a member chosen again keeps its step
+        converged.extend(
+            members[targets..]
+                .iter()
+                .filter(|m| !m.active(poll.config()))
+                .map(|m| bits(&m.x)),
+        );
+        let fresh: Vec<Solution> = archive
+            .into_iter()
+            .filter(|s| !converged.contains(&bits(&s.x)))
+            .collect();
+        if fresh.is_empty() {
+            break; // every member of the archive has converged
+        }
+        let front = front_of(&fresh, swarm.archive, &[])?;
+        let mut kept: HashMap<Vec<u64>, Member> = HashMap::new();
+        for m in members.drain(targets..) {
+            stats.moves += m.moves;
+            if m.active(poll.config()) {
+                kept.insert(bits(&m.x), Member { moves: 0, ..m });
+            }
+        }
+        members.extend(front.iter().map(|s| {
+            kept.remove(&bits(&s.x))
+                .unwrap_or_else(|| poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front))
+        }));
         let (x, evals) = poll.round(&mut members, evaluator, left, state.rng_mut())?;
         if evals.n == 0 {
             break;

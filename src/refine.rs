@@ -18,8 +18,15 @@
 //!   candidate of the member's last round, clamped to the box. It combines the improving
 //!   directions, which a high-dimensional problem needs (ZDT's 29 distance variables).
 //!
+//! * last, the difference move (the mutation of differential evolution, Storn & Price 1997):
+//!   `x + F (x_a − x_b)` for two other members `a ≠ b` drawn at random, `F` uniform in
+//!   `[0.5, 1)`, clamped to the box. Its steps follow the spread of the members over the front,
+//!   so they reach parts of a disconnected front that no local step reaches (ZDT3's segments
+//!   beyond the swarm's archive); such a candidate seldom suits its member's caps, but it joins
+//!   the archive and so the members of later rounds.
+//!
 //! Above [`FULL_PATTERN_MAX_VARS`] variables a round draws that many coordinates and twice as
-//! many exchange pairs per member, so a round costs at most `1 + 4 · 8` candidates a member.
+//! many exchange pairs per member, so a round costs at most `2 + 4 · 8` candidates a member.
 //!
 //! Every candidate of every member goes into **one** [`Evaluator::evaluate`] call, so a round
 //! runs on the GPU as well. A candidate is acceptable for `p` when it is feasible, no worse than
@@ -41,7 +48,9 @@
 //! *J. ACM* 8 (1961) 212–229, doi:10.1145/321062.321069. V. Torczon, "On the convergence of pattern search algorithms", *SIAM J. Optim.* 7 (1997)
 //! 1–25, doi:10.1137/S1052623493250780. Y. Y. Haimes, L. S. Lasdon, D. A. Wismer, "On a bicriterion
 //! formulation of the problems of integrated system identification and system optimization",
-//! *IEEE Trans. Syst. Man Cybern.* 1 (1971) 296–297 (the ε-constraint method). A. P. Wierzbicki,
+//! *IEEE Trans. Syst. Man Cybern.* 1 (1971) 296–297 (the ε-constraint method). R. Storn,
+//! K. Price, "Differential evolution – a simple and efficient heuristic for global optimization
+//! over continuous spaces", *J. Global Optim.* 11 (1997) 341–359, doi:10.1023/A:1008202821328. A. P. Wierzbicki,
 //! "The use of reference objectives in multiobjective optimization", in *Multiple Criteria
 //! Decision Making Theory and Application*, Springer (1980) 468–486 (the achievement function).
 
@@ -51,7 +60,7 @@ use crate::mopso::SwarmRng;
 use crate::pareto::violation;
 
 /// Up to this many decision variables every coordinate direction and every exchange pair is
-/// polled (`2n + n(n−1)` candidates); above it, this many coordinates (both signs) and twice as
+/// polled (`2n + n(n−1)` candidates, plus the pattern and difference moves); above it, this many coordinates (both signs) and twice as
 /// many exchange pairs are drawn per member and round.
 pub const FULL_PATTERN_MAX_VARS: usize = 8;
 
@@ -228,9 +237,9 @@ impl Poll {
     pub fn candidates_per_member(&self) -> usize {
         let n = self.lower.len();
         if n <= FULL_PATTERN_MAX_VARS {
-            1 + 2 * n + n * n.saturating_sub(1)
+            2 + 2 * n + n * n.saturating_sub(1)
         } else {
-            1 + 4 * FULL_PATTERN_MAX_VARS
+            2 + 4 * FULL_PATTERN_MAX_VARS
         }
     }
 
@@ -260,6 +269,7 @@ impl Poll {
             }
             polled.push(m);
             self.push_pattern(m, member, rng);
+            self.push_difference(m, members, rng);
         }
         self.evals.resize(0, evaluator.dims());
         if self.owners.is_empty() {
@@ -325,6 +335,39 @@ impl Poll {
             }
         }
         Ok((&self.candidates, &self.evals))
+    }
+
+    /// Appends member `m`'s difference move: `x_m + F (x_a − x_b)` for two other members
+    /// `a ≠ b` drawn at random and `F` uniform in `[0.5, 1)`, clamped to the box (the
+    /// mutation of differential evolution, Storn & Price 1997). Nothing with fewer than three
+    /// members, or when the move is zero.
+    fn push_difference(&mut self, m: usize, members: &[Member], rng: &mut SwarmRng) {
+        let count = members.len();
+        if count < 3 {
+            return;
+        }
+        let a = (m + 1 + rng.index(count - 1)) % count;
+        // the `b`-th of the members other than `m` and `a`
+        let (lo, hi) = (m.min(a), m.max(a));
+        let mut b = rng.index(count - 2);
+        if b >= lo {
+            b += 1;
+        }
+        if b >= hi {
+            b += 1;
+        }
+        let scale = 0.5 + 0.5 * rng.unit();
+        let x = &members[m].x;
+        let base = self.candidates.len();
+        for (d, &xd) in x.iter().enumerate() {
+            let v = xd + scale * (members[a].x[d] - members[b].x[d]);
+            self.candidates.push(v.clamp(self.lower[d], self.upper[d]));
+        }
+        if self.candidates[base..] == *x {
+            self.candidates.truncate(base);
+        } else {
+            self.owners.push(m);
+        }
     }
 
     /// Appends member `m`'s pattern to the candidates: the pattern move, then the coordinate

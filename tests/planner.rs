@@ -185,3 +185,44 @@ fn refined_zdt1_front_is_close_to_the_true_one() {
     let d = igd(&f, &p.true_front(1000), 2).unwrap();
     assert!(d < 4.8e-3, "IGD {d}");
 }
+
+#[test]
+fn refined_zdt3_front_covers_every_segment() {
+    // ZDT3's front is five disconnected segments; at seed 1 the swarm's archive reached only
+    // four (IGD 3.4e-2 before the difference moves and the members chosen every round).
+    // Population 100 at 25,100 evaluations; measured IGD below pymoo 0.6.2 NSGA-II's 4.9e-3
+    // at the same budget on seeds 1-5 (BENCHMARKS.md)
+    let p = Zdt::new(ZdtKind::Zdt3);
+    let config = PlanConfig {
+        budget: Some(25_100),
+        swarm: trajswarm::mopso::MopsoConfig {
+            population: 100,
+            seed: 1,
+            ..Default::default()
+        },
+        ..PlanConfig::default()
+    };
+    let r = run(&config, &p);
+    let f: Vec<f64> = r
+        .result
+        .front
+        .iter()
+        .flat_map(|s| s.objectives.clone())
+        .collect();
+    let truth = p.true_front(1000);
+    // each segment of the true front (a run of f1 with no gap wider than 0.05) holds members
+    let mut segments: Vec<(f64, f64)> = Vec::new();
+    for t in truth.chunks(2) {
+        match segments.last_mut() {
+            Some(s) if t[0] - s.1 < 0.05 => s.1 = t[0],
+            _ => segments.push((t[0], t[0])),
+        }
+    }
+    assert_eq!(segments.len(), 5, "{segments:?}");
+    for (lo, hi) in &segments {
+        let n = f.chunks(2).filter(|m| *lo <= m[0] && m[0] <= *hi).count();
+        assert!(n >= 5, "{n} members in [{lo}, {hi}]");
+    }
+    let d = igd(&f, &truth, 2).unwrap();
+    assert!(d < 4.9e-3, "IGD {d}");
+}

@@ -76,7 +76,7 @@ pub struct PlanArgs {
     /// Total evaluations, swarm plus refinement [default: the scenario's, else 40,000].
     #[arg(long, conflicts_with = "paper")]
     budget: Option<usize>,
-    /// Share of the budget the swarm gets before the refinement, in (0, 1] [default: 0.5].
+    /// Share of the budget the swarm gets before the refinement, in (0, 1] [default: 0.3].
     #[arg(long, conflicts_with = "paper")]
     swarm_share: Option<f64>,
     /// Cap of the large archive the front is chosen from [default: 20 × --archive].
