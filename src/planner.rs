@@ -10,7 +10,8 @@
 //! 2. **Refinement.** Rounds of the ε-constraint pattern search of [`crate::refine`]. Before
 //!    each round the members are chosen again: the reported front's size of archive members,
 //!    by hypervolume contribution among those not refined to convergence yet; a member chosen
-//!    again keeps its step and pattern move, a new one starts afresh. So a region that a round
+//!    again, in the next round or later, resumes its step and pattern move, a new one starts
+//!    afresh. So a region that a round
 //!    opens (a segment of a disconnected front that a difference move found) gets members in
 //!    the next. The rounds go on until the budget is spent or every archive member has
 //!    converged. Every candidate is offered to the archive, so the archive converges onto the
@@ -299,6 +300,8 @@ pub fn plan<E: Evaluator + ?Sized>(
     let targets = config.improve_on.len();
     let mut stats = RefineStats::default();
     let mut converged: HashSet<Vec<u64>> = HashSet::new();
+    // members not chosen in some round, by position: chosen again, they resume their step
+    let mut resting: HashMap<Vec<u64>, Member> = HashMap::new();
     loop {
         let left = budget - state.evaluations();
         if left < poll.candidates_per_member() {
@@ -317,7 +320,8 @@ pub fn plan<E: Evaluator + ?Sized>(
             stats.restarts += 1;
         }
         // every round: the front members again, by contribution among the archive members not
-        // refined to convergence; a member chosen again keeps its step
+        // refined to convergence; a member chosen again (now or in a later round) keeps its
+        // step and pattern move
         converged.extend(
             members[targets..]
                 .iter()
@@ -332,15 +336,18 @@ pub fn plan<E: Evaluator + ?Sized>(
             break; // every member of the archive has converged
         }
         let front = front_of(&fresh, swarm.archive, &[])?;
-        let mut kept: HashMap<Vec<u64>, Member> = HashMap::new();
         for m in members.drain(targets..) {
             stats.moves += m.moves;
             if m.active(poll.config()) {
-                kept.insert(bits(&m.x), Member { moves: 0, ..m });
+                resting.insert(bits(&m.x), Member { moves: 0, ..m });
             }
         }
+        // a position that left the archive (dominated or thinned) is not chosen again
+        let live: HashSet<Vec<u64>> = fresh.iter().map(|s| bits(&s.x)).collect();
+        resting.retain(|x, _| live.contains(x));
         members.extend(front.iter().map(|s| {
-            kept.remove(&bits(&s.x))
+            resting
+                .remove(&bits(&s.x))
                 .unwrap_or_else(|| poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front))
         }));
         let (x, evals) = poll.round(&mut members, evaluator, left, state.rng_mut())?;
