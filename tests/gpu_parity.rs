@@ -14,7 +14,7 @@ use std::sync::Arc;
 use gpu_support::{floats, oracle, random_via, rel};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
-use trajswarm::eval::gpu::{GpuContext, GpuEvaluator};
+use trajswarm::eval::gpu::{Chunking, GpuContext, GpuEvaluator};
 use trajswarm::eval::{CpuEvaluator, Evaluations, Evaluator};
 use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
@@ -34,6 +34,8 @@ fn main() -> std::process::ExitCode {
             gpu!(bad_decision_vectors_as_on_the_cpu),
             gpu!(one_and_eight_joint_robots),
             gpu!(one_wait_per_generation),
+            gpu!(concurrent_evaluators_on_one_context),
+            gpu!(chunked_generations_agree_with_one_submission),
         ],
         &[],
     )
@@ -333,4 +335,126 @@ fn one_wait_per_generation(shared: &Arc<GpuContext>) {
     let after = ctx.counts();
     assert_eq!(after.submits - before.submits, 2, "two submissions");
     assert_eq!(after.waits - before.waits, 2, "one wait per submission");
+}
+
+/// Several evaluators on one context, each on its own thread, many generations each, while
+/// one more thread polls the device without pause (as another evaluator's waits do): every
+/// generation within the tolerances of the f64 CPU and bit-identical to the same evaluator's
+/// first. wgpu runs a mapping's callback on whichever thread's poll or submit found the buffer
+/// ready, so a wait can return before this thread's callback has run ("readback: the buffer was
+/// not mapped" before the fix).
+fn concurrent_evaluators_on_one_context(ctx: &Arc<GpuContext>) {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    const THREADS: u64 = 4;
+    const GENERATIONS: usize = 60;
+    let problem = Scenario::paper().problem().expect("paper problem");
+    let done = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let poller = scope.spawn(|| {
+            let mut polls = 0u64;
+            while !done.load(Ordering::Relaxed) {
+                ctx.device.poll(wgpu::PollType::Poll).expect("poll");
+                polls += 1;
+            }
+            polls
+        });
+        let workers: Vec<_> = (0..THREADS)
+            .map(|t| {
+                let problem = &problem;
+                scope.spawn(move || {
+                    let x = swarm(problem, 1 + 3 * t as usize, 80 + t);
+                    let mut gpu = gpu_for(ctx, problem);
+                    let e = compare(&format!("thread {t}"), &mut gpu, problem, &x);
+                    let mut first = Evaluations::default();
+                    gpu.evaluate(&x, &mut first).expect("first generation");
+                    let mut out = Evaluations::default();
+                    for g in 0..GENERATIONS {
+                        gpu.evaluate(&x, &mut out)
+                            .unwrap_or_else(|err| panic!("thread {t} generation {g}: {err}"));
+                        assert_eq!(out, first, "thread {t} generation {g}");
+                    }
+                    eprintln!("thread {t}: {e:?}");
+                })
+            })
+            .collect();
+        let results: Vec<_> = workers.into_iter().map(|w| w.join()).collect();
+        done.store(true, Ordering::Relaxed);
+        eprintln!(
+            "polls by the extra thread: {}",
+            poller.join().expect("poller")
+        );
+        for r in results {
+            if let Err(panic) = r {
+                std::panic::resume_unwind(panic);
+            }
+        }
+    });
+}
+
+/// A generation split into pipelined chunks (4 in flight at once; then 4 chunks through a ring
+/// of 2 slots) gives bit-identical rows to one submission, non-trajectories in the last chunk
+/// included, at one submission and one wait per chunk; and the default chunking leaves swarms
+/// below 2 x 16,384 particles in one submission.
+fn chunked_generations_agree_with_one_submission(shared: &Arc<GpuContext>) {
+    // A context of its own: the shared one counts the other tests' submissions too.
+    let ctx = Arc::new(GpuContext::from_adapter(shared.adapter.clone()).expect("context"));
+    let problem = Scenario::paper().problem().expect("paper problem");
+    let mut x = swarm(&problem, 1003, 91);
+    x[5 * 1001 + 2] = -1.0;
+    x[5 * 1002] = f64::NAN;
+    let mut whole = gpu_for(&ctx, &problem);
+    assert_eq!(whole.chunking(), Chunking::default());
+    let run = |gpu: &mut GpuEvaluator| {
+        let mut out = Evaluations::default();
+        gpu.evaluate(&x, &mut out).expect("warm-up");
+        let before = ctx.counts();
+        let t = std::time::Instant::now();
+        gpu.evaluate(&x, &mut out).expect("generation");
+        let wall = t.elapsed().as_secs_f64();
+        let after = ctx.counts();
+        let (submits, waits) = (after.submits - before.submits, after.waits - before.waits);
+        eprintln!(
+            "{:?}: {submits} submissions, {waits} waits, {wall:.3} s, gpu-only {:?} s",
+            gpu.chunking(),
+            gpu.gpu_seconds()
+        );
+        (out, submits, waits)
+    };
+    let (want, submits, waits) = run(&mut whole);
+    assert_eq!(
+        (submits, waits),
+        (1, 1),
+        "default chunking of 1003 particles"
+    );
+    assert!(
+        want.objectives[3 * 1001..]
+            .iter()
+            .all(|v| *v == f64::INFINITY)
+    );
+    let mut chunked = gpu_for(&ctx, &problem);
+    chunked
+        .set_chunking(Chunking {
+            most: 4,
+            min_particles: 250,
+        })
+        .expect("chunking");
+    let (got, submits, waits) = run(&mut chunked);
+    assert_eq!((submits, waits), (4, 4), "4 chunks of 251 particles");
+    assert_eq!(got, want, "4 chunks in flight");
+    let mut ring = gpu_for(&ctx, &problem);
+    ring.set_chunking(Chunking {
+        most: 2,
+        min_particles: 1,
+    })
+    .expect("chunking");
+    ring.limit_split(256, 256).expect("limit");
+    let (got, submits, waits) = run(&mut ring);
+    assert_eq!((submits, waits), (4, 4), "4 chunks of 256 through 2 slots");
+    assert_eq!(got, want, "a ring of 2 slots");
+    let zero = Chunking {
+        most: 0,
+        min_particles: 1,
+    };
+    let err = ring.set_chunking(zero).expect_err("no chunks");
+    assert!(err.to_string().contains("at least 1"), "{err}");
 }

@@ -63,14 +63,10 @@ fn without_gpu(why: &str) -> Result<Completion, Failed> {
 }
 
 /// Runs the binary's tests with the usual test-binary arguments (filters, `--list`,
-/// `--test-threads`, …) and returns its exit code. A panic in a body is a failure.
-///
-/// The GPU tests run one at a time: concurrent evaluators on one shared device have failed
-/// here with "readback: the buffer was not mapped" (lavapipe, a known open problem of the
-/// one-wait readback), so they are serialised until that is fixed.
+/// `--test-threads`, …) and returns its exit code. A panic in a body is a failure. The GPU
+/// tests run in parallel on the one shared context, as evaluators on several threads may.
 pub fn main(gpu: &[GpuTest], cpu: &[CpuTest]) -> ExitCode {
-    let mut args = Arguments::from_args();
-    args.test_threads = Some(1);
+    let args = Arguments::from_args();
     let gpu_trials = gpu.iter().map(|&(name, body)| {
         Trial::ignorable_test(name, move || match shared_context() {
             Ok(ctx) => {

@@ -5,8 +5,8 @@
 use std::collections::HashMap;
 use std::future::Future;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
-use std::time::Duration;
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::{Duration, Instant};
 
 use super::layout::Shape;
 
@@ -38,6 +38,17 @@ pub struct GpuContext {
     pipelines: Mutex<HashMap<Shape, [wgpu::ComputePipeline; 3]>>,
     submits: AtomicU64,
     waits: AtomicU64,
+}
+
+/// How often a wait whose mapping callback has not run yet looks again \[s\]
+/// ([`GpuContext::wait_mapped`]).
+const CALLBACK_RECHECK: Duration = Duration::from_millis(5);
+
+/// A readback mapping requested right after the submission that fills the buffer
+/// ([`GpuContext::map_after`]), to be waited for with [`GpuContext::wait_mapped`].
+pub struct PendingMap {
+    submission: wgpu::SubmissionIndex,
+    mapped: mpsc::Receiver<std::result::Result<(), wgpu::BufferAsyncError>>,
 }
 
 /// Submissions and waits on a context since it was made ([`GpuContext::counts`]).
@@ -212,6 +223,65 @@ impl GpuContext {
     pub fn submit(&self, commands: wgpu::CommandBuffer) -> wgpu::SubmissionIndex {
         self.submits.fetch_add(1, Ordering::Relaxed);
         self.queue.submit([commands])
+    }
+
+    /// Requests the mapping of `slice` for reading, to happen when `submission` (which fills
+    /// it) is done. Called right after the submit, so that one wait covers both.
+    pub fn map_after(
+        &self,
+        slice: wgpu::BufferSlice<'_>,
+        submission: wgpu::SubmissionIndex,
+    ) -> PendingMap {
+        let (tx, mapped) = mpsc::sync_channel(1);
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        PendingMap { submission, mapped }
+    }
+
+    /// Waits (once, bounded) for the submission of `pending` and then for its mapping's
+    /// callback; errors if the mapping failed.
+    ///
+    /// The callback need not have run when the wait returns. wgpu-core collects the callbacks
+    /// of buffers found ready inside a poll or a submit, under the device's locks, and runs
+    /// them on that thread after releasing the locks (`Device::maintain`, `Queue::submit`).
+    /// With evaluators on other threads sharing the device, their submit or poll can collect
+    /// this mapping: the buffer is mapped by the time this wait returns, but the callback runs
+    /// a moment later on their thread. So the callback is awaited on its channel, with a
+    /// non-blocking poll between looks in case no other thread is left to run it.
+    pub fn wait_mapped(&self, pending: PendingMap, what: &str) -> Result<()> {
+        self.wait(pending.submission, what)?;
+        let deadline = Instant::now() + SUBMIT_TIMEOUT;
+        loop {
+            match pending.mapped.recv_timeout(CALLBACK_RECHECK) {
+                Ok(Ok(())) => return Ok(()),
+                Ok(Err(e)) => {
+                    return Err(Error::Gpu {
+                        reason: format!("{what}: readback: {e}"),
+                    });
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(Error::Gpu {
+                        reason: format!("{what}: readback: the mapping was dropped"),
+                    });
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) if Instant::now() >= deadline => {
+                    return Err(Error::Gpu {
+                        reason: format!(
+                            "{what}: readback: the buffer was not mapped within {} s",
+                            SUBMIT_TIMEOUT.as_secs()
+                        ),
+                    });
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    self.device
+                        .poll(wgpu::PollType::Poll)
+                        .map_err(|e| Error::Gpu {
+                            reason: format!("{what}: {e}"),
+                        })?;
+                }
+            }
+        }
     }
 
     /// Submissions and waits so far.

@@ -1,12 +1,13 @@
 //! [`GpuEvaluator`]: pipelines and buffers of one trajectory problem, and the per-generation
-//! upload → three dispatches → readback, with one wait per submission.
+//! upload → three dispatches → readback, one submission and one wait per chunk of the swarm,
+//! the chunks pipelined so that the host converts one while the device runs the next.
 
+use std::collections::VecDeque;
 use std::sync::Arc;
-use std::sync::mpsc;
 
 use rayon::prelude::*;
 
-use super::context::GpuContext;
+use super::context::{GpuContext, PendingMap};
 use super::layout::GpuProblemData;
 use super::shaders::LANES;
 use crate::error::{Error, Result};
@@ -20,22 +21,53 @@ const PARTICLE_UNIT: usize = 256;
 /// Bytes per f32.
 const F32: usize = 4;
 
+/// How a generation is split into chunks, each one submission with its own upload, dispatches
+/// and readback, pipelined: chunk `k + 1` is uploaded and submitted before chunk `k` is waited
+/// for, and chunk `k` is converted to f64 while the device runs chunk `k + 1`.
+///
+/// A swarm of `n` particles is split into `min(most, n / min_particles)` chunks of equal size
+/// (at least one), more only where the adapter's `max_buffer_size` caps a submission. Each
+/// chunk costs one submission and one wait, so a swarm below `2 × min_particles` is one
+/// submission and one wait, as without chunking. Results do not depend on the chunking: every
+/// particle is computed by the same kernels on the same inputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Chunking {
+    /// Most chunks, and so most submissions in flight (1: no chunking).
+    pub most: usize,
+    /// Fewest particles per chunk: below it, the cost of a submission and a wait outweighs
+    /// the overlap.
+    pub min_particles: usize,
+}
+
+impl Default for Chunking {
+    /// Up to 4 chunks of at least 16,384 particles: a 200,000-particle swarm runs as 4
+    /// chunks of 50,000.
+    fn default() -> Self {
+        Self {
+            most: 4,
+            min_particles: 16_384,
+        }
+    }
+}
+
 /// Evaluates a trajectory problem for a whole swarm on the GPU, in float32.
 ///
 /// Built once per problem: the pipelines (specialised to the problem's [`super::Shape`],
 /// cached on the context) and the problem buffers (links, limits, via points) are made in
 /// [`GpuEvaluator::new`]; the swarm buffers are made on the first [`Evaluator::evaluate`] and
-/// kept, grown only when the swarm grows. Each call uploads the decision vectors as f32,
-/// submits the three stages, maps the readback buffer right after the submission and waits
-/// once; only the objectives and constraint values come back.
+/// kept, grown only when the chunks grow. Each chunk ([`Chunking`]) uploads its decision
+/// vectors as f32, submits the three stages, maps its readback buffer right after the
+/// submission and waits once; only the objectives and constraint values come back.
 ///
 /// A particle whose intervals are not all positive and finite (in f32) is not a trajectory:
 /// its objectives and constraints are `+inf`, as on the CPU.
 ///
 /// Dispatches are split into batches so that no binding exceeds the adapter's
-/// `max_storage_buffer_binding_size`, and into submissions so that no buffer exceeds
+/// `max_storage_buffer_binding_size`, and chunks are capped so that no buffer exceeds
 /// `max_buffer_size` (both read from the adapter); each dispatch is 2-D beyond
 /// `max_compute_workgroups_per_dimension` workgroups.
+///
+/// Evaluators on other threads may share the context (see [`GpuContext::wait_mapped`]).
 pub struct GpuEvaluator {
     ctx: Arc<GpuContext>,
     data: GpuProblemData,
@@ -44,50 +76,71 @@ pub struct GpuEvaluator {
     links: wgpu::Buffer,
     via: wgpu::Buffer,
     limits: wgpu::Buffer,
-    /// Most particles per batch (dispatch set) and per submission.
+    /// Most particles per batch (dispatch set) and per chunk (submission).
     batch_cap: usize,
     group_cap: usize,
+    chunking: Chunking,
     swarm: Option<SwarmBuffers>,
+    /// The f32 decision vectors of the chunk being uploaded.
     upload: Vec<f32>,
     /// Per particle of the current call: whether its intervals form a trajectory.
     valid: Vec<bool>,
-    /// Timestamp queries around each submission's compute pass, where the device has them.
-    timer: Option<Timer>,
+    /// Nanoseconds per timestamp tick, where the device has timestamp queries.
+    timestamp_period: Option<f64>,
     /// GPU time of the compute passes of the last [`Evaluator::evaluate`] call \[s\].
     gpu_seconds: Option<f64>,
 }
 
-/// Two timestamps (start and end of a compute pass) and the buffer they resolve into; they
-/// are copied behind the output rows into the readback buffer, so one mapping reads both.
-struct Timer {
-    queries: wgpu::QuerySet,
-    resolve: wgpu::Buffer,
-    /// Nanoseconds per timestamp tick.
-    period: f64,
-}
-
-/// Bytes of the two resolved timestamps.
+/// Bytes of the two resolved timestamps of a compute pass.
 const TIMESTAMP_BYTES: u64 = 2 * wgpu::QUERY_SIZE as u64;
 
-/// Buffers sized for a swarm, and the bind groups of its batches.
+/// How one call's swarm is split ([`Chunking`], [`GpuEvaluator::split_caps`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Plan {
+    /// Particles per chunk (the last may have fewer).
+    chunk: usize,
+    /// Chunks.
+    chunks: usize,
+    /// Chunks in flight at once, each with its own buffers (a ring when `chunks > slots`).
+    slots: usize,
+}
+
+/// Buffers sized for a plan, and the bind groups of its batches.
 struct SwarmBuffers {
-    /// Particles per submission the buffers hold.
-    group_capacity: usize,
+    /// Particles per chunk each slot holds.
+    chunk_capacity: usize,
     /// Particles per batch the scratch buffers hold.
     batch_capacity: usize,
-    x: wgpu::Buffer,
+    /// Scratch of stages 1 → 2 → 3, one batch; reused by every batch, in queue order.
     coeffs: wgpu::Buffer,
     peaks: wgpu::Buffer,
-    out: wgpu::Buffer,
-    readback: wgpu::Buffer,
-    /// Swarm size the bind groups below were made for.
-    n: usize,
-    /// Bind groups for a full submission and for the last (shorter) one.
-    full: Vec<Batch>,
+    slots: Vec<Slot>,
+    /// Swarm size and chunk size the bind groups were made for.
+    made_for: Option<(usize, usize)>,
+    /// Bind groups of the last chunk when it is shorter than the others (its slot's own are
+    /// for a full chunk).
     last: Vec<Batch>,
 }
 
-/// One batch of a submission: `count` particles.
+/// The buffers of one chunk in flight: its decision vectors, output rows, readback and
+/// timestamps.
+struct Slot {
+    x: wgpu::Buffer,
+    out: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    timer: Option<Timer>,
+    /// Bind groups of a full chunk in this slot.
+    full: Vec<Batch>,
+}
+
+/// Two timestamps (start and end of a chunk's compute pass) and the buffer they resolve into;
+/// they are copied behind the output rows into the readback buffer, so one mapping reads both.
+struct Timer {
+    queries: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+}
+
+/// One batch of a chunk: `count` particles.
 struct Batch {
     count: usize,
     binds: [wgpu::BindGroup; 3],
@@ -132,24 +185,9 @@ impl GpuEvaluator {
             )
         })?;
         let (batch_cap, group_cap) = split_caps(&data, ctx.limits())?;
-        let timer = if ctx.has_timestamps() {
-            Some(ctx.scoped("timestamp queries", || Timer {
-                queries: device.create_query_set(&wgpu::QuerySetDescriptor {
-                    label: Some("evaluate"),
-                    ty: wgpu::QueryType::Timestamp,
-                    count: 2,
-                }),
-                resolve: device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("timestamps"),
-                    size: TIMESTAMP_BYTES,
-                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                }),
-                period: f64::from(ctx.queue.get_timestamp_period()),
-            })?)
-        } else {
-            None
-        };
+        let timestamp_period = ctx
+            .has_timestamps()
+            .then(|| f64::from(ctx.queue.get_timestamp_period()));
         Ok(Self {
             ctx,
             data,
@@ -160,17 +198,18 @@ impl GpuEvaluator {
             limits,
             batch_cap,
             group_cap,
+            chunking: Chunking::default(),
             swarm: None,
             upload: Vec::new(),
             valid: Vec::new(),
-            timer,
+            timestamp_period,
             gpu_seconds: None,
         })
     }
 
-    /// GPU time \[s\] of the compute work of the last [`Evaluator::evaluate`] call, from
-    /// timestamp queries; `None` where the device has none (the end-to-end time then is all
-    /// there is).
+    /// GPU time \[s\] of the compute work of the last [`Evaluator::evaluate`] call (the sum
+    /// over its chunks' compute passes), from timestamp queries; `None` where the device has
+    /// none (the end-to-end time then is all there is).
     pub fn gpu_seconds(&self) -> Option<f64> {
         self.gpu_seconds
     }
@@ -190,15 +229,15 @@ impl GpuEvaluator {
         &self.data
     }
 
-    /// Most particles per batch (one dispatch per stage) and per submission, as derived from
-    /// the adapter's limits.
+    /// Most particles per batch (one dispatch per stage) and per chunk (one submission), as
+    /// derived from the adapter's limits.
     pub fn split_caps(&self) -> (usize, usize) {
         (self.batch_cap, self.group_cap)
     }
 
-    /// Lowers the particles per batch and per submission below what the adapter allows
-    /// (rounded down to multiples of 256; a submission holds whole batches). Tests use it to
-    /// exercise the splitting on small swarms.
+    /// Lowers the particles per batch and per chunk below what the adapter allows (rounded
+    /// down to multiples of 256; a chunk holds whole batches). Tests use it to exercise the
+    /// splitting on small swarms.
     pub fn limit_split(&mut self, batch: usize, group: usize) -> Result<()> {
         let batch = batch.min(self.batch_cap) / PARTICLE_UNIT * PARTICLE_UNIT;
         if batch == 0 {
@@ -214,90 +253,141 @@ impl GpuEvaluator {
         Ok(())
     }
 
-    /// Makes sure the swarm buffers and bind groups fit `n` particles.
-    fn prepare(&mut self, n: usize) -> Result<()> {
-        let group = n.min(self.group_cap);
-        let batch = n.min(self.batch_cap);
-        let fits = self
-            .swarm
-            .as_ref()
-            .is_some_and(|s| s.group_capacity >= group && s.batch_capacity >= batch);
+    /// How generations are split into pipelined chunks ([`Chunking::default`] unless set).
+    pub fn chunking(&self) -> Chunking {
+        self.chunking
+    }
+
+    /// Sets how generations are split into pipelined chunks; `most` and `min_particles` must
+    /// be at least 1.
+    pub fn set_chunking(&mut self, chunking: Chunking) -> Result<()> {
+        if chunking.most == 0 || chunking.min_particles == 0 {
+            return Err(Error::invalid(
+                "GPU chunking",
+                format!("{chunking:?}: most and min_particles must be at least 1"),
+            ));
+        }
+        self.chunking = chunking;
+        Ok(())
+    }
+
+    /// The split of a swarm of `n > 0` particles: `min(most, n / min_particles)` chunks of
+    /// equal size (at least one), each within a submission's cap.
+    fn plan(&self, n: usize) -> Plan {
+        let wanted = (n / self.chunking.min_particles).clamp(1, self.chunking.most);
+        let chunk = n.div_ceil(wanted).min(self.group_cap);
+        let chunks = n.div_ceil(chunk);
+        Plan {
+            chunk,
+            chunks,
+            slots: chunks.min(self.chunking.most),
+        }
+    }
+
+    /// Makes sure the swarm buffers and bind groups fit `plan` for `n` particles.
+    fn prepare(&mut self, n: usize, plan: Plan) -> Result<()> {
+        let batch = plan.chunk.min(self.batch_cap);
+        let fits = self.swarm.as_ref().is_some_and(|s| {
+            s.chunk_capacity >= plan.chunk
+                && s.batch_capacity >= batch
+                && s.slots.len() >= plan.slots
+        });
         if !fits {
             self.swarm = None; // free before allocating the larger set
-            let d = &self.data;
-            let device = &self.ctx.device;
-            let bytes = |particles: usize, floats: usize| (particles * floats * F32) as u64;
-            let storage = wgpu::BufferUsages::STORAGE;
-            let make = |label: &str, size: u64, usage: wgpu::BufferUsages| {
-                device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(label),
-                    size,
-                    usage,
-                    mapped_at_creation: false,
-                })
-            };
-            let (x, coeffs, peaks, out, readback) = self.ctx.scoped("swarm buffers", || {
-                (
-                    make(
-                        "x",
-                        bytes(group, d.n_spans()),
-                        storage | wgpu::BufferUsages::COPY_DST,
-                    ),
-                    // COPY_SRC: `stage_buffers` reads them back for the stage tests.
-                    make(
-                        "coeffs",
-                        bytes(batch, d.coeff_floats()),
-                        storage | wgpu::BufferUsages::COPY_SRC,
-                    ),
-                    make(
-                        "peaks",
-                        bytes(batch, d.peak_floats()),
-                        storage | wgpu::BufferUsages::COPY_SRC,
-                    ),
-                    make(
-                        "out",
-                        bytes(group, d.out_stride()),
-                        storage | wgpu::BufferUsages::COPY_SRC,
-                    ),
-                    make(
-                        "readback",
-                        bytes(group, d.out_stride()) + TIMESTAMP_BYTES,
-                        wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    ),
-                )
-            })?;
-            self.swarm = Some(SwarmBuffers {
-                group_capacity: group,
-                batch_capacity: batch,
-                x,
-                coeffs,
-                peaks,
-                out,
-                readback,
-                n: 0,
-                full: Vec::new(),
-                last: Vec::new(),
-            });
+            self.swarm = Some(self.make_buffers(plan.chunk, batch, plan.slots)?);
         }
         let swarm = self.swarm.as_ref().expect("swarm buffers were just made");
-        if swarm.n != n {
-            let full = self.batches(swarm, group)?;
-            let rest = n % group;
-            let last = if rest == 0 {
+        if swarm.made_for != Some((n, plan.chunk)) {
+            let full = swarm
+                .slots
+                .iter()
+                .map(|slot| self.batches(swarm, slot, plan.chunk))
+                .collect::<Result<Vec<_>>>()?;
+            let rest = n - (plan.chunks - 1) * plan.chunk;
+            let last = if rest == plan.chunk {
                 Vec::new()
             } else {
-                self.batches(swarm, rest)?
+                let slot = &swarm.slots[(plan.chunks - 1) % plan.slots];
+                self.batches(swarm, slot, rest)?
             };
             let swarm = self.swarm.as_mut().expect("swarm buffers were just made");
-            swarm.full = full;
+            for (slot, f) in swarm.slots.iter_mut().zip(full) {
+                slot.full = f;
+            }
             swarm.last = last;
-            swarm.n = n;
+            swarm.made_for = Some((n, plan.chunk));
         }
         Ok(())
     }
 
-    /// Bind groups for the batches of a submission of `g` particles.
-    fn batches(&self, swarm: &SwarmBuffers, g: usize) -> Result<Vec<Batch>> {
+    /// Scratch buffers for batches of `batch` particles and `slots` slots of `chunk`.
+    fn make_buffers(&self, chunk: usize, batch: usize, slots: usize) -> Result<SwarmBuffers> {
+        let d = &self.data;
+        let device = &self.ctx.device;
+        let bytes = |particles: usize, floats: usize| (particles * floats * F32) as u64;
+        let storage = wgpu::BufferUsages::STORAGE;
+        let make = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let timed = self.timestamp_period.is_some();
+        self.ctx.scoped("swarm buffers", || SwarmBuffers {
+            chunk_capacity: chunk,
+            batch_capacity: batch,
+            // COPY_SRC: `stage_buffers` reads them back for the stage tests.
+            coeffs: make(
+                "coeffs",
+                bytes(batch, d.coeff_floats()),
+                storage | wgpu::BufferUsages::COPY_SRC,
+            ),
+            peaks: make(
+                "peaks",
+                bytes(batch, d.peak_floats()),
+                storage | wgpu::BufferUsages::COPY_SRC,
+            ),
+            slots: (0..slots)
+                .map(|_| Slot {
+                    x: make(
+                        "x",
+                        bytes(chunk, d.n_spans()),
+                        storage | wgpu::BufferUsages::COPY_DST,
+                    ),
+                    out: make(
+                        "out",
+                        bytes(chunk, d.out_stride()),
+                        storage | wgpu::BufferUsages::COPY_SRC,
+                    ),
+                    readback: make(
+                        "readback",
+                        bytes(chunk, d.out_stride()) + TIMESTAMP_BYTES,
+                        wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    ),
+                    timer: timed.then(|| Timer {
+                        queries: device.create_query_set(&wgpu::QuerySetDescriptor {
+                            label: Some("evaluate"),
+                            ty: wgpu::QueryType::Timestamp,
+                            count: 2,
+                        }),
+                        resolve: make(
+                            "timestamps",
+                            TIMESTAMP_BYTES,
+                            wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                        ),
+                    }),
+                    full: Vec::new(),
+                })
+                .collect(),
+            made_for: None,
+            last: Vec::new(),
+        })
+    }
+
+    /// Bind groups for the batches of a chunk of `g` particles in `slot`.
+    fn batches(&self, swarm: &SwarmBuffers, slot: &Slot, g: usize) -> Result<Vec<Batch>> {
         let d = &self.data;
         let device = &self.ctx.device;
         fn range(
@@ -340,7 +430,7 @@ impl GpuEvaluator {
                     );
                     let coeffs = || range(&swarm.coeffs, 0, count, co);
                     let peaks = || range(&swarm.peaks, 0, count, pk);
-                    let out = || range(&swarm.out, start, count, os);
+                    let out = || range(&slot.out, start, count, os);
                     Batch {
                         count,
                         binds: [
@@ -348,7 +438,7 @@ impl GpuEvaluator {
                                 0,
                                 vec![
                                     self.via.as_entire_binding(),
-                                    range(&swarm.x, start, count, m),
+                                    range(&slot.x, start, count, m),
                                     coeffs(),
                                     out(),
                                 ],
@@ -388,35 +478,62 @@ impl GpuEvaluator {
         [count, count, count.div_ceil(per_group)]
     }
 
-    /// Runs one submission of `g` particles whose f32 decision vectors are `xs`, and writes
-    /// their rows into `objectives` and `constraints`. Returns the GPU time of its compute
-    /// pass \[s\] where there are timestamp queries.
-    fn run_group(
+    /// Bytes read back for a chunk of `g` particles: its output rows, then the timestamps
+    /// where there are any.
+    fn read_bytes(&self, g: usize) -> (u64, u64) {
+        let out_bytes = (g * self.data.out_stride() * F32) as u64;
+        let stamps = if self.timestamp_period.is_some() {
+            TIMESTAMP_BYTES
+        } else {
+            0
+        };
+        (out_bytes, out_bytes + stamps)
+    }
+
+    /// Converts chunk `k` of `x` (f64 decision vectors, `plan`) to f32 with its particles'
+    /// validity in `valid`, uploads it, submits its dispatches and its copy to the readback
+    /// buffer, and requests the mapping.
+    fn launch(
         &self,
-        xs: &[f32],
-        last: bool,
-        objectives: &mut [f64],
-        constraints: &mut [f64],
-    ) -> Result<Option<f64>> {
+        x: &[f64],
+        plan: Plan,
+        k: usize,
+        upload: &mut Vec<f32>,
+        valid: &mut [bool],
+    ) -> Result<PendingMap> {
         let swarm = self.swarm.as_ref().expect("prepare() ran");
-        let batches = if last { &swarm.last } else { &swarm.full };
         let m = self.data.n_spans();
-        let os = self.data.out_stride();
-        let g = xs.len() / m;
-        let out_bytes = (g * os * F32) as u64;
-        let read_bytes = out_bytes
-            + if self.timer.is_some() {
-                TIMESTAMP_BYTES
-            } else {
-                0
-            };
+        let start = k * plan.chunk;
+        let g = plan.chunk.min(valid.len() - start);
+        let slot = &swarm.slots[k % plan.slots];
+        let batches = if g < plan.chunk {
+            &swarm.last
+        } else {
+            &slot.full
+        };
+        // f32 intervals, and whether each particle's are a trajectory (positive and finite in
+        // f32: the knot spans are divided by). The others get placeholder intervals of 1 s and
+        // +inf results.
+        upload.resize(g * m, 0.0);
+        upload
+            .par_chunks_mut(m)
+            .zip(x[start * m..(start + g) * m].par_chunks(m))
+            .zip(valid[start..start + g].par_iter_mut())
+            .for_each(|((up, xs), ok)| {
+                *ok = xs.iter().all(|&v| {
+                    let f = v as f32;
+                    v.is_finite() && f > 0.0 && f.is_finite()
+                });
+                for (u, &v) in up.iter_mut().zip(xs) {
+                    *u = if *ok { v as f32 } else { 1.0 };
+                }
+            });
+        let (out_bytes, read_bytes) = self.read_bytes(g);
         let max_dim = self.ctx.limits().max_compute_workgroups_per_dimension as usize;
-        let slice = swarm.readback.slice(..read_bytes);
-        let (tx, rx) = mpsc::channel();
-        let submission = self.ctx.scoped("dispatch", || {
+        self.ctx.scoped("dispatch", || {
             self.ctx
                 .queue
-                .write_buffer(&swarm.x, 0, bytemuck::cast_slice(xs));
+                .write_buffer(&slot.x, 0, bytemuck::cast_slice(upload));
             let mut enc = self
                 .ctx
                 .device
@@ -426,7 +543,7 @@ impl GpuEvaluator {
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("evaluate"),
-                    timestamp_writes: self.timer.as_ref().map(|t| {
+                    timestamp_writes: slot.timer.as_ref().map(|t| {
                         wgpu::ComputePassTimestampWrites {
                             query_set: &t.queries,
                             beginning_of_pass_write_index: Some(0),
@@ -448,48 +565,51 @@ impl GpuEvaluator {
                     }
                 }
             }
-            enc.copy_buffer_to_buffer(&swarm.out, 0, &swarm.readback, 0, out_bytes);
-            if let Some(t) = &self.timer {
+            enc.copy_buffer_to_buffer(&slot.out, 0, &slot.readback, 0, out_bytes);
+            if let Some(t) = &slot.timer {
                 enc.resolve_query_set(&t.queries, 0..2, &t.resolve, 0);
                 enc.copy_buffer_to_buffer(
                     &t.resolve,
                     0,
-                    &swarm.readback,
+                    &slot.readback,
                     out_bytes,
                     TIMESTAMP_BYTES,
                 );
             }
             let submission = self.ctx.submit(enc.finish());
-            // Map right away: the one wait below covers the work and the mapping.
-            slice.map_async(wgpu::MapMode::Read, move |r| {
-                let _ = tx.send(r);
-            });
-            submission
-        })?;
-        self.ctx.wait(submission, "evaluation")?;
-        match rx.try_recv() {
-            Ok(Ok(())) => {}
-            Ok(Err(e)) => {
-                return Err(Error::Gpu {
-                    reason: format!("readback: {e}"),
-                });
-            }
-            Err(_) => {
-                return Err(Error::Gpu {
-                    reason: "readback: the buffer was not mapped".into(),
-                });
-            }
-        }
+            // Map right away: the one wait for this chunk covers the work and the mapping.
+            self.ctx
+                .map_after(slot.readback.slice(..read_bytes), submission)
+        })
+    }
+
+    /// Waits for chunk `k` (`pending`, from [`GpuEvaluator::launch`]) and writes its rows into
+    /// `out`. Returns the GPU time of its compute pass \[s\] where there are timestamps.
+    fn finish(
+        &self,
+        plan: Plan,
+        k: usize,
+        pending: PendingMap,
+        out: &mut Evaluations,
+    ) -> Result<Option<f64>> {
+        self.ctx.wait_mapped(pending, "evaluation")?;
+        let swarm = self.swarm.as_ref().expect("prepare() ran");
+        let slot = &swarm.slots[k % plan.slots];
+        let start = k * plan.chunk;
+        let g = plan.chunk.min(out.n - start);
+        let os = self.data.out_stride();
+        let c = os - 3;
+        let (out_bytes, read_bytes) = self.read_bytes(g);
+        let slice = slot.readback.slice(..read_bytes);
         let seconds = {
             let view = slice.get_mapped_range().map_err(|e| Error::Gpu {
                 reason: format!("readback: {e}"),
             })?;
             let (rows, stamps) = view.split_at(out_bytes as usize);
             let rows: &[f32] = bytemuck::cast_slice(rows);
-            let c = os - 3;
             rows.par_chunks_exact(os)
-                .zip(objectives.par_chunks_exact_mut(3))
-                .zip(constraints.par_chunks_exact_mut(c))
+                .zip(out.objectives[3 * start..3 * (start + g)].par_chunks_exact_mut(3))
+                .zip(out.constraints[c * start..c * (start + g)].par_chunks_exact_mut(c))
                 .for_each(|((row, o), k)| {
                     for (d, &v) in o.iter_mut().zip(&row[..3]) {
                         *d = f64::from(v);
@@ -498,13 +618,52 @@ impl GpuEvaluator {
                         *d = f64::from(v);
                     }
                 });
-            self.timer.as_ref().map(|t| {
+            self.timestamp_period.map(|period| {
                 let ticks: [u64; 2] = bytemuck::pod_read_unaligned(stamps);
-                ticks[1].saturating_sub(ticks[0]) as f64 * t.period * 1e-9
+                ticks[1].saturating_sub(ticks[0]) as f64 * period * 1e-9
             })
         };
-        swarm.readback.unmap();
+        slot.readback.unmap();
         Ok(seconds)
+    }
+
+    /// Runs every chunk of `plan` ([`GpuEvaluator::pipeline`]) and records the GPU time.
+    fn run_chunks(&mut self, x: &[f64], plan: Plan, out: &mut Evaluations) -> Result<()> {
+        let mut upload = std::mem::take(&mut self.upload);
+        let mut valid = std::mem::take(&mut self.valid);
+        let result = self.pipeline(x, plan, out, &mut upload, &mut valid);
+        self.upload = upload;
+        self.valid = valid;
+        self.gpu_seconds = result?;
+        Ok(())
+    }
+
+    /// Runs every chunk of `plan` through the slots: chunk `k` is launched once the chunk
+    /// that used its slot before has been finished, so up to `plan.slots` chunks are in
+    /// flight while the host converts the oldest. Returns the summed GPU time \[s\].
+    fn pipeline(
+        &self,
+        x: &[f64],
+        plan: Plan,
+        out: &mut Evaluations,
+        upload: &mut Vec<f32>,
+        valid: &mut [bool],
+    ) -> Result<Option<f64>> {
+        let mut in_flight = VecDeque::with_capacity(plan.slots);
+        let mut gpu_seconds = Some(0.0);
+        for k in 0..plan.chunks {
+            if in_flight.len() == plan.slots {
+                let (j, pending) = in_flight.pop_front().expect("a chunk in flight");
+                let t = self.finish(plan, j, pending, out)?;
+                gpu_seconds = gpu_seconds.zip(t).map(|(a, b)| a + b);
+            }
+            in_flight.push_back((k, self.launch(x, plan, k, upload, valid)?));
+        }
+        for (j, pending) in in_flight {
+            let t = self.finish(plan, j, pending, out)?;
+            gpu_seconds = gpu_seconds.zip(t).map(|(a, b)| a + b);
+        }
+        Ok(gpu_seconds)
     }
 }
 
@@ -523,11 +682,11 @@ impl GpuEvaluator {
     /// ([`super::twin`]). A second submission and wait: for tests, not for the optimiser.
     pub fn stage_buffers(&mut self, x: &[f64], out: &mut Evaluations) -> Result<StageBuffers> {
         self.evaluate(x, out)?;
-        if out.n > self.batch_cap {
+        if out.n > self.batch_cap || self.plan(out.n.max(1)).chunks > 1 {
             return Err(Error::invalid(
                 "stage buffers",
                 format!(
-                    "{} particles; at most one batch of {}",
+                    "{} particles; at most one batch of {} in one chunk",
                     out.n, self.batch_cap
                 ),
             ));
@@ -541,7 +700,7 @@ impl GpuEvaluator {
             (out.n * self.data.peak_floats() * F32) as u64,
         ];
         let device = &self.ctx.device;
-        let staging = self.ctx.scoped("stage readback", || {
+        let (staging, pending) = self.ctx.scoped("stage readback", || {
             let staging = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("stage readback"),
                 size: sizes[0] + sizes[1],
@@ -552,11 +711,10 @@ impl GpuEvaluator {
             enc.copy_buffer_to_buffer(&swarm.coeffs, 0, &staging, 0, sizes[0]);
             enc.copy_buffer_to_buffer(&swarm.peaks, 0, &staging, sizes[0], sizes[1]);
             let submission = self.ctx.submit(enc.finish());
-            staging.slice(..).map_async(wgpu::MapMode::Read, |_| {});
-            (staging, submission)
+            let pending = self.ctx.map_after(staging.slice(..), submission);
+            (staging, pending)
         })?;
-        let (staging, submission) = staging;
-        self.ctx.wait(submission, "stage readback")?;
+        self.ctx.wait_mapped(pending, "stage readback")?;
         let view = staging
             .slice(..)
             .get_mapped_range()
@@ -603,47 +761,19 @@ impl Evaluator for GpuEvaluator {
         }
         let n = x.len() / m;
         out.resize(n, dims);
+        self.gpu_seconds = None;
         if n == 0 {
             return Ok(());
         }
-        // f32 intervals, and whether each particle's are a trajectory (positive and finite in
-        // f32: the knot spans are divided by). The others get placeholder intervals of 1 s and
-        // +inf results.
-        self.upload.resize(x.len(), 0.0);
+        let plan = self.plan(n);
+        self.prepare(n, plan)?;
         self.valid.resize(n, false);
-        self.upload
-            .par_chunks_mut(m)
-            .zip(x.par_chunks(m))
-            .zip(self.valid.par_iter_mut())
-            .for_each(|((up, xs), ok)| {
-                *ok = xs.iter().all(|&v| {
-                    let f = v as f32;
-                    v.is_finite() && f > 0.0 && f.is_finite()
-                });
-                for (u, &v) in up.iter_mut().zip(xs) {
-                    *u = if *ok { v as f32 } else { 1.0 };
-                }
-            });
-        self.prepare(n)?;
-        let upload = std::mem::take(&mut self.upload);
-        let group = n.min(self.group_cap);
+        if let Err(e) = self.run_chunks(x, plan, out) {
+            // Mappings still pending die with their buffers; the next call makes new ones.
+            self.swarm = None;
+            return Err(e);
+        }
         let c = dims.n_constraints;
-        let mut gpu_seconds = Some(0.0);
-        let result = (0..n).step_by(group).try_for_each(|start| {
-            let g = group.min(n - start);
-            let t = self.run_group(
-                &upload[start * m..(start + g) * m],
-                g < group,
-                &mut out.objectives[3 * start..3 * (start + g)],
-                &mut out.constraints[c * start..c * (start + g)],
-            )?;
-            gpu_seconds = gpu_seconds.zip(t).map(|(a, b)| a + b);
-            Ok::<(), Error>(())
-        });
-        self.upload = upload;
-        self.gpu_seconds = None;
-        result?;
-        self.gpu_seconds = gpu_seconds;
         for (i, _) in self.valid.iter().enumerate().filter(|(_, ok)| !**ok) {
             out.objectives[3 * i..3 * (i + 1)].fill(f64::INFINITY);
             out.constraints[c * i..c * (i + 1)].fill(f64::INFINITY);

@@ -31,8 +31,8 @@ mod layout;
 pub mod shaders;
 pub mod twin;
 
-pub use context::{GpuContext, GpuCounts, describe, is_software};
-pub use evaluator::{GpuEvaluator, StageBuffers};
+pub use context::{GpuContext, GpuCounts, PendingMap, describe, is_software};
+pub use evaluator::{Chunking, GpuEvaluator, StageBuffers};
 pub use layout::{
     GpuLink, GpuParams, GpuProblemData, MAX_JOINTS, MAX_REFINE_STEPS, MAX_VIA,
     SAMPLES_PER_SPAN_RANGE, Shape,
