@@ -1,7 +1,9 @@
 //! The GPU backend: the whole swarm evaluated by WGSL compute shaders with wgpu, in float32.
 //!
 //! Per generation only the decision vectors (time intervals, f32) go up and only the
-//! objectives and constraint values come back: one submission and one wait. Three stages, one
+//! objectives and constraint values come back: one submission and one wait, per chunk of a
+//! large swarm ([`Chunking`]: the chunks are pipelined, so the host converts one while the
+//! device runs the next; below 32,768 particles a generation is one chunk). Three stages, one
 //! kernel per file in `shaders/` (with `shaders/prelude.wgsl` prepended, and `rne.wgsl` and
 //! `peaks.wgsl` for the two that call Newton–Euler), run back to back in one compute pass:
 //!
@@ -23,7 +25,8 @@
 //! limits and via points storage buffers. Maxima: [`MAX_JOINTS`] joints, [`MAX_VIA`] via points.
 //!
 //! [`GpuContext`] owns the adapter, device and queue (created separately from the evaluator so
-//! tests and benches can share one); [`GpuEvaluator`] owns the buffers of one problem.
+//! tests and benches can share one, also from several threads); [`GpuEvaluator`] owns the
+//! buffers of one problem.
 
 mod context;
 mod evaluator;
