@@ -143,6 +143,10 @@ fn main() -> trajswarm::Result<()> {
             } else {
                 let mut s = ex.clone();
                 s.sort_by(f64::total_cmp);
+                eprintln!(
+                    "{name} {budget:?} seed {seed}: excesses [%] {s:.2?}",
+                    budget = cfg.budget
+                );
                 let p90 = s[((s.len() - 1) as f64 * 0.9).round() as usize];
                 (format!("{:+.2} %", median(&ex)), format!("{p90:+.2} %"))
             };
