@@ -316,40 +316,34 @@ pub fn plan<E: Evaluator + ?Sized>(
                 let s = closest(&archive, t);
                 poll.member(&s.x, &s.objectives, &s.constraints, Goal::Beat(t.clone()))
             }));
+        } else if !members[targets..].iter().any(|m| m.active(poll.config())) {
+            stats.restarts += 1;
         }
+        // every round: the front members again, by contribution among the archive members not
+        // refined to convergence; a member chosen again (now or in a later round) keeps its
+        // step and pattern move
         converged.extend(
             members[targets..]
                 .iter()
                 .filter(|m| !m.active(poll.config()))
                 .map(|m| bits(&m.x)),
         );
-        // the front that would be reported now; its members not refined to convergence yet
-        // are polled. Once all of them are, other archive members: the front of those not
-        // converged (a restart)
-        let mut front: Vec<Solution> = front_of(&archive, swarm.archive, &[])?
+        let fresh: Vec<Solution> = archive
             .into_iter()
             .filter(|s| !converged.contains(&bits(&s.x)))
             .collect();
-        let live: HashSet<Vec<u64>> = archive.iter().map(|s| bits(&s.x)).collect();
-        if front.is_empty() {
-            let fresh: Vec<Solution> = archive
-                .into_iter()
-                .filter(|s| !converged.contains(&bits(&s.x)))
-                .collect();
-            if fresh.is_empty() {
-                break; // every member of the archive has converged
-            }
-            stats.restarts += 1;
-            front = front_of(&fresh, swarm.archive, &[])?;
+        if fresh.is_empty() {
+            break; // every member of the archive has converged
         }
-        // a member chosen again, in this round or a later one, resumes its step and pattern
-        // move; a position that left the archive (dominated or thinned) is forgotten
+        let front = front_of(&fresh, swarm.archive, &[])?;
         for m in members.drain(targets..) {
             stats.moves += m.moves;
             if m.active(poll.config()) {
                 resting.insert(bits(&m.x), Member { moves: 0, ..m });
             }
         }
+        // a position that left the archive (dominated or thinned) is not chosen again
+        let live: HashSet<Vec<u64>> = fresh.iter().map(|s| bits(&s.x)).collect();
         resting.retain(|x, _| live.contains(x));
         members.extend(front.iter().map(|s| {
             resting
