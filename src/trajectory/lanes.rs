@@ -22,6 +22,10 @@ use super::bspline::{BoundaryConditions, N_COEF, QuinticBSpline};
 use super::fit::LaneFit;
 use super::kinematic_maxima::JointMaxima;
 use super::poly::{bernstein_bounds, derivative_coefficients, eval_poly};
+use super::torque_bound::{
+    CPU_EVALUATION_BUDGET, Candidate, IntervalSearch, interval_bound, interval_curvature,
+    resolved_per_span, second_difference,
+};
 use super::torque_maxima::{Bracket, PeakChoice, TorqueSampling, is_peak};
 use crate::robot::{LinkConst, RobotModel};
 
@@ -283,10 +287,16 @@ pub struct LaneScratch {
     /// Running maximum of `|τ_j|` [N·m] per joint, and its time \[s\].
     max_abs: Vec<Lanes>,
     t_at: Vec<Lanes>,
-    /// `|τ_j|` [N·m] of the last two samples per joint, oldest first.
-    last_abs: Vec<[Lanes; 2]>,
+    /// `τ_j` [N·m] (signed) of the last two samples per joint, oldest first.
+    last_f: Vec<[Lanes; 2]>,
+    /// Per joint: the second difference [N·m/s²] at the last sample but one.
+    last_d2: Vec<Lanes>,
     /// `peaks[joint·LANES + lane]`: the peak of `|τ_joint|` to refine in that lane.
     peaks: Vec<PeakChoice>,
+    /// `searches[joint·LANES + lane]`: the candidate intervals of the error bound.
+    searches: Vec<IntervalSearch>,
+    /// Sample intervals per span and lane.
+    k_span: Vec<[usize; LANES]>,
 }
 
 impl LaneScratch {
@@ -567,57 +577,67 @@ fn sample_generic<I: PeakMask>(
     ls.max_abs.resize(n, splat(f64::NEG_INFINITY));
     ls.t_at.clear();
     ls.t_at.resize(n, splat(0.0));
-    ls.last_abs.clear();
-    ls.last_abs.resize(n, [splat(0.0); 2]);
+    ls.last_f.clear();
+    ls.last_f.resize(n, [splat(0.0); 2]);
+    ls.last_d2.clear();
+    ls.last_d2.resize(n, splat(0.0));
     ls.peaks.clear();
     ls.peaks.resize(n * LANES, PeakChoice::default());
+    ls.searches.resize_with(n * LANES, IntervalSearch::default);
+    ls.searches.iter_mut().for_each(IntervalSearch::clear);
+    let tol = sampling.tolerance;
     let mut last_t = [splat(0.0); 2];
-    let k_per = sampling.per_span;
-    for k in 0..sampling.n_samples(m) {
-        // Same local time as TorqueSampling::sample_point: h · i / K (and h at the end).
-        let (span, s): (usize, Lanes) = if k >= m * k_per {
-            (m - 1, ls.h[m - 1])
+    // Sample intervals per span and lane: TorqueSampling's K, or more where the joints sweep
+    // fast (torque_bound::resolved_per_span, as torque_maxima_into).
+    ls.k_span.clear();
+    for span in 0..m {
+        let k: [usize; LANES] = std::array::from_fn(|l| {
+            let sweep: f64 = (0..n).map(|j| ls.bounds[(span * n + j) * 3 + 1][l]).sum();
+            resolved_per_span(sampling.per_span, ls.h[span][l], sweep)
+        });
+        ls.k_span.push(k);
+    }
+    // Samples taken per lane (lanes with fewer samples in a span ride along, unused).
+    let mut count = [0usize; LANES];
+    for step in 0..=m {
+        // Span `step` at `h · i / K_span`, then (step = m) the end point t_m.
+        let (span, rounds) = if step < m {
+            (step, ls.k_span[step].iter().copied().max().unwrap_or(0))
         } else {
-            let (span, i) = (k / k_per, (k % k_per) as f64);
-            (span, ls.h[span].map(|h| h * i / k_per as f64))
+            (m - 1, 1)
         };
-        for j in 0..n {
-            let c = &ls.coef[(span * n + j) * STRIDE..][..STRIDE];
-            // Horner from the highest coefficient.
-            let horner = |a: &[Lanes]| {
-                a[..a.len() - 1]
-                    .iter()
-                    .rev()
-                    .fold(a[a.len() - 1], |acc, k| fma(acc, s, *k))
+        for i in 0..rounds {
+            let active: [bool; LANES] =
+                std::array::from_fn(|l| step == m || i < ls.k_span[step][l]);
+            let s: Lanes = if step == m {
+                ls.h[m - 1]
+            } else {
+                std::array::from_fn(|l| {
+                    let k = ls.k_span[step][l];
+                    if active[l] {
+                        ls.h[span][l] * i as f64 / k as f64
+                    } else {
+                        0.0
+                    }
+                })
             };
-            ls.q[j] = horner(&c[..N_COEF]);
-            ls.qd[j] = horner(&c[N_COEF..N_COEF + 5]);
-            ls.qdd[j] = horner(&c[N_COEF + 5..]);
-        }
-        dynamics.torques(&ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
-        let t = add(ls.t0[span], s);
-        for j in 0..n {
-            // As TorqueScratch::push_sample, lane-wise: running maximum (strictly larger
-            // values replace it), then the triple ending here offered when it is a peak.
-            let fc = ls.tau[j].map(f64::abs);
-            let (mx, at) = (ls.max_abs[j], ls.t_at[j]);
-            ls.max_abs[j] = std::array::from_fn(|l| if fc[l] > mx[l] { fc[l] } else { mx[l] });
-            ls.t_at[j] = std::array::from_fn(|l| if fc[l] > mx[l] { t[l] } else { at[l] });
-            let [fa, fb] = ls.last_abs[j];
-            if k >= 2 {
-                // SAFETY: `I` is the instruction set this copy of the function was compiled
-                // for, detected at run time by sample_torques_lanes.
-                let mut peaks = unsafe { I::peak_mask(&fa, &fb, &fc) };
-                while peaks != 0 {
-                    let l = peaks.trailing_zeros() as usize;
-                    ls.peaks[j * LANES + l]
-                        .offer([last_t[0][l], last_t[1][l], t[l]], [fa[l], fb[l], fc[l]]);
-                    peaks &= peaks - 1;
-                }
+            sample_step::<I>(span, s, active, &count, &mut last_t, tol, dynamics, ls);
+            for l in 0..LANES {
+                count[l] += usize::from(active[l]);
             }
-            ls.last_abs[j] = [fb, fc];
         }
-        last_t = [last_t[1], t];
+    }
+    // The last interval, as TorqueScratch::finish_samples.
+    for j in 0..n {
+        for l in 0..LANES {
+            let d2 = ls.last_d2[j][l];
+            let c = Candidate::new(
+                [last_t[0][l], last_t[1][l]],
+                [ls.last_f[j][0][l], ls.last_f[j][1][l]],
+                interval_curvature(d2, d2),
+            );
+            ls.searches[j * LANES + l].offer(c, ls.max_abs[j][l] * (1.0 + tol));
+        }
     }
     for (lane, o) in out.iter_mut().enumerate().take(LANES) {
         o.reset(n);
@@ -627,6 +647,100 @@ fn sample_generic<I: PeakMask>(
         }
     }
     refine_lanes(splines, sampling, dynamics, ls, out);
+}
+
+/// One sample of every active lane at local time `s` \[s\] of `span`: the torques, then as
+/// `TorqueScratch::push_sample`, lane-wise: running maximum (strictly larger values replace
+/// it), the triple ending here offered to the peak choice when it is a peak, and the interval
+/// before the last sample offered to the error bound. `count[l]`: samples lane `l` took
+/// before; inactive lanes are left as they were.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn sample_step<I: PeakMask>(
+    span: usize,
+    s: Lanes,
+    active: [bool; LANES],
+    count: &[usize; LANES],
+    last_t: &mut [Lanes; 2],
+    tol: f64,
+    dynamics: &mut LaneDynamics,
+    ls: &mut LaneScratch,
+) {
+    let n = ls.q.len();
+    for j in 0..n {
+        let c = &ls.coef[(span * n + j) * STRIDE..][..STRIDE];
+        // Horner from the highest coefficient.
+        let horner = |a: &[Lanes]| {
+            a[..a.len() - 1]
+                .iter()
+                .rev()
+                .fold(a[a.len() - 1], |acc, k| fma(acc, s, *k))
+        };
+        ls.q[j] = horner(&c[..N_COEF]);
+        ls.qd[j] = horner(&c[N_COEF..N_COEF + 5]);
+        ls.qdd[j] = horner(&c[N_COEF + 5..]);
+    }
+    dynamics.torques(&ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
+    let t = add(ls.t0[span], s);
+    let sel = |new: Lanes, old: Lanes| -> Lanes {
+        std::array::from_fn(|l| if active[l] { new[l] } else { old[l] })
+    };
+    let mut ready = 0u32;
+    for l in 0..LANES {
+        ready |= u32::from(active[l] && count[l] >= 2) << l;
+    }
+    for j in 0..n {
+        let fc = ls.tau[j];
+        let ac = fc.map(f64::abs);
+        let (mx, at) = (ls.max_abs[j], ls.t_at[j]);
+        let up: [bool; LANES] = std::array::from_fn(|l| active[l] && ac[l] > mx[l]);
+        ls.max_abs[j] = std::array::from_fn(|l| if up[l] { ac[l] } else { mx[l] });
+        ls.t_at[j] = std::array::from_fn(|l| if up[l] { t[l] } else { at[l] });
+        let [fa, fb] = ls.last_f[j];
+        if ready != 0 {
+            let (aa, ab) = (fa.map(f64::abs), fb.map(f64::abs));
+            // SAFETY: `I` is the instruction set this copy of the function was compiled
+            // for, detected at run time by sample_torques_lanes.
+            let mut peaks = unsafe { I::peak_mask(&aa, &ab, &ac) } & ready;
+            while peaks != 0 {
+                let l = peaks.trailing_zeros() as usize;
+                ls.peaks[j * LANES + l]
+                    .offer([last_t[0][l], last_t[1][l], t[l]], [aa[l], ab[l], ac[l]]);
+                peaks &= peaks - 1;
+            }
+            let d2: Lanes = std::array::from_fn(|l| {
+                second_difference([last_t[0][l], last_t[1][l], t[l]], [fa[l], fb[l], fc[l]])
+            });
+            // The first interval has no sample before it: its left end takes d2 too.
+            let left: Lanes = std::array::from_fn(|l| {
+                if count[l] == 2 {
+                    d2[l]
+                } else {
+                    ls.last_d2[j][l]
+                }
+            });
+            let curv: Lanes = std::array::from_fn(|l| interval_curvature(left[l], d2[l]));
+            let w = zip(last_t[1], last_t[0], |b, a| b - a);
+            let bound: Lanes = std::array::from_fn(|l| interval_bound(w[l], fa[l], fb[l], curv[l]));
+            let mx = ls.max_abs[j];
+            for l in 0..LANES {
+                let threshold = mx[l] * (1.0 + tol);
+                if ready >> l & 1 == 1 && bound[l] > threshold {
+                    let c = Candidate::new([last_t[0][l], last_t[1][l]], [fa[l], fb[l]], curv[l]);
+                    ls.searches[j * LANES + l].offer(c, threshold);
+                }
+            }
+            ls.last_d2[j] = std::array::from_fn(|l| {
+                if ready >> l & 1 == 1 {
+                    d2[l]
+                } else {
+                    ls.last_d2[j][l]
+                }
+            });
+        }
+        ls.last_f[j] = [sel(fb, fa), sel(fc, fb)];
+    }
+    *last_t = [sel(last_t[1], last_t[0]), sel(t, last_t[1])];
 }
 
 /// The refinement of [`crate::trajectory::torque_maxima`] (same brackets, same steps) with one
@@ -641,9 +755,6 @@ fn refine_lanes(
     out: &mut [JointMaxima],
 ) {
     let n = splines[0].n_joints();
-    if sampling.refine_steps == 0 {
-        return;
-    }
     for joint in 0..n {
         let mut brackets: [Option<Bracket>; LANES] =
             std::array::from_fn(|l| ls.peaks[joint * LANES + l].bracket());
@@ -652,17 +763,7 @@ fn refine_lanes(
             if xv.iter().all(Option::is_none) {
                 break;
             }
-            for (lane, sp) in splines.iter().enumerate() {
-                // A stopped lane evaluates its start (any valid point).
-                let t = xv[lane].unwrap_or(sp.start_time());
-                let span = sp.span_of(t);
-                let s = t - sp.times()[span];
-                for j in 0..n {
-                    let [p, v, a, _] = eval_poly(sp.span_coefficients(span, j), s);
-                    (ls.q[j][lane], ls.qd[j][lane], ls.qdd[j][lane]) = (p, v, a);
-                }
-            }
-            dynamics.torques(&ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
+            torques_at_lanes(splines, &xv, dynamics, ls);
             for lane in 0..LANES {
                 let (Some(t), Some(b)) = (xv[lane], brackets[lane].as_mut()) else {
                     brackets[lane] = None;
@@ -675,6 +776,67 @@ fn refine_lanes(
             }
         }
     }
+    // The error bound, as in torque_maxima_into: each lane's search of each joint, one lane
+    // Newton–Euler call per round for all the lanes still searching.
+    let tol = sampling.tolerance;
+    for joint in 0..n {
+        let searches = &mut ls.searches[joint * LANES..(joint + 1) * LANES];
+        searches
+            .iter_mut()
+            .for_each(|s| s.start(CPU_EVALUATION_BUDGET));
+        let mut active = [true; LANES];
+        loop {
+            let xv: [Option<f64>; LANES] = std::array::from_fn(|l| {
+                let s = &mut ls.searches[joint * LANES + l];
+                let x = if active[l] {
+                    s.next_point(out[l].max_abs[joint], tol)
+                } else {
+                    None
+                };
+                active[l] = x.is_some();
+                x
+            });
+            if xv.iter().all(Option::is_none) {
+                break;
+            }
+            torques_at_lanes(splines, &xv, dynamics, ls);
+            for lane in 0..LANES {
+                let Some(t) = xv[lane] else { continue };
+                for j in 0..n {
+                    out[lane].update(j, ls.tau[j][lane], t);
+                }
+                ls.searches[joint * LANES + lane].take(ls.tau[joint][lane]);
+            }
+        }
+        for (lane, o) in out.iter_mut().enumerate().take(LANES) {
+            let s = &ls.searches[joint * LANES + lane];
+            if let Some((bound, t)) = s.unresolved(o.max_abs[joint], tol) {
+                o.update(joint, bound, t);
+            }
+        }
+    }
+}
+
+/// Torques (into `ls.tau`) of each lane's trajectory at its time `xv[lane]` \[s\]; a lane
+/// with none evaluates its start (any valid point; its result is unused).
+#[inline(always)]
+fn torques_at_lanes(
+    splines: [&QuinticBSpline; LANES],
+    xv: &[Option<f64>; LANES],
+    dynamics: &mut LaneDynamics,
+    ls: &mut LaneScratch,
+) {
+    let n = splines[0].n_joints();
+    for (lane, sp) in splines.iter().enumerate() {
+        let t = xv[lane].unwrap_or(sp.start_time());
+        let span = sp.span_of(t);
+        let s = t - sp.times()[span];
+        for j in 0..n {
+            let [p, v, a, _] = eval_poly(sp.span_coefficients(span, j), s);
+            (ls.q[j][lane], ls.qd[j][lane], ls.qdd[j][lane]) = (p, v, a);
+        }
+    }
+    dynamics.torques(&ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
 }
 
 #[cfg(test)]

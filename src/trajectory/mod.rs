@@ -15,6 +15,7 @@ pub mod kinematic_maxima;
 pub mod lanes;
 pub mod objectives;
 mod poly;
+pub mod torque_bound;
 pub mod torque_maxima;
 
 pub(crate) use bspline::check_finite;

@@ -20,27 +20,36 @@
 //! whose values differ by less than the score error (`O(Δ³ |τ⃛|)`), which bounds the miss too.
 
 use super::bspline::QuinticBSpline;
-use super::kinematic_maxima::JointMaxima;
+use super::kinematic_maxima::{JointMaxima, span_bounds};
+use super::torque_bound::{
+    CPU_EVALUATION_BUDGET, Candidate, DEFAULT_TORQUE_TOLERANCE, IntervalSearch, interval_curvature,
+    resolved_per_span, second_difference,
+};
 
 /// Where the torques are sampled: `per_span` samples in each span at `s = h_j · i / per_span`,
 /// `i = 0..per_span`, then the end point `t_m` (span `m-1`, `s = h_{m-1}`): `m · per_span + 1`
 /// samples, span-major. This layout (the same sample index of the same span for every
 /// trajectory) is what a GPU or SIMD backend mirrors.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TorqueSampling {
     /// Samples per span (`K >= 1`).
     pub per_span: usize,
-    /// Parabolic refinement steps per joint (0 = sampled maximum only).
+    /// Parabolic polishing steps on each joint's best sampled peak (0: none).
     pub refine_steps: usize,
+    /// Relative tolerance `tol` of each joint's maximum
+    /// ([`crate::trajectory::torque_bound`]; `0` would refine without end, `inf` skips it).
+    pub tolerance: f64,
 }
 
 impl TorqueSampling {
-    /// `K = ceil(total / m)` samples per span for about `total` samples over `m` spans, with
-    /// the default 2 refinement steps.
+    /// `K = ceil(total / m)` samples per span for about `total` samples over `m` spans, at
+    /// least 2 (three samples give the curvature estimate of the error bound), with the
+    /// default 2 polishing steps and tolerance [`DEFAULT_TORQUE_TOLERANCE`].
     pub fn from_total(total: usize, m: usize) -> Self {
         Self {
-            per_span: total.div_ceil(m.max(1)).max(1),
+            per_span: total.div_ceil(m.max(1)).max(2),
             refine_steps: 2,
+            tolerance: DEFAULT_TORQUE_TOLERANCE,
         }
     }
 
@@ -65,8 +74,9 @@ impl TorqueSampling {
     }
 }
 
-/// Scratch memory for [`torque_maxima_into`], sized for `n` joints: the state of one sample and
-/// the running choice of each joint's peak to refine (the samples themselves are not kept).
+/// Scratch memory for [`torque_maxima_into`], sized for `n` joints: the state of one sample,
+/// the last two samples, and per joint the running choice of the peak to polish and the
+/// candidate intervals of the error bound (the samples themselves are not kept).
 #[derive(Clone, Debug, Default)]
 pub struct TorqueScratch {
     q: Vec<f64>,
@@ -75,12 +85,16 @@ pub struct TorqueScratch {
     tau: Vec<f64>,
     /// Times \[s\] of the last two samples, oldest first.
     last_t: [f64; 2],
-    /// `|τ_j|` [N·m] of the last two samples per joint, oldest first.
-    last_abs: Vec<[f64; 2]>,
+    /// `τ_j` [N·m] (signed) of the last two samples per joint, oldest first.
+    last_f: Vec<[f64; 2]>,
+    /// Per joint: the second difference [N·m/s²] at the last sample but one.
+    last_d2: Vec<f64>,
     /// Samples taken since [`TorqueScratch::begin`].
     count: usize,
     /// Per joint: the best-scoring sampled peak so far.
     peaks: Vec<PeakChoice>,
+    /// Per joint: the candidate intervals and their refinement.
+    searches: Vec<IntervalSearch>,
 }
 
 impl TorqueScratch {
@@ -88,26 +102,53 @@ impl TorqueScratch {
     fn begin(&mut self, n: usize, out: &mut JointMaxima) {
         out.reset(n);
         self.count = 0;
-        self.last_abs.clear();
-        self.last_abs.resize(n, [0.0; 2]);
+        self.last_f.clear();
+        self.last_f.resize(n, [0.0; 2]);
+        self.last_d2.clear();
+        self.last_d2.resize(n, 0.0);
         self.peaks.clear();
         self.peaks.resize(n, PeakChoice::default());
+        self.searches.resize_with(n, IntervalSearch::default);
+        self.searches.iter_mut().for_each(IntervalSearch::clear);
     }
 
-    /// Takes the torques (in `self.tau`, [N·m]) of the sample at time `t` [s]: updates `out`
-    /// and, once three samples are known, offers each joint's last triple to its peak choice.
-    fn push_sample(&mut self, t: f64, out: &mut JointMaxima) {
+    /// Takes the torques (in `self.tau`, [N·m]) of the sample at time `t` \[s\]: updates `out`
+    /// and, once three samples are known, offers each joint's last triple to its peak choice
+    /// and the interval between the last two samples but one to its search.
+    fn push_sample(&mut self, t: f64, tol: f64, out: &mut JointMaxima) {
+        let [t0, t1] = self.last_t;
         for (j, &v) in self.tau.iter().enumerate() {
             out.update(j, v, t);
-            let fc = v.abs();
-            let [fa, fb] = self.last_abs[j];
-            if self.count >= 2 && is_peak(fa, fb, fc) {
-                self.peaks[j].offer([self.last_t[0], self.last_t[1], t], [fa, fb, fc]);
+            let [a, b] = self.last_f[j];
+            if self.count >= 2 {
+                let (fa, fb, fc) = (a.abs(), b.abs(), v.abs());
+                if is_peak(fa, fb, fc) {
+                    self.peaks[j].offer([t0, t1, t], [fa, fb, fc]);
+                }
+                let d2 = second_difference([t0, t1, t], [a, b, v]);
+                // The first interval has no sample before it: its left end takes d2 too.
+                let left = if self.count == 2 { d2 } else { self.last_d2[j] };
+                let c = Candidate::new([t0, t1], [a, b], interval_curvature(left, d2));
+                self.searches[j].offer(c, out.max_abs[j] * (1.0 + tol));
+                self.last_d2[j] = d2;
             }
-            self.last_abs[j] = [fb, fc];
+            self.last_f[j] = [b, v];
         }
-        self.last_t = [self.last_t[1], t];
+        self.last_t = [t1, t];
         self.count += 1;
+    }
+
+    /// After the last sample: offers the last interval, whose right end takes the second
+    /// difference of its left end.
+    fn finish_samples(&mut self, tol: f64, out: &JointMaxima) {
+        if self.count < 2 {
+            return;
+        }
+        for j in 0..self.last_f.len() {
+            let d2 = self.last_d2[j];
+            let c = Candidate::new(self.last_t, self.last_f[j], interval_curvature(d2, d2));
+            self.searches[j].offer(c, out.max_abs[j] * (1.0 + tol));
+        }
     }
 
     /// Scratch for `n` joints.
@@ -123,7 +164,7 @@ impl TorqueScratch {
 }
 
 /// Evaluates the torque at `t` through `dynamics`, updating every joint's maximum; returns
-/// `|τ_joint(t)|`.
+/// `τ_joint(t)` [N·m] (signed).
 fn torque_at<F>(
     spline: &QuinticBSpline,
     t: f64,
@@ -142,7 +183,7 @@ where
     for (j, &v) in ws.tau.iter().enumerate() {
         out.update(j, v, t);
     }
-    ws.tau[joint].abs()
+    ws.tau[joint]
 }
 
 /// Abscissa of the vertex of the parabola through three points (`x0 < x1 < x2`), clamped into
@@ -184,28 +225,49 @@ pub fn torque_maxima_into<F>(
     F: FnMut(&[f64], &[f64], &[f64], &mut [f64]),
 {
     let n = spline.n_joints();
-    let n_samples = sampling.n_samples(spline.n_spans());
+    let m = spline.n_spans();
+    let tol = sampling.tolerance;
     ws.begin(n, out);
     let times = spline.times();
-    for k in 0..n_samples {
-        let (span, s) = sampling.sample_point(spline, k);
-        spline.kinematics_in_span(span, s, &mut ws.q, &mut ws.qd, &mut ws.qdd);
-        dynamics(&ws.q, &ws.qd, &ws.qdd, &mut ws.tau);
-        ws.push_sample(times[span] + s, out);
+    for span in 0..m {
+        let h = spline.span_length(span);
+        let sweep: f64 = (0..n).map(|j| span_bounds(spline, span, j)[1]).sum();
+        let k_span = resolved_per_span(sampling.per_span, h, sweep);
+        for i in 0..k_span {
+            let s = h * i as f64 / k_span as f64;
+            spline.kinematics_in_span(span, s, &mut ws.q, &mut ws.qd, &mut ws.qdd);
+            dynamics(&ws.q, &ws.qd, &ws.qdd, &mut ws.tau);
+            ws.push_sample(times[span] + s, tol, out);
+        }
     }
-    if sampling.refine_steps == 0 {
-        return;
-    }
-    // Refinement: for each joint, parabolic steps around the best-scoring sampled peak.
+    // The end point t_m.
+    let h = spline.span_length(m - 1);
+    spline.kinematics_in_span(m - 1, h, &mut ws.q, &mut ws.qd, &mut ws.qdd);
+    dynamics(&ws.q, &ws.qd, &ws.qdd, &mut ws.tau);
+    ws.push_sample(times[m - 1] + h, tol, out);
+    ws.finish_samples(tol, out);
+    // Polish: for each joint, parabolic steps around the best-scoring sampled peak.
     for joint in 0..n {
         let Some(mut bracket) = ws.peaks[joint].bracket() else {
             continue;
         };
         for _ in 0..sampling.refine_steps {
             let Some(xv) = bracket.vertex() else { break };
-            let fv = torque_at(spline, xv, ws, &mut dynamics, out, joint);
+            let fv = torque_at(spline, xv, ws, &mut dynamics, out, joint).abs();
             bracket.step(xv, fv);
         }
+    }
+    // The error bound: every candidate interval of each joint refined until resolved.
+    for joint in 0..n {
+        let mut search = std::mem::take(&mut ws.searches[joint]);
+        search.start(CPU_EVALUATION_BUDGET);
+        while let Some(t) = search.next_point(out.max_abs[joint], tol) {
+            search.take(torque_at(spline, t, ws, &mut dynamics, out, joint));
+        }
+        if let Some((bound, t)) = search.unresolved(out.max_abs[joint], tol) {
+            out.update(joint, bound, t);
+        }
+        ws.searches[joint] = search;
     }
 }
 
@@ -335,12 +397,14 @@ mod tests {
         let coarse = TorqueSampling {
             per_span: 5,
             refine_steps: 0,
+            tolerance: f64::INFINITY,
         };
         torque_maxima_into(&two, coarse, &mut ws, dynamics, &mut out);
         let sampled = out.max_abs.clone();
         let fine = TorqueSampling {
             per_span: 5,
             refine_steps: 3,
+            tolerance: f64::INFINITY,
         };
         torque_maxima_into(&two, fine, &mut ws, dynamics, &mut out);
         for j in 0..2 {
