@@ -31,6 +31,8 @@
 //! angle = […]                          # [rad]; also velocity, acceleration, torque
 //! [evaluation]
 //! torque_samples = 200                 # torque samples per trajectory (default 200)
+//! torque_tolerance = 1e-3              # relative error bound of each torque maximum
+//!                                      # (default 1e-3, 1e-9 to 0.1; crate::trajectory::torque_bound)
 //! [objectives]                         # optional upper bounds (caps) on the objectives, as
 //! max_s1 = 5.0                         #   constraints (crate::eval::Capped): total time [s],
 //! # max_s2 = 1.0                       #   Σ RMS acceleration [rad/s²],
@@ -55,7 +57,9 @@ use crate::error::{Error, Result};
 use crate::eval::ObjectiveCaps;
 use crate::maxima::check_optimizer;
 use crate::planner::PlanConfig;
-use crate::problem::trajectory::{DEFAULT_TORQUE_SAMPLES, PAPER_DT_BOUNDS, TrajectoryProblem};
+use crate::problem::trajectory::{
+    DEFAULT_TORQUE_SAMPLES, DEFAULT_TORQUE_TOLERANCE, PAPER_DT_BOUNDS, TrajectoryProblem,
+};
 use crate::robot::{JointLimits, RobotModel, ik_closest};
 use crate::trajectory::{BoundaryConditions, check_finite};
 
@@ -121,6 +125,9 @@ pub struct Scenario {
     pub limits: JointLimits,
     /// Torque samples per trajectory.
     pub torque_samples: usize,
+    /// Relative error bound of each torque maximum
+    /// ([`crate::trajectory::torque_bound`]).
+    pub torque_tolerance: f64,
     /// Upper bounds on `[S1, S2, S3]` (`[objectives] max_s1`, …), none by default.
     pub caps: ObjectiveCaps,
     /// Output settings.
@@ -220,6 +227,8 @@ struct RawLimits {
 struct RawEvaluation {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     torque_samples: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    torque_tolerance: Option<f64>,
 }
 
 #[derive(Debug, Default, Serialize, Deserialize)]
@@ -298,6 +307,7 @@ impl Scenario {
             .dt_bounds(self.dt_bounds.0, self.dt_bounds.1)
             .boundary_conditions(self.boundary.clone())
             .torque_samples(self.torque_samples)
+            .torque_tolerance(self.torque_tolerance)
             .build()
     }
 
@@ -339,6 +349,7 @@ impl Scenario {
             },
             evaluation: RawEvaluation {
                 torque_samples: Some(self.torque_samples),
+                torque_tolerance: Some(self.torque_tolerance),
             },
             objectives: RawObjectives {
                 max_s1: self.caps.caps()[0],
@@ -482,6 +493,10 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
         boundary,
         limits,
         torque_samples,
+        torque_tolerance: raw
+            .evaluation
+            .torque_tolerance
+            .unwrap_or(DEFAULT_TORQUE_TOLERANCE),
         caps: ObjectiveCaps::new(raw.objectives.caps(), &CAP_KEYS)?,
         output: raw.output,
         optimizer: raw.optimizer,
@@ -492,6 +507,7 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
             let key = match field.as_str() {
                 "dt_min" | "dt_max" => "bounds.dt".to_string(),
                 "torque_samples" => "evaluation.torque_samples".to_string(),
+                "torque_tolerance" => "evaluation.torque_tolerance".to_string(),
                 f if f.starts_with("via") => format!("via ({f})"),
                 f => f.to_string(),
             };
@@ -665,6 +681,37 @@ fn pose_matrix(key: &str, rows: &[Vec<f64>]) -> Result<Matrix4<f64>> {
 mod tests {
     use super::*;
 
+    /// `[evaluation] torque_tolerance`: read, written back, and checked under its key.
+    #[test]
+    fn torque_tolerance_key() {
+        let text = Scenario::paper().to_toml();
+        assert!(text.contains("torque_tolerance = 0.001"), "{text}");
+        let with = |v: &str| {
+            let t = text.replace(
+                "torque_tolerance = 0.001",
+                &format!("torque_tolerance = {v}"),
+            );
+            Scenario::from_toml_str(&t, "test", Path::new("."))
+        };
+        assert_eq!(with("2e-4").unwrap().torque_tolerance, 2e-4);
+        assert_eq!(
+            with("2e-4")
+                .unwrap()
+                .problem()
+                .unwrap()
+                .torque_sampling()
+                .tolerance,
+            2e-4
+        );
+        for bad in ["0.0", "-1.0", "0.5", "nan", "inf"] {
+            let e = with(bad).expect_err(bad).to_string();
+            assert!(
+                e.contains("invalid evaluation.torque_tolerance"),
+                "{bad}: {e}"
+            );
+        }
+    }
+
     #[test]
     fn paper_scenario_has_the_paper_values() {
         let s = Scenario::paper();
@@ -676,6 +723,7 @@ mod tests {
         assert_eq!(s.dt_bounds, (0.75, 7.0));
         assert_eq!(s.limits, RobotModel::puma560().limits);
         assert_eq!(s.torque_samples, 200);
+        assert_eq!(s.torque_tolerance, 1e-3);
         let o = s.optimizer_table();
         assert_eq!(o["algorithm"].as_str(), Some("improved"));
         for (k, v) in [

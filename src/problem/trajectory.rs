@@ -25,6 +25,9 @@ use crate::trajectory::kinematic_maxima::kinematic_maxima_with;
 use crate::trajectory::lanes::{
     LANES, LaneDynamics, LaneScratch, Lanes, fit_lanes, sample_torques_lanes,
 };
+pub use crate::trajectory::torque_bound::{
+    DEFAULT_TORQUE_TOLERANCE, MAX_TORQUE_TOLERANCE, MIN_TORQUE_TOLERANCE,
+};
 use crate::trajectory::{
     BoundaryConditions, JointMaxima, KinematicMaxima, LaneFit, Objectives, QuinticBSpline,
     TorqueSampling, TorqueScratch, check_finite, check_times, kinematic_maxima_into,
@@ -65,6 +68,7 @@ pub struct TrajectoryBuilder {
     dt_bounds: (f64, f64),
     boundary: Option<BoundaryConditions>,
     torque_samples: usize,
+    torque_tolerance: f64,
 }
 
 impl TrajectoryBuilder {
@@ -93,8 +97,18 @@ impl TrajectoryBuilder {
         self
     }
 
+    /// Relative error bound `tol` of each joint's torque maximum (default
+    /// [`DEFAULT_TORQUE_TOLERANCE`], from [`MIN_TORQUE_TOLERANCE`] to [`MAX_TORQUE_TOLERANCE`]):
+    /// every torque ratio is within `tol` below the continuous one
+    /// ([`crate::trajectory::torque_bound`] says what is certified).
+    pub fn torque_tolerance(mut self, tol: f64) -> Self {
+        self.torque_tolerance = tol;
+        self
+    }
+
     /// Validates and builds. Errors name the field: `via`, `via[i]`, `via[i][j]`,
-    /// `dt_min`/`dt_max`, `limits.<category>[j]`, `boundary.<name>`, `torque_samples`.
+    /// `dt_min`/`dt_max`, `limits.<category>[j]`, `boundary.<name>`, `torque_samples`,
+    /// `torque_tolerance`.
     pub fn build(self) -> Result<TrajectoryProblem> {
         self.robot.validate()?;
         let n = self.robot.dof();
@@ -160,6 +174,16 @@ impl TrajectoryBuilder {
             return Err(Error::invalid("torque_samples", "must be at least 1"));
         }
         check_max("torque_samples", self.torque_samples, MAX_TORQUE_SAMPLES)?;
+        let tol = self.torque_tolerance;
+        if !(MIN_TORQUE_TOLERANCE..=MAX_TORQUE_TOLERANCE).contains(&tol) {
+            return Err(Error::invalid(
+                "torque_tolerance",
+                format!(
+                    "must be a finite relative error from {MIN_TORQUE_TOLERANCE:e} to \
+                     {MAX_TORQUE_TOLERANCE:?}, got {tol:?}"
+                ),
+            ));
+        }
         fits_at_the_bounds(&via, n, m, lo, hi, &boundary)?;
         Ok(TrajectoryProblem {
             robot: self.robot,
@@ -172,7 +196,10 @@ impl TrajectoryBuilder {
             upper: vec![hi; m],
             boundary,
             torque_samples: self.torque_samples,
-            sampling: TorqueSampling::from_total(self.torque_samples, m),
+            sampling: TorqueSampling {
+                tolerance: tol,
+                ..TorqueSampling::from_total(self.torque_samples, m)
+            },
         })
     }
 }
@@ -293,6 +320,7 @@ impl TrajectoryProblem {
             dt_bounds: PAPER_DT_BOUNDS,
             boundary: None,
             torque_samples: DEFAULT_TORQUE_SAMPLES,
+            torque_tolerance: DEFAULT_TORQUE_TOLERANCE,
         }
     }
 
@@ -304,6 +332,7 @@ impl TrajectoryProblem {
             .dt_bounds(self.lower[0], self.upper[0])
             .boundary_conditions(self.boundary.clone())
             .torque_samples(self.torque_samples)
+            .torque_tolerance(self.sampling.tolerance)
             .build()
     }
 
@@ -701,6 +730,15 @@ mod tests {
         assert_eq!(err(b().dt_bounds(f64::NAN, 1.0)), "dt_min");
         assert_eq!(err(b().dt_bounds(0.0, 1.0)), "dt_min");
         assert_eq!(err(b().torque_samples(0)), "torque_samples");
+        for bad in [0.0, -1e-3, 1e-10, 0.2, f64::NAN, f64::INFINITY] {
+            assert_eq!(err(b().torque_tolerance(bad)), "torque_tolerance", "{bad}");
+        }
+        let p = b().torque_tolerance(1e-5).build().unwrap();
+        assert_eq!(p.torque_sampling().tolerance, 1e-5);
+        assert_eq!(
+            p.with_via(paper_via()).unwrap().torque_sampling().tolerance,
+            1e-5
+        );
         let mut l = r.limits.clone();
         l.torque[4] = -1.0;
         assert_eq!(err(b().limits(l)), "limits.torque[4]");

@@ -330,7 +330,9 @@ mod tests {
         assert!(1.0 - best <= tol, "{best}");
         assert!(s.evaluations() < 20, "{} evaluations", s.evaluations());
         assert_eq!(s.unresolved(best, tol), None);
-        // One evaluation allowed: the bound of what is left comes back.
+        // One evaluation allowed (at a tolerance it cannot reach with one): the bound of
+        // what is left comes back.
+        let tol = 1e-12;
         s.clear();
         s.offer(c, best0 * (1.0 + tol));
         s.start(1);
