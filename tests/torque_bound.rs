@@ -11,7 +11,6 @@ mod torque_support;
 use rayon::prelude::*;
 use torque_support::{dense_torque_maxima, violent_trajectories};
 use trajswarm::eval::{CpuEvaluator, Evaluations, Evaluator};
-use trajswarm::problem::Problem;
 
 /// The default tolerance on each torque ratio.
 const TOL: f64 = 1e-3;

@@ -629,6 +629,7 @@ fn sample_generic<I: PeakMask>(
     }
     // The last interval, as TorqueScratch::finish_samples.
     for j in 0..n {
+        #[allow(clippy::needless_range_loop)] // l indexes five lane arrays
         for l in 0..LANES {
             let d2 = ls.last_d2[j][l];
             let c = Candidate::new(

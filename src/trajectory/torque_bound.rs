@@ -216,7 +216,8 @@ impl IntervalSearch {
             let ([a, b], [fa, fb]) = (piece.t, piece.f);
             let w = b - a;
             let bound = interval_bound(w, fa, fb, self.curvature);
-            if !(bound > threshold) {
+            // Also drops a NaN bound (a non-finite torque: the result is poisoned anyway).
+            if bound.partial_cmp(&threshold) != Some(std::cmp::Ordering::Greater) {
                 continue;
             }
             let x = a + split_offset(w, fa, fb, self.curvature);

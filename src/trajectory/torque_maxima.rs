@@ -2,22 +2,26 @@
 //! trajectory, the choice of each joint's peak and its refinement.
 //!
 //! Torques come from Newton–Euler at samples laid out per span ([`TorqueSampling`]): `K` samples
-//! per span at `s = h_j · i / K`, `i = 0..K`, plus the end point `t_m`. For each joint, every
-//! local maximum of the sampled `|τ_j|` is scored by the vertex of the parabola through it and
-//! its two neighbours, and the best-scoring one is refined by `refine_steps` steps of
-//! successive parabolic interpolation on the true `|τ_j(t)|` (one Newton–Euler call each; every
-//! such call also updates the other joints' maxima).
+//! per span at `s = h_j · i / K`, `i = 0..K`, plus the end point `t_m`; a span whose joints
+//! sweep fast gets more ([`crate::trajectory::torque_bound::resolved_per_span`]; never the
+//! paper scenario's). For each joint:
 //!
-//! **Error bound.** Every reported value is a true `|τ_j(t)|` at some `t`, so the result never
-//! exceeds the continuous maximum `M`. From the samples alone, `M - M_sampled <= (Δ/2)² ·
-//! max|τ̈_j| / 2`, `Δ` the largest sample spacing (the peak lies within `Δ/2` of a sample).
-//! Each parabolic step shrinks the distance `δ` to the peak superlinearly (`δ' ≈ C δ²`-like with
-//! `C ~ |τ⃛ / τ̈|`), and the value error is `|τ̈| δ² / 2`. On the reference cases with the
-//! default density (≈ 200 samples, 2 steps) the refined maxima agree with the reference
-//! continuous maxima to better than 1e-6 relative (tests/trajectory_reference.rs checks 1e-4);
-//! unrefined samples at this density are off by up to ~1e-3. The only way to miss by more is a
-//! second peak whose parabolic score is lower but whose true value is higher, i.e. two peaks
-//! whose values differ by less than the score error (`O(Δ³ |τ⃛|)`), which bounds the miss too.
+//! 1. *Polish*: every local maximum of the sampled `|τ_j|` is scored by the vertex of the
+//!    parabola through it and its two neighbours, and the best-scoring one is refined by
+//!    `refine_steps` steps of successive parabolic interpolation on the true `|τ_j(t)|` (one
+//!    Newton–Euler call each; every such call also updates the other joints' maxima). This
+//!    gives the value its accuracy on smooth cases (about 1e-6 relative on the reference
+//!    cases, `tests/trajectory_reference.rs` checks 1e-4).
+//! 2. *Error bound*: every sample interval whose bound on `|τ_j|` (from a curvature estimate)
+//!    could exceed the maximum found by more than `tolerance` is refined by branch and bound
+//!    until none can ([`crate::trajectory::torque_bound`], which states what is certified and
+//!    what is assumed). On the paper scenario this rarely needs a call and leaves its front
+//!    bit-identical; on violent trajectories it is what keeps the maxima within the tolerance
+//!    (the polish alone misses them by up to 30 %, `tests/torque_bound.rs`).
+//!
+//! Every reported value is a true `|τ_j(t)|` at some `t`, so the result never exceeds the
+//! continuous maximum, except when a search runs out of its evaluation budget: then it reports
+//! the bound it could not resolve (an over-estimate).
 
 use super::bspline::QuinticBSpline;
 use super::kinematic_maxima::{JointMaxima, span_bounds};
@@ -229,7 +233,7 @@ pub fn torque_maxima_into<F>(
     let tol = sampling.tolerance;
     ws.begin(n, out);
     let times = spline.times();
-    for span in 0..m {
+    for (span, &t0) in times.iter().enumerate().take(m) {
         let h = spline.span_length(span);
         let sweep: f64 = (0..n).map(|j| span_bounds(spline, span, j)[1]).sum();
         let k_span = resolved_per_span(sampling.per_span, h, sweep);
@@ -237,7 +241,7 @@ pub fn torque_maxima_into<F>(
             let s = h * i as f64 / k_span as f64;
             spline.kinematics_in_span(span, s, &mut ws.q, &mut ws.qd, &mut ws.qdd);
             dynamics(&ws.q, &ws.qd, &ws.qdd, &mut ws.tau);
-            ws.push_sample(times[span] + s, tol, out);
+            ws.push_sample(t0 + s, tol, out);
         }
     }
     // The end point t_m.
