@@ -11,7 +11,7 @@
 //!              = max(|f_a|, |f_b|)                   otherwise (the parabola is monotone),
 //! ```
 //!
-//! the maximum of the parabola (tight: the parabola itself attains it). [`interval_bound`].
+//! the maximum of the parabola (tight: the parabola itself attains it). (`interval_bound`).
 //!
 //! **The curvature `M`.** `M = S · max(|D₂(t_a)|, |D₂(t_b)|)` with `D₂(t_k) = 2 f[t_{k-1}, t_k,
 //! t_{k+1}]` the second divided difference of the samples around each end (one-sided at the
@@ -26,7 +26,7 @@
 //! assumption, and tests hold the result to a dense brute-force scan of violent trajectories.
 //!
 //! **Refinement.** An interval whose bound exceeds `R (1 + tol)`, `R` the largest `|τ_j|` found
-//! so far, is a *candidate* ([`IntervalSearch`]); each is split at the maximiser of its bound
+//! so far, is a *candidate* (`IntervalSearch`); each is split at the maximiser of its bound
 //! (clamped to its middle half, so that widths shrink by at least 3/4 per split) with one
 //! Newton–Euler call, the two pieces keep the candidate's `M`, and a piece is dropped once
 //! its bound is at most `R (1 + tol)` (Piyavskii–Shubert with a curvature bound). When no
@@ -51,7 +51,7 @@ pub const MAX_TORQUE_TOLERANCE: f64 = 0.1;
 
 /// Largest sweep \[rad\] of the angles' sum per sample interval: a span of length `h` \[s\]
 /// whose joint speeds could sum to `Ω` [rad/s] gets at least `Ω h / RESOLVED_SWEEP` sample
-/// intervals ([`resolved_per_span`]).
+/// intervals (`resolved_per_span`).
 pub const RESOLVED_SWEEP: f64 = std::f64::consts::FRAC_PI_8;
 /// Most sample intervals per span the resolution rule adds up to (beyond it a span's samples
 /// may not resolve its torque, and the bound is not certified there).

@@ -3,7 +3,7 @@
 //!
 //! Torques come from Newton–Euler at samples laid out per span ([`TorqueSampling`]): `K` samples
 //! per span at `s = h_j · i / K`, `i = 0..K`, plus the end point `t_m`; a span whose joints
-//! sweep fast gets more ([`crate::trajectory::torque_bound::resolved_per_span`]; never the
+//! sweep fast gets more (`torque_bound::resolved_per_span`; never the
 //! paper scenario's). For each joint:
 //!
 //! 1. *Polish*: every local maximum of the sampled `|τ_j|` is scored by the vertex of the
