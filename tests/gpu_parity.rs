@@ -189,8 +189,9 @@ fn other_via_counts_and_boundary_conditions(ctx: &Arc<GpuContext>) {
     let robot = RobotModel::puma560();
     let n = robot.dof();
     // Random via points with random intervals make violent motions whose torque peaks the
-    // default density (40 samples per span) does not resolve on either backend (up to 30 %
-    // short on 32 via points); at 200 per span both have converged.
+    // default density does not resolve on the GPU (up to 30 % short on 32 via points): the
+    // CPU's error bound (crate::trajectory::torque_bound) is not on the GPU yet. At 200 per
+    // span the GPU's sampled and polished maxima have converged to the CPU's.
     for (count, seed) in [(2, 21), (3, 22), (9, 23), (32, 24)] {
         let problem = TrajectoryProblem::builder(robot.clone(), random_via(&robot, count, seed))
             .torque_samples(200 * (count - 1))
@@ -219,6 +220,7 @@ fn other_via_counts_and_boundary_conditions(ctx: &Arc<GpuContext>) {
     };
     let problem = TrajectoryProblem::builder(robot.clone(), random_via(&robot, 5, 32))
         .boundary_conditions(bc)
+        .torque_samples(200 * 4)
         .build()
         .expect("problem");
     let mut gpu = gpu_for(ctx, &problem);
@@ -232,9 +234,10 @@ fn other_via_counts_and_boundary_conditions(ctx: &Arc<GpuContext>) {
 }
 
 /// The Puma 560 cut to one joint, and extended to eight with copies of its last link (and its
-/// limits), on 2 and 32 via points; the eight-joint case has 621 torque samples per particle.
+/// limits), on 2 and 32 via points; the eight-joint case has 6201 torque samples per particle.
 fn one_and_eight_joint_robots(ctx: &Arc<GpuContext>) {
-    for (n, count, samples, seed) in [(1, 2, 100, 71), (8, 32, 620, 72)] {
+    // 200 samples per span on 32 via points: see other_via_counts_and_boundary_conditions.
+    for (n, count, samples, seed) in [(1, 2, 100, 71), (8, 32, 6200, 72)] {
         let robot = gpu_support::puma_with_joints(n);
         let problem = TrajectoryProblem::builder(robot.clone(), random_via(&robot, count, seed))
             .torque_samples(samples)

@@ -23,8 +23,8 @@ use super::fit::LaneFit;
 use super::kinematic_maxima::JointMaxima;
 use super::poly::{bernstein_bounds, derivative_coefficients, eval_poly};
 use super::torque_bound::{
-    CPU_EVALUATION_BUDGET, Candidate, IntervalSearch, interval_bound, interval_curvature,
-    resolved_per_span, second_difference,
+    CPU_EVALUATION_BUDGET, Candidate, IntervalSearch, difference_weights, interval_bound,
+    interval_curvature, quick_bound, resolved_per_span, second_difference,
 };
 use super::torque_maxima::{Bracket, PeakChoice, TorqueSampling, is_peak};
 use crate::robot::{LinkConst, RobotModel};
@@ -690,6 +690,12 @@ fn sample_step<I: PeakMask>(
     for l in 0..LANES {
         ready |= u32::from(active[l] && count[l] >= 2) << l;
     }
+    let r: [Lanes; 3] = {
+        let w: [[f64; 3]; LANES] =
+            std::array::from_fn(|l| difference_weights([last_t[0][l], last_t[1][l], t[l]]));
+        std::array::from_fn(|i| std::array::from_fn(|l| w[l][i]))
+    };
+    let w = zip(last_t[1], last_t[0], |b, a| b - a);
     for j in 0..n {
         let fc = ls.tau[j];
         let ac = fc.map(f64::abs);
@@ -710,7 +716,7 @@ fn sample_step<I: PeakMask>(
                 peaks &= peaks - 1;
             }
             let d2: Lanes = std::array::from_fn(|l| {
-                second_difference([last_t[0][l], last_t[1][l], t[l]], [fa[l], fb[l], fc[l]])
+                second_difference([r[0][l], r[1][l], r[2][l]], [fa[l], fb[l], fc[l]])
             });
             // The first interval has no sample before it: its left end takes d2 too.
             let left: Lanes = std::array::from_fn(|l| {
@@ -721,12 +727,14 @@ fn sample_step<I: PeakMask>(
                 }
             });
             let curv: Lanes = std::array::from_fn(|l| interval_curvature(left[l], d2[l]));
-            let w = zip(last_t[1], last_t[0], |b, a| b - a);
-            let bound: Lanes = std::array::from_fn(|l| interval_bound(w[l], fa[l], fb[l], curv[l]));
+            let quick: Lanes = std::array::from_fn(|l| quick_bound(w[l], fa[l], fb[l], curv[l]));
             let mx = ls.max_abs[j];
             for l in 0..LANES {
                 let threshold = mx[l] * (1.0 + tol);
-                if ready >> l & 1 == 1 && bound[l] > threshold {
+                if ready >> l & 1 == 1
+                    && quick[l] > threshold
+                    && interval_bound(w[l], fa[l], fb[l], curv[l]) > threshold
+                {
                     let c = Candidate::new([last_t[0][l], last_t[1][l]], [fa[l], fb[l]], curv[l]);
                     ls.searches[j * LANES + l].offer(c, threshold);
                 }

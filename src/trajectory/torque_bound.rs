@@ -105,12 +105,28 @@ fn split_offset(w: f64, fa: f64, fb: f64, m: f64) -> f64 {
     u.clamp(0.25 * w, 0.75 * w)
 }
 
-/// Second divided difference `2 f[t0, t1, t2]` [N·m/s²] of three samples: `f''` somewhere in
-/// `[t0, t2]` (exact at `t1` for a cubic on equal spacings).
+/// The weights `[1/h0, 1/h1, 2/(h0 + h1)]` \[1/s\] of [`second_difference`] for sample times
+/// `t` \[s\], `h0 = t1 - t0`, `h1 = t2 - t1`: the same for every joint of a sample.
 #[inline(always)]
-pub(crate) fn second_difference(t: [f64; 3], f: [f64; 3]) -> f64 {
+pub(crate) fn difference_weights(t: [f64; 3]) -> [f64; 3] {
     let (h0, h1) = (t[1] - t[0], t[2] - t[1]);
-    2.0 * ((f[2] - f[1]) / h1 - (f[1] - f[0]) / h0) / (h0 + h1)
+    [1.0 / h0, 1.0 / h1, 2.0 / (h0 + h1)]
+}
+
+/// Second divided difference `2 f[t0, t1, t2]` [N·m/s²] of three samples `f` with the
+/// [`difference_weights`] `r` of their times: `f''` somewhere in `[t0, t2]` (exact at `t1`
+/// for a cubic on equal spacings).
+#[inline(always)]
+pub(crate) fn second_difference(r: [f64; 3], f: [f64; 3]) -> f64 {
+    ((f[2] - f[1]) * r[1] - (f[1] - f[0]) * r[0]) * r[2]
+}
+
+/// A cheap upper bound of [`interval_bound`] [N·m] (`max(|fa|, |fb|) + M w² / 8`, since
+/// `max(|fa|, |fb|) = (|fa + fb| + |fb - fa|) / 2` and `d² / (16 A) <= |d| / 2` where the
+/// inner form applies): the lane sampling computes the exact bound only above it.
+#[inline(always)]
+pub(crate) fn quick_bound(w: f64, fa: f64, fb: f64, m: f64) -> f64 {
+    fa.abs().max(fb.abs()) + 0.125 * m * w * w
 }
 
 /// The curvature bound `M` [N·m/s²] of a sample interval from the second differences at its
@@ -304,7 +320,7 @@ mod tests {
     fn second_difference_is_exact_for_parabolas() {
         let f = |x: f64| 2.0 - 1.5 * x * x + 0.25 * x;
         let t = [0.1, 0.4, 0.5];
-        let d = second_difference(t, t.map(f));
+        let d = second_difference(difference_weights(t), t.map(f));
         assert!((d + 3.0).abs() < 1e-12, "{d}");
     }
 

@@ -26,8 +26,8 @@
 use super::bspline::QuinticBSpline;
 use super::kinematic_maxima::{JointMaxima, span_bounds};
 use super::torque_bound::{
-    CPU_EVALUATION_BUDGET, Candidate, DEFAULT_TORQUE_TOLERANCE, IntervalSearch, interval_curvature,
-    resolved_per_span, second_difference,
+    CPU_EVALUATION_BUDGET, Candidate, DEFAULT_TORQUE_TOLERANCE, IntervalSearch, difference_weights,
+    interval_curvature, resolved_per_span, second_difference,
 };
 
 /// Where the torques are sampled: `per_span` samples in each span at `s = h_j · i / per_span`,
@@ -121,6 +121,7 @@ impl TorqueScratch {
     /// and the interval between the last two samples but one to its search.
     fn push_sample(&mut self, t: f64, tol: f64, out: &mut JointMaxima) {
         let [t0, t1] = self.last_t;
+        let r = difference_weights([t0, t1, t]);
         for (j, &v) in self.tau.iter().enumerate() {
             out.update(j, v, t);
             let [a, b] = self.last_f[j];
@@ -129,7 +130,7 @@ impl TorqueScratch {
                 if is_peak(fa, fb, fc) {
                     self.peaks[j].offer([t0, t1, t], [fa, fb, fc]);
                 }
-                let d2 = second_difference([t0, t1, t], [a, b, v]);
+                let d2 = second_difference(r, [a, b, v]);
                 // The first interval has no sample before it: its left end takes d2 too.
                 let left = if self.count == 2 { d2 } else { self.last_d2[j] };
                 let c = Candidate::new([t0, t1], [a, b], interval_curvature(left, d2));
