@@ -15,13 +15,14 @@ use rayon::prelude::*;
 use trajswarm::eval::{CpuEvaluator, Evaluations, Evaluator};
 use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
+use trajswarm::robot::{DynamicsModel, LaneDynamics};
 use trajswarm::scenario::Scenario;
 use trajswarm::trajectory::lanes::{
-    LANES, LaneDynamics, LaneScratch, Lanes, fit_lanes, sample_torques_lanes,
+    LANES, LaneScratch, Lanes, fit_lanes, objectives_and_maxima_of_lanes, sample_torques_lanes,
 };
 use trajswarm::trajectory::{
-    BoundaryConditions, JointMaxima, KinematicMaxima, LaneFit, Objectives, QuinticBSpline,
-    TorqueSampling, kinematic_maxima_into, objectives_into,
+    BoundaryConditions, JointMaxima, KinematicMaxima, KinematicScratch, LaneFit, Objectives,
+    QuinticBSpline, TorqueSampling, kinematic_maxima_into, objectives_into,
 };
 
 fn swarm(n: usize, lo: &[f64], hi: &[f64]) -> Vec<f64> {
@@ -97,8 +98,10 @@ fn reference_bench(c: &mut Criterion, problem: &TrajectoryProblem, all: usize) {
 
 /// One group per stage of the batch path, 1 thread, on 8 random trajectories of the paper
 /// problem (throughput: 8 evaluations per iteration): the fit (one trajectory at a time, and
-/// the 8 in lanes as the batch path does), the objectives, the exact kinematic maxima, the
-/// lane sampling with Newton–Euler, and sampling plus refinement.
+/// the 8 in lanes as the batch path does), the objectives, the exact kinematic maxima (one
+/// trajectory at a time; and the objectives with the maxima for the 8 in lanes, from the lane
+/// sampling's coefficients and bounds, as the batch path does), the lane sampling with Newton–Euler, and sampling plus
+/// refinement.
 fn stages(c: &mut Criterion, problem: &TrajectoryProblem) {
     let m = problem.n_vars();
     let n = problem.n_joints();
@@ -140,24 +143,56 @@ fn stages(c: &mut Criterion, problem: &TrajectoryProblem) {
         b.iter(|| splines.iter().for_each(|s| objectives_into(s, &mut obj)))
     });
     let mut kin = KinematicMaxima::default();
+    let mut kin_scratch = KinematicScratch::default();
     group.bench_function("kinematic_maxima", |b| {
         b.iter(|| {
             splines
                 .iter()
-                .for_each(|s| kinematic_maxima_into(s, &mut kin))
+                .for_each(|s| kinematic_maxima_into(s, &mut kin_scratch, &mut kin))
         })
     });
     let lanes: [&QuinticBSpline; LANES] = std::array::from_fn(|l| &splines[l]);
-    let mut dynamics = LaneDynamics::new(problem.robot());
+    let model = DynamicsModel::new(problem.robot());
+    let mut dynamics = LaneDynamics::default();
     let mut scratch = LaneScratch::default();
     let mut out = vec![JointMaxima::default(); LANES];
+    sample_torques_lanes(
+        lanes,
+        problem.torque_sampling(),
+        &model,
+        &mut dynamics,
+        &mut scratch,
+        &mut out,
+    );
+    let mut kin_lanes = vec![KinematicMaxima::default(); LANES];
+    let mut obj_lanes = vec![Objectives::default(); LANES];
+    group.bench_function("objectives_kinematic_maxima_lanes", |b| {
+        b.iter(|| {
+            objectives_and_maxima_of_lanes(
+                n,
+                &scratch,
+                &mut kin_scratch,
+                &mut obj_lanes,
+                &mut kin_lanes,
+            )
+        })
+    });
     for (name, refine_steps) in [("sampling", 0), ("sampling_refinement", 2)] {
         let sampling = TorqueSampling {
             refine_steps,
             ..problem.torque_sampling()
         };
         group.bench_function(name, |b| {
-            b.iter(|| sample_torques_lanes(lanes, sampling, &mut dynamics, &mut scratch, &mut out))
+            b.iter(|| {
+                sample_torques_lanes(
+                    lanes,
+                    sampling,
+                    &model,
+                    &mut dynamics,
+                    &mut scratch,
+                    &mut out,
+                )
+            })
         });
     }
     group.finish();

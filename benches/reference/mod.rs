@@ -8,7 +8,7 @@
 //! pivoting (the B-spline collocation matrix does not need it for these intervals; the crate
 //! pivots), the span Taylor coefficients, the 4-point Gauss–Legendre objectives (eq. 45-47),
 //! and at the `K·m + 1` torque samples the spline (Horner) and the crate's lane Newton–Euler
-//! ([`trajswarm::trajectory::lanes::LaneDynamics`]), keeping the sampled maxima of `|q|`,
+//! ([`trajswarm::robot::LaneDynamics`]), keeping the sampled maxima of `|q|`,
 //! `|q̇|`, `|q̈|` and `|τ|`. What it leaves out is what the crate adds on top: the exact
 //! kinematic maxima (root isolation), the choice and refinement of the torque peaks, the
 //! checks of the input and the pivoting.
@@ -18,7 +18,7 @@
 
 use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
-use trajswarm::trajectory::lanes::{LANES, LaneDynamics, Lanes};
+use trajswarm::robot::{DynamicsModel, LANES, LaneDynamics, Lanes};
 use trajswarm::trajectory::objectives::{GL_W, GL_X};
 use trajswarm::trajectory::{basis_derivatives, reciprocal_differences};
 
@@ -53,6 +53,7 @@ pub struct Reference {
     per_span: usize,
     via: Vec<f64>,
     inv_limits: Vec<f64>,
+    model: DynamicsModel,
     dynamics: LaneDynamics,
     times: Vec<Lanes>,
     knots: Vec<Lanes>,
@@ -86,7 +87,8 @@ impl Reference {
             per_span: p.torque_sampling().per_span,
             via: p.via().to_vec(),
             inv_limits,
-            dynamics: LaneDynamics::new(p.robot()),
+            model: DynamicsModel::new(p.robot()),
+            dynamics: LaneDynamics::default(),
             times: vec![splat(0.0); m + 1],
             knots: vec![splat(0.0); m + 1 + 2 * P],
             inv: Vec::new(),
@@ -319,7 +321,7 @@ impl Reference {
                 self.maxima[2 * n + j] = vmax(self.maxima[2 * n + j], qdd.map(f64::abs));
             }
             self.dynamics
-                .torques(&self.q, &self.qd, &self.qdd, &mut self.tau);
+                .torques(&self.model, &self.q, &self.qd, &self.qdd, &mut self.tau);
             for j in 0..n {
                 self.maxima[3 * n + j] = vmax(self.maxima[3 * n + j], self.tau[j].map(f64::abs));
             }

@@ -20,15 +20,14 @@
 use crate::error::{Error, Result};
 use crate::maxima::{MAX_DT, MAX_TORQUE_SAMPLES, MAX_VIA_ANGLE, MAX_VIA_POINTS, MIN_DT, check_max};
 use crate::problem::Problem;
-use crate::robot::{JointLimits, RneWorkspace, RobotModel, rne};
-use crate::trajectory::kinematic_maxima::kinematic_maxima_with;
+use crate::robot::{DynamicsModel, JointLimits, LaneDynamics, RneWorkspace, RobotModel, rne};
 use crate::trajectory::lanes::{
-    LANES, LaneDynamics, LaneScratch, Lanes, fit_lanes, sample_torques_lanes,
+    LANES, LaneScratch, Lanes, fit_lanes, objectives_and_maxima_of_lanes, sample_torques_lanes,
 };
 use crate::trajectory::{
-    BoundaryConditions, JointMaxima, KinematicMaxima, LaneFit, Objectives, QuinticBSpline,
-    TorqueSampling, TorqueScratch, check_finite, check_times, kinematic_maxima_into,
-    objectives_into, torque_maxima_into,
+    BoundaryConditions, JointMaxima, KinematicMaxima, KinematicScratch, LaneFit, Objectives,
+    QuinticBSpline, TorqueSampling, TorqueScratch, check_finite, check_times,
+    kinematic_maxima_into, objectives_into, torque_maxima_into,
 };
 
 /// The paper's bounds on each time interval \[s\] (Section 4).
@@ -43,6 +42,8 @@ pub const CATEGORIES: [&str; 4] = ["angle", "velocity", "acceleration", "torque"
 #[derive(Clone, Debug)]
 pub struct TrajectoryProblem {
     robot: RobotModel,
+    /// The robot's Newton–Euler constants for the lane path, built once (shared by threads).
+    dynamics: DynamicsModel,
     n: usize,
     m: usize,
     via: Vec<f64>,
@@ -162,6 +163,7 @@ impl TrajectoryBuilder {
         check_max("torque_samples", self.torque_samples, MAX_TORQUE_SAMPLES)?;
         fits_at_the_bounds(&via, n, m, lo, hi, &boundary)?;
         Ok(TrajectoryProblem {
+            dynamics: DynamicsModel::new(&self.robot),
             robot: self.robot,
             n,
             m,
@@ -240,6 +242,8 @@ pub struct TrajectoryWorkspace {
     spline: QuinticBSpline,
     objectives: Objectives,
     kinematic: KinematicMaxima,
+    /// Scratch of the kinematic maxima (the scalar and the batched path).
+    kinematic_scratch: KinematicScratch,
     torque: JointMaxima,
     scratch: TorqueScratch,
     rne: RneWorkspace,
@@ -259,6 +263,8 @@ struct BatchWorkspace {
     dynamics: LaneDynamics,
     lanes: LaneScratch,
     torque: Vec<JointMaxima>,
+    kinematic: Vec<KinematicMaxima>,
+    objectives: Vec<Objectives>,
 }
 
 /// Everything about one evaluated trajectory (see [`TrajectoryProblem::evaluate_details`]).
@@ -424,7 +430,7 @@ impl TrajectoryProblem {
     /// Objectives and maxima of the spline already fitted in `ws`.
     fn evaluate_fitted(&self, ws: &mut TrajectoryWorkspace) {
         objectives_into(&ws.spline, &mut ws.objectives);
-        kinematic_maxima_into(&ws.spline, &mut ws.kinematic);
+        kinematic_maxima_into(&ws.spline, &mut ws.kinematic_scratch, &mut ws.kinematic);
         let (robot, rne_ws) = (&self.robot, &mut ws.rne);
         torque_maxima_into(
             &ws.spline,
@@ -522,6 +528,7 @@ impl Problem for TrajectoryProblem {
             times,
             objectives: Objectives::default(),
             kinematic: KinematicMaxima::default(),
+            kinematic_scratch: KinematicScratch::default(),
             torque: JointMaxima::default(),
             scratch: TorqueScratch::new(self.n),
             rne: RneWorkspace::new(&self.robot),
@@ -531,9 +538,11 @@ impl Problem for TrajectoryProblem {
                 fit: LaneFit::default(),
                 splines: vec![spline.clone(); LANES],
                 valid: [false; LANES],
-                dynamics: LaneDynamics::new(&self.robot),
+                dynamics: LaneDynamics::default(),
                 lanes: LaneScratch::default(),
                 torque: vec![JointMaxima::default(); LANES],
+                kinematic: vec![KinematicMaxima::default(); LANES],
+                objectives: vec![Objectives::default(); LANES],
             },
             spline,
         }
@@ -568,11 +577,11 @@ impl Problem for TrajectoryProblem {
     }
 
     /// The batched path: groups of [`LANES`] trajectories share the structure-of-arrays spline
-    /// fit (bit-identical to [`QuinticBSpline::refit`]), torque sampling and refinement
-    /// ([`crate::trajectory::lanes`]); objectives and kinematic maxima run per trajectory.
-    /// Each row's result is independent of the batch
-    /// (the lanes never mix), and agrees with [`Problem::evaluate`] to rounding (the lane
-    /// `sin/cos` and Newton–Euler are tested against the scalar ones at 1e-12).
+    /// fit (bit-identical to [`QuinticBSpline::refit`]), the objectives and the exact
+    /// kinematic maxima (also bit-identical), and the torque sampling and refinement
+    /// ([`crate::trajectory::lanes`]). Each row's result is independent of the batch (the
+    /// lanes never mix), and agrees with [`Problem::evaluate`] to rounding (the lane `sin/cos`
+    /// and Newton–Euler are tested against the scalar ones at 1e-12).
     fn evaluate_batch(
         &self,
         xs: &[f64],
@@ -618,9 +627,17 @@ impl Problem for TrajectoryProblem {
             sample_torques_lanes(
                 splines,
                 self.sampling,
+                &self.dynamics,
                 &mut b.dynamics,
                 &mut b.lanes,
                 &mut b.torque,
+            );
+            objectives_and_maxima_of_lanes(
+                self.n,
+                &b.lanes,
+                &mut ws.kinematic_scratch,
+                &mut b.objectives[..rows],
+                &mut b.kinematic[..rows],
             );
             for lane in 0..rows {
                 let row = g * LANES + lane;
@@ -633,13 +650,8 @@ impl Problem for TrajectoryProblem {
                     con.fill(f64::INFINITY);
                     continue;
                 }
-                let spline = &b.splines[lane];
-                objectives_into(spline, &mut ws.objectives);
-                let n = self.n;
-                let bounds = |span, j| b.lanes.kinematic_bounds(n, span, j, lane);
-                kinematic_maxima_with(spline, bounds, &mut ws.kinematic);
-                obj.copy_from_slice(&ws.objectives.as_array());
-                self.write_constraints(&ws.kinematic, &b.torque[lane], con);
+                obj.copy_from_slice(&b.objectives[lane].as_array());
+                self.write_constraints(&b.kinematic[lane], &b.torque[lane], con);
                 poison_non_finite(obj, con);
             }
         }
@@ -795,6 +807,9 @@ mod tests {
         for r in 0..rows {
             p.evaluate(&xs[r * m..(r + 1) * m], &mut ws, &mut o, &mut g);
             assert_eq!(&ob[r * 3..(r + 1) * 3], &o[..], "row {r} objectives");
+            // The kinematic constraints bit for bit, the torque ones to rounding.
+            let n = p.n_joints();
+            assert_eq!(&cb[r * c..r * c + 3 * n], &g[..3 * n], "row {r} kinematic");
             for (a, b) in cb[r * c..(r + 1) * c].iter().zip(&g) {
                 assert!(a == b || (a - b).abs() < 1e-10, "row {r}: {a} vs {b}");
             }
@@ -806,16 +821,6 @@ mod tests {
         p.evaluate_batch(&xs[3 * m..], &mut ws, &mut ob2, &mut cb2);
         assert_eq!(&ob[3 * 3..], &ob2[..]);
         assert_eq!(&cb[3 * c..], &cb2[..]);
-        // The kinematic bounds of the last lane group are the scalar ones, bit for bit.
-        let b = &ws.batch;
-        for (lane, spline) in b.splines.iter().enumerate() {
-            for span in 0..m {
-                for j in 0..p.n {
-                    let scalar = crate::trajectory::kinematic_maxima::span_bounds(spline, span, j);
-                    assert_eq!(b.lanes.kinematic_bounds(p.n, span, j, lane), scalar);
-                }
-            }
-        }
     }
 
     /// A serial chain of `n` joints: the Puma560's links in turn, the copies past the sixth
@@ -847,7 +852,8 @@ mod tests {
     }
 
     /// Each lane path forced in turn (AVX-512, AVX2, portable: whichever this CPU runs) gives
-    /// bit-identical batches, and every row equals the scalar path within 1e-12 relative:
+    /// bit-identical batches, and every row equals the scalar path within 1e-12 relative (its
+    /// kinematic constraints bit for bit):
     /// ragged batches (1, 7, 9, 1,001 rows), robots of 1, 3, 6 and 8 joints, 2 to 32 via
     /// points, intervals at both bounds, and monotone via points, whose angle maxima lie
     /// exactly at the last via point (a span end).
@@ -918,6 +924,13 @@ mod tests {
             let (mut o, mut g) = (vec![0.0; 3], vec![0.0; c]);
             for r in 0..rows {
                 p.evaluate(&xs[r * m..(r + 1) * m], &mut ws, &mut o, &mut g);
+                // The kinematic maxima search the same spans in the same order in lanes.
+                let kinematic = &cb[r * c..r * c + 3 * n];
+                assert_eq!(
+                    kinematic,
+                    &g[..3 * n],
+                    "row {r}, n {n}, {vias} vias: kinematic"
+                );
                 let batch = ob[r * 3..].iter().zip(&o);
                 for (a, b) in batch.chain(cb[r * c..].iter().zip(&g)) {
                     // Objectives, and constraints as ratios g + 1.

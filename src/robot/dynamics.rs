@@ -16,34 +16,33 @@ use super::model::RobotModel;
 use super::trig::sin_cos;
 use super::vec3::{V3, add, cross, mat_vec, rot_to_next, rot_to_prev, scale};
 
-/// Per-link constants of the Newton–Euler recursion, precomputed from the model (shared with
-/// the lane version in `crate::trajectory::lanes`).
+/// Per-link constants of the Newton–Euler recursion, precomputed from the model.
 #[derive(Clone, Debug)]
-pub(crate) struct LinkConst {
+pub(super) struct LinkConst {
     /// `cos/sin(alpha_{i-1})`.
-    pub(crate) ca: f64,
-    pub(crate) sa: f64,
+    pub(super) ca: f64,
+    pub(super) sa: f64,
     /// Origin of {i} in {i-1}: `(a_{i-1}, -sin(alpha_{i-1}) d_i, cos(alpha_{i-1}) d_i)` \[m\] (eq. 1).
-    pub(crate) p: V3,
+    pub(super) p: V3,
     /// `theta_offset_i` \[rad\].
-    pub(crate) offset: f64,
+    pub(super) offset: f64,
     /// Mass \[kg\].
-    pub(crate) m: f64,
+    pub(super) m: f64,
     /// Centre of mass in {i} \[m\].
-    pub(crate) pc: V3,
+    pub(super) pc: V3,
     /// `m · p_c` [kg·m].
-    pub(crate) mpc: V3,
+    pub(super) mpc: V3,
     /// Inertia about the COM, axes of {i}, as a symmetric matrix [kg·m²].
-    pub(crate) inertia: [V3; 3],
+    pub(super) inertia: [V3; 3],
     /// Whether the products of inertia are all zero (then only the diagonal is used).
-    pub(crate) diagonal: bool,
+    pub(super) diagonal: bool,
     /// Link-side armature `G² Jm` [kg·m²] (0 unless the model includes motor inertia).
-    pub(crate) armature: f64,
+    pub(super) armature: f64,
 }
 
 impl LinkConst {
     /// The constants of every link of `model`, base to tip.
-    pub(crate) fn of_model(model: &RobotModel) -> Vec<LinkConst> {
+    fn of_model(model: &RobotModel) -> Vec<LinkConst> {
         model
             .links
             .iter()
@@ -71,6 +70,33 @@ impl LinkConst {
     }
 }
 
+/// The robot as the Newton–Euler recursion reads it (the model half of pinocchio's
+/// model/data split): per link `cos/sin α`, the origin offset, the offset of `θ`, `m`, `p_c`,
+/// `m·p_c`, the inertia and the armature, and gravity. Immutable and `Sync`: built once per
+/// robot (e.g. per problem) and shared by every thread; the lane recursion
+/// ([`super::LaneDynamics`]) takes it with scratch of its own.
+#[derive(Clone, Debug)]
+pub struct DynamicsModel {
+    pub(super) links: Vec<LinkConst>,
+    /// Gravity in the base frame [m/s²].
+    pub(super) gravity: V3,
+}
+
+impl DynamicsModel {
+    /// The constants of `model`.
+    pub fn new(model: &RobotModel) -> Self {
+        Self {
+            links: LinkConst::of_model(model),
+            gravity: model.gravity,
+        }
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.links.len()
+    }
+}
+
 /// Scratch space and precomputed constants for [`rne`], [`gravity_torque`], [`mass_matrix`].
 /// Make it once per robot (and per thread) and reuse it; it must come from the same model
 /// that is passed to the calls.
@@ -92,10 +118,10 @@ impl RneWorkspace {
     /// Precomputes the constants of `model`.
     pub fn new(model: &RobotModel) -> Self {
         let n = model.dof();
-        let links = LinkConst::of_model(model);
+        let DynamicsModel { links, gravity } = DynamicsModel::new(model);
         RneWorkspace {
             links,
-            gravity: model.gravity,
+            gravity,
             cs: vec![(1.0, 0.0); n],
             force: vec![[0.0; 3]; n],
             moment: vec![[0.0; 3]; n],

@@ -1,15 +1,19 @@
 //! The robot: a serial chain of revolute joints in modified DH (Craig), its kinematics,
-//! inverse kinematics and rigid-body dynamics.
+//! inverse kinematics and rigid-body dynamics: scalar, and the Newton–Euler recursion on SIMD
+//! lanes ([`LaneDynamics`], with the immutable [`DynamicsModel`] it reads).
 
 mod dynamics;
+mod dynamics_lanes;
 mod ik;
 mod kinematics;
+pub(crate) mod lanes;
 mod model;
 mod trig;
 mod vec3;
 
-pub(crate) use dynamics::LinkConst;
-pub use dynamics::{RneWorkspace, gravity_torque, mass_matrix, rne};
+pub use dynamics::{DynamicsModel, RneWorkspace, gravity_torque, mass_matrix, rne};
+pub use dynamics_lanes::LaneDynamics;
 pub use ik::{IkSolution, ik_all, ik_closest, wrap_angle};
 pub use kinematics::{FkWorkspace, fk_end, fk_frames};
+pub use lanes::{LANES, Lanes, sin_cos_lanes};
 pub use model::{JointLimits, Link, RobotModel};

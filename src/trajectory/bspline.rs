@@ -122,6 +122,22 @@ pub(crate) fn check_times(times: &[f64]) -> Result<()> {
     Ok(())
 }
 
+/// The span polynomials of `L` splines of the same joint and span counts, one per lane: what
+/// the exact kinematic maxima and the objectives read, for one spline
+/// ([`QuinticBSpline::as_lanes`]) or a SIMD lane group.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LaneSplines<'a, const L: usize> {
+    /// Joints `n`.
+    pub(crate) n: usize,
+    /// Via times `t_0..=t_m` per lane \[s\].
+    pub(crate) times: &'a [[f64; L]],
+    /// `coef[(span·n + joint)·stride + k]`: the Taylor coefficients `c_k`, `k < N_COEF`, of
+    /// the span (as [`QuinticBSpline::span_coefficients`]).
+    pub(crate) coef: &'a [[f64; L]],
+    /// Entries per span and joint in `coef` (at least [`N_COEF`]).
+    pub(crate) stride: usize,
+}
+
 /// The quintic interpolating B-spline of all joints over one set of via times (paper eq. 33-44),
 /// stored as per-span polynomials. Reusable: [`QuinticBSpline::refit`] refits in place without
 /// allocating once the buffers have grown to the problem size.
@@ -198,6 +214,16 @@ impl QuinticBSpline {
         take(&mut self.fit.knots, &fit.knots);
         take(&mut self.fit.ctrl, &fit.ctrl);
         take(&mut self.fit.coef, &fit.coef);
+    }
+
+    /// The spline as one lane (for the code shared with the lane path).
+    pub(crate) fn as_lanes(&self) -> LaneSplines<'_, 1> {
+        LaneSplines {
+            n: self.n_joints,
+            times: &self.times,
+            coef: &self.fit.coef,
+            stride: N_COEF,
+        }
     }
 
     /// Number of joints `n`.

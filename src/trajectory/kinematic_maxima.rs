@@ -13,11 +13,19 @@
 //! trajectory ends) counts as a root there, without a search of the noise's sign change. Spans
 //! whose Bernstein bound shows that a quantity cannot exceed its maximum so far skip that
 //! search (same result, most spans skip most of it).
+//!
+//! **In lanes.** One implementation serves one trajectory and the eight of a SIMD lane group
+//! ([`crate::trajectory::lanes`]) alike: the span ends are evaluated for all lanes at once, the
+//! spans left to search after the Bernstein pruning are gathered over all joints and lanes,
+//! and their Newton searches run eight brackets at a time, one per SIMD lane, each lane frozen
+//! under a mask once it has converged. Every lane does the operations of the one-trajectory search in the
+//! same order (spans in the same order, the same pruning, the same candidates), so the
+//! maxima are the same bit for bit whatever runs beside them and whichever SIMD path runs.
 
-use super::bspline::{N_COEF, QuinticBSpline};
+use super::bspline::{LaneSplines, N_COEF, QuinticBSpline};
 use super::poly::{
-    bernstein_bounds, derivative_coefficients, eval_poly, monotone_roots, quadratic_roots_in,
-    rounding_level,
+    RootBracket, bernstein_bounds, bracketed_roots, derivative_coefficients, eval_poly,
+    eval_poly_lanes, monotone_roots, quadratic_roots_in, rounding_level,
 };
 
 /// Per joint: the maximum of `|x_j(t)|` over the trajectory and a time where it occurs.
@@ -71,125 +79,222 @@ pub(crate) fn span_bounds(spline: &QuinticBSpline, span: usize, j: usize) -> [f6
     ]
 }
 
-/// Exact maxima of `|q|`, `|q̇|`, `|q̈|` of every joint of `spline` into `out`.
-///
-/// The span ends are taken first; then, per joint, the span with the largest Bernstein bound
-/// (`bernstein_bounds`) of each quantity, then the others. Root isolation is skipped for a
-/// quantity in a span whose bound does not exceed the maximum found so far: no candidate
-/// there could raise it (maxima are replaced only by strictly larger values), so the result
-/// is the one the full search gives.
-pub fn kinematic_maxima_into(spline: &QuinticBSpline, out: &mut KinematicMaxima) {
-    kinematic_maxima_with(spline, |span, j| span_bounds(spline, span, j), out);
-}
-
-/// [`kinematic_maxima_into`] with the span bounds `bounds(span, joint)` (of `q`, `q̇`, `q̈`)
-/// given, e.g. computed for several trajectories at once by the lane path. They must be the
-/// bounds of [`bernstein_bounds`] (any valid upper bounds give the same maxima).
-pub(crate) fn kinematic_maxima_with(
+/// Exact maxima of `|q|`, `|q̇|`, `|q̈|` of every joint of `spline` into `out`, with the
+/// reusable scratch `ws`: the one-lane case of [`kinematic_maxima_lanes`].
+pub fn kinematic_maxima_into(
     spline: &QuinticBSpline,
-    bounds: impl Fn(usize, usize) -> [f64; 3],
+    ws: &mut KinematicScratch,
     out: &mut KinematicMaxima,
 ) {
-    let n = spline.n_joints();
-    out.angle.reset(n);
-    out.velocity.reset(n);
-    out.acceleration.reset(n);
-    let m = spline.n_spans();
-    let times = spline.times();
-    for (span, &t0) in times[..m].iter().enumerate() {
-        let h = spline.span_length(span);
-        for j in 0..n {
-            let c = spline.span_coefficients(span, j);
-            for s in [0.0, h] {
-                out.update_all(j, eval_poly(c, s), t0 + s);
-            }
-        }
+    let bounds = |span, j, _| span_bounds(spline, span, j);
+    kinematic_maxima_lanes(&spline.as_lanes(), bounds, ws, std::slice::from_mut(out));
+}
+
+/// Scratch of the kinematic maxima ([`kinematic_maxima_into`]): the spans to search and the
+/// brackets of their Newton searches. Reused, it does not allocate once grown.
+#[derive(Clone, Debug, Default)]
+pub struct KinematicScratch {
+    /// `first[joint·lanes + lane]`: the span with the largest bound of each quantity, and it.
+    first: Vec<[(usize, f64); 3]>,
+    spans: Vec<SpanSearch>,
+    brackets: Vec<RootBracket>,
+    /// Per bracket: its span in `spans` and the slot of its root there.
+    slots: Vec<(usize, usize)>,
+    roots: Vec<f64>,
+}
+
+/// Exact maxima of `|q|`, `|q̇|`, `|q̈|` of every joint of the first `out.len()` (at most
+/// `L`) lanes of `splines`, into `out`, given the span bounds `bounds(span, joint, lane)` of
+/// `q`, `q̇`, `q̈` (those of [`bernstein_bounds`]: any valid upper bounds give the same
+/// maxima, these give the same searches too).
+///
+/// The span ends are taken first; then, per joint, the span with the largest bound of each
+/// quantity, then the others. Root isolation is skipped for a quantity in a span whose bound
+/// does not exceed the maximum found so far: no candidate there could raise it (maxima are
+/// replaced only by strictly larger values), so the result is the one the full search gives.
+/// Each step of that order is taken for every joint and lane together (see the module docs).
+#[inline(always)]
+pub(crate) fn kinematic_maxima_lanes<const L: usize>(
+    splines: &LaneSplines<L>,
+    bounds: impl Fn(usize, usize, usize) -> [f64; 3],
+    ws: &mut KinematicScratch,
+    out: &mut [KinematicMaxima],
+) {
+    let (n, m) = (splines.n, splines.times.len() - 1);
+    let lanes = out.len();
+    assert!(lanes <= L);
+    for o in out.iter_mut() {
+        o.angle.reset(n);
+        o.velocity.reset(n);
+        o.acceleration.reset(n);
     }
-    for j in 0..n {
-        // The likeliest span of each quantity's maximum first.
-        let mut first = [(0usize, f64::NEG_INFINITY); 3];
-        for span in 0..m {
-            for (f, b) in first.iter_mut().zip(bounds(span, j)) {
-                if b > f.1 {
-                    *f = (span, b);
+    let coef = |span: usize, j: usize| -> [[f64; L]; N_COEF] {
+        let c = &splines.coef[(span * n + j) * splines.stride..];
+        std::array::from_fn(|k| c[k])
+    };
+    let times = splines.times;
+    for span in 0..m {
+        let t0 = times[span];
+        let h: [f64; L] = std::array::from_fn(|l| times[span + 1][l] - t0[l]);
+        for j in 0..n {
+            let c = coef(span, j);
+            for s in [[0.0; L], h] {
+                let d = eval_poly_lanes(&c, s);
+                for (l, o) in out.iter_mut().enumerate() {
+                    o.update_all(j, d.map(|x| x[l]), t0[l] + s[l]);
                 }
             }
         }
-        let order = first.iter().map(|f| f.0).chain(0..m);
-        for (i, span) in order.enumerate() {
-            if first[..i.min(3)].iter().any(|f| f.0 == span) {
-                continue; // already searched
-            }
-            let [ba, bv, bacc] = bounds(span, j);
-            let need = [
-                ba > out.angle.max_abs[j],
-                bv > out.velocity.max_abs[j],
-                bacc > out.acceleration.max_abs[j],
-            ];
-            if need.contains(&true) {
-                span_extrema(spline, span, j, need[0], need[0] || need[1], out);
+    }
+    // Per joint and lane, the likeliest span of each quantity's maximum.
+    ws.first.clear();
+    ws.first.resize(n * lanes, [(0, f64::NEG_INFINITY); 3]);
+    for (j, first) in ws.first.chunks_exact_mut(lanes.max(1)).enumerate() {
+        for span in 0..m {
+            for (l, f) in first.iter_mut().enumerate() {
+                for (f, b) in f.iter_mut().zip(bounds(span, j, l)) {
+                    if b > f.1 {
+                        *f = (span, b);
+                    }
+                }
             }
         }
     }
+    // Step i of the order: the `first` spans (each once), then all spans.
+    for i in 0..3 + m {
+        ws.spans.clear();
+        for (j, first) in ws.first.chunks_exact(lanes.max(1)).enumerate() {
+            for (l, f) in first.iter().enumerate() {
+                let span = if i < 3 { f[i].0 } else { i - 3 };
+                if f[..i.min(3)].iter().any(|g| g.0 == span) {
+                    continue; // already searched
+                }
+                let b = bounds(span, j, l);
+                let o = &out[l];
+                let need = [
+                    b[0] > o.angle.max_abs[j],
+                    b[1] > o.velocity.max_abs[j],
+                    b[2] > o.acceleration.max_abs[j],
+                ];
+                if !need.contains(&true) {
+                    continue;
+                }
+                let c = &splines.coef[(span * n + j) * splines.stride..][..N_COEF];
+                ws.spans.push(SpanSearch {
+                    lane: l,
+                    joint: j,
+                    t0: times[span][l],
+                    h: times[span + 1][l] - times[span][l],
+                    c: std::array::from_fn(|k| c[k][l]),
+                    roots1: need[0],
+                    roots2: need[0] || need[1],
+                    ..SpanSearch::default()
+                });
+            }
+        }
+        search_spans(ws, out);
+    }
 }
 
-/// Root isolation on one span of joint `j` (see the module docs): the roots of `q⃛`, then of
-/// `q̈` when `roots2` (or `roots1`), then of `q̇` when `roots1`; every root found is a
-/// candidate for all three maxima.
-fn span_extrema(
-    spline: &QuinticBSpline,
-    span: usize,
-    j: usize,
+/// One span of one joint of one lane to search (see [`search_spans`]), and its roots.
+#[derive(Clone, Copy, Debug, Default)]
+struct SpanSearch {
+    lane: usize,
+    joint: usize,
+    /// Span start and length \[s\].
+    t0: f64,
+    h: f64,
+    /// Taylor coefficients of `q` on the span.
+    c: [f64; N_COEF],
+    /// Whether to find the roots of `q̇` (`roots1`) and of `q̈` (`roots2`).
     roots1: bool,
     roots2: bool,
-    out: &mut KinematicMaxima,
-) {
-    let t0 = spline.times()[span];
-    let h = spline.span_length(span);
-    let c: &[f64; N_COEF] = spline.span_coefficients(span, j);
-    let at = |s: f64| eval_poly(c, s);
-    let (vel, acc) = derivative_coefficients(c);
-    // Critical points of q̈: roots of q⃛ (quadratic).
-    let mut r3 = [0.0; 2];
-    let n3 = quadratic_roots_in(60.0 * c[5], 24.0 * c[4], 6.0 * c[3], h, &mut r3);
-    let mut breaks = [0.0; 6];
-    let mut r2 = [0.0; 3];
-    let mut n2 = 0;
-    if roots2 || roots1 {
-        // Roots of q̈, isolated by the roots of q⃛.
-        breaks[1..=n3].copy_from_slice(&r3[..n3]);
-        breaks[n3 + 1] = h;
-        n2 = monotone_roots(
-            |s| {
-                let d = at(s);
-                (d[2], d[3])
+    /// Roots in the local time \[s\] of `q⃛`, `q̈`, `q̇`, and their counts.
+    r3: [f64; 2],
+    n3: usize,
+    r2: [f64; 3],
+    n2: usize,
+    r1: [f64; 4],
+    n1: usize,
+}
+
+/// Root isolation on the spans of `ws.spans` (see the module docs): the roots of `q⃛`, then of
+/// `q̈` when `roots2` (or `roots1`), then of `q̇` when `roots1`, the Newton searches of each
+/// stage for all spans together; every root found is a candidate for all three maxima of its
+/// joint and lane in `out`.
+#[inline(always)]
+fn search_spans(ws: &mut KinematicScratch, out: &mut [KinematicMaxima]) {
+    let KinematicScratch {
+        spans,
+        brackets,
+        slots,
+        roots,
+        ..
+    } = ws;
+    if spans.is_empty() {
+        return;
+    }
+    // Roots of q̈, isolated by the roots of q⃛ (a quadratic, closed form).
+    brackets.clear();
+    slots.clear();
+    for (i, sp) in spans.iter_mut().enumerate() {
+        let (c, h) = (sp.c, sp.h);
+        sp.n3 = quadratic_roots_in(60.0 * c[5], 24.0 * c[4], 6.0 * c[3], h, &mut sp.r3);
+        if sp.roots2 || sp.roots1 {
+            let mut breaks = [0.0; 4];
+            breaks[1..=sp.n3].copy_from_slice(&sp.r3[..sp.n3]);
+            breaks[sp.n3 + 1] = h;
+            let (_, acc) = derivative_coefficients(&c);
+            sp.n2 = monotone_roots(
+                |s| eval_poly(&c, s)[2],
+                &breaks[..sp.n3 + 2],
+                rounding_level(&acc, h),
+                &mut sp.r2,
+                |slot, a, b, fa, fb| {
+                    brackets.push(RootBracket { c, a, b, fa, fb });
+                    slots.push((i, slot));
+                },
+            );
+        }
+    }
+    roots.resize(brackets.len(), 0.0);
+    bracketed_roots::<2>(brackets, roots);
+    for (&(i, slot), &r) in slots.iter().zip(roots.iter()) {
+        spans[i].r2[slot] = r;
+    }
+    // Roots of q̇, isolated by the roots of q̈.
+    brackets.clear();
+    slots.clear();
+    for (i, sp) in spans.iter_mut().enumerate().filter(|(_, sp)| sp.roots1) {
+        let (c, h) = (sp.c, sp.h);
+        let mut breaks = [0.0; 5];
+        breaks[1..=sp.n2].copy_from_slice(&sp.r2[..sp.n2]);
+        breaks[sp.n2 + 1] = h;
+        let (vel, _) = derivative_coefficients(&c);
+        sp.n1 = monotone_roots(
+            |s| eval_poly(&c, s)[1],
+            &breaks[..sp.n2 + 2],
+            rounding_level(&vel, h),
+            &mut sp.r1,
+            |slot, a, b, fa, fb| {
+                brackets.push(RootBracket { c, a, b, fa, fb });
+                slots.push((i, slot));
             },
-            &breaks[..n3 + 2],
-            rounding_level(&acc, h),
-            &mut r2,
         );
     }
-    let mut r1 = [0.0; 4];
-    let mut n1 = 0;
-    if roots1 {
-        // Roots of q̇, isolated by the roots of q̈.
-        breaks[1..=n2].copy_from_slice(&r2[..n2]);
-        breaks[n2 + 1] = h;
-        n1 = monotone_roots(
-            |s| {
-                let d = at(s);
-                (d[1], d[2])
-            },
-            &breaks[..n2 + 2],
-            rounding_level(&vel, h),
-            &mut r1,
-        );
+    roots.resize(brackets.len(), 0.0);
+    bracketed_roots::<1>(brackets, roots);
+    for (&(i, slot), &r) in slots.iter().zip(roots.iter()) {
+        spans[i].r1[slot] = r;
     }
     // Candidates: the roots of all derivatives (a superset of the critical points of each
     // quantity, so a near-tangent root missed by rounding still leaves its neighbourhood
     // represented); the span ends were taken already.
-    for &s in r3[..n3].iter().chain(&r2[..n2]).chain(&r1[..n1]) {
-        out.update_all(j, at(s), t0 + s);
+    for sp in spans.iter() {
+        let roots = sp.r3[..sp.n3].iter().chain(&sp.r2[..sp.n2]);
+        for &s in roots.chain(&sp.r1[..sp.n1]) {
+            out[sp.lane].update_all(sp.joint, eval_poly(&sp.c, s), sp.t0 + s);
+        }
     }
 }
 
@@ -215,7 +320,7 @@ mod tests {
         let via = [0.0, 1.0, -0.5, 0.7, 0.2, -0.3, 1.2, 0.4, -1.0, 0.0];
         let s = QuinticBSpline::new(&times, &via, 2, &BoundaryConditions::zero(2)).unwrap();
         let mut km = KinematicMaxima::default();
-        kinematic_maxima_into(&s, &mut km);
+        kinematic_maxima_into(&s, &mut KinematicScratch::default(), &mut km);
         let (mut q, mut qd, mut qdd, mut qddd) = ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
         let mut scan = [[0.0f64; 2]; 3];
         let count = 200_001;
@@ -263,7 +368,7 @@ mod tests {
                 .collect();
             let s = QuinticBSpline::new(&times, &via, n, &BoundaryConditions::zero(n)).unwrap();
             let mut km = KinematicMaxima::default();
-            kinematic_maxima_into(&s, &mut km);
+            kinematic_maxima_into(&s, &mut KinematicScratch::default(), &mut km);
             for j in 0..n {
                 let mut want = [0.0f64; 3];
                 for span in 0..m {

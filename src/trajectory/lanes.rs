@@ -13,255 +13,25 @@
 //! [`crate::trajectory::LaneFit`]). [`SimdPath`] names the instruction set chosen at run time;
 //! tests force each one and compare the results bit for bit.
 //!
-//! [`LaneDynamics`] is the Newton–Euler recursion of [`crate::robot::rne`] (paper eq. 24-32, the
-//! same steps in the same order) on lanes, with a polynomial `sin/cos`
-//! ([`sin_cos_lanes`]); tests hold it to [`crate::robot::rne`] at 1e-12 relative. The
-//! refinement of the maxima ([`crate::trajectory::torque_maxima`]) runs in lanes as well.
+//! The torques come from [`LaneDynamics`], the Newton–Euler recursion of
+//! [`crate::robot::rne`] on lanes (in [`crate::robot`], with the lane arithmetic). The
+//! refinement of the maxima ([`crate::trajectory::torque_maxima`]), the objectives and the
+//! exact kinematic maxima run in lanes as well.
 
-use super::bspline::{BoundaryConditions, N_COEF, QuinticBSpline};
+use super::bspline::{BoundaryConditions, LaneSplines, N_COEF, QuinticBSpline};
 use super::fit::LaneFit;
-use super::kinematic_maxima::JointMaxima;
-use super::poly::{bernstein_bounds, derivative_coefficients, eval_poly};
+use super::kinematic_maxima::{
+    JointMaxima, KinematicMaxima, KinematicScratch, kinematic_maxima_lanes,
+};
+use super::objectives::{Objectives, objectives_lanes};
+use super::poly::{bernstein_bounds, derivative_coefficients, eval_poly_lanes};
 use super::torque_maxima::{Bracket, PeakChoice, TorqueSampling, is_peak};
-use crate::robot::{LinkConst, RobotModel};
-
-/// Trajectories evaluated together.
-pub const LANES: usize = 8;
+use crate::robot::lanes::{add, fma, splat};
+use crate::robot::{DynamicsModel, LaneDynamics};
+pub use crate::robot::{LANES, Lanes};
 
 /// Lane coefficients per span and joint: `q` (6), `q̇` (5), `q̈` (4).
 const STRIDE: usize = N_COEF + 5 + 4;
-
-/// One `f64` per lane.
-pub type Lanes = [f64; LANES];
-type L3 = [Lanes; 3];
-
-#[inline(always)]
-fn splat(x: f64) -> Lanes {
-    [x; LANES]
-}
-#[inline(always)]
-fn zip(a: Lanes, b: Lanes, f: impl Fn(f64, f64) -> f64) -> Lanes {
-    std::array::from_fn(|l| f(a[l], b[l]))
-}
-#[inline(always)]
-fn add(a: Lanes, b: Lanes) -> Lanes {
-    zip(a, b, |x, y| x + y)
-}
-#[inline(always)]
-fn mul(a: Lanes, b: Lanes) -> Lanes {
-    zip(a, b, |x, y| x * y)
-}
-#[inline(always)]
-fn mulc(k: f64, a: Lanes) -> Lanes {
-    a.map(|x| k * x)
-}
-/// `a · b + c`, fused (one rounding: `f64::mul_add`, an FMA instruction in the AVX2/AVX-512
-/// builds, which enable `fma`).
-#[inline(always)]
-fn fma(a: Lanes, b: Lanes, c: Lanes) -> Lanes {
-    std::array::from_fn(|l| a[l].mul_add(b[l], c[l]))
-}
-/// `a · b - c`, fused.
-#[inline(always)]
-fn fms(a: Lanes, b: Lanes, c: Lanes) -> Lanes {
-    std::array::from_fn(|l| a[l].mul_add(b[l], -c[l]))
-}
-/// `c - a · b`, fused.
-#[inline(always)]
-fn fnma(a: Lanes, b: Lanes, c: Lanes) -> Lanes {
-    std::array::from_fn(|l| (-a[l]).mul_add(b[l], c[l]))
-}
-/// `k · a + c` for a constant `k`, fused.
-#[inline(always)]
-fn fmac(k: f64, a: Lanes, c: Lanes) -> Lanes {
-    std::array::from_fn(|l| k.mul_add(a[l], c[l]))
-}
-/// `k · a - c` for a constant `k`, fused.
-#[inline(always)]
-fn fmsc(k: f64, a: Lanes, c: Lanes) -> Lanes {
-    std::array::from_fn(|l| k.mul_add(a[l], -c[l]))
-}
-#[inline(always)]
-fn add3(a: L3, b: L3) -> L3 {
-    [add(a[0], b[0]), add(a[1], b[1]), add(a[2], b[2])]
-}
-/// `k · a + c` per component.
-#[inline(always)]
-fn fma3(k: Lanes, a: L3, c: L3) -> L3 {
-    [fma(k, a[0], c[0]), fma(k, a[1], c[1]), fma(k, a[2], c[2])]
-}
-#[inline(always)]
-fn cross3(a: L3, b: L3) -> L3 {
-    [
-        fms(a[1], b[2], mul(a[2], b[1])),
-        fms(a[2], b[0], mul(a[0], b[2])),
-        fms(a[0], b[1], mul(a[1], b[0])),
-    ]
-}
-/// `a × c` for a constant vector `c`.
-#[inline(always)]
-fn cross3c(a: L3, c: [f64; 3]) -> L3 {
-    [
-        fmsc(c[2], a[1], mulc(c[1], a[2])),
-        fmsc(c[0], a[2], mulc(c[2], a[0])),
-        fmsc(c[1], a[0], mulc(c[0], a[1])),
-    ]
-}
-/// `c × a` for a constant vector `c`.
-#[inline(always)]
-fn ccross3(c: [f64; 3], a: L3) -> L3 {
-    [
-        fmsc(c[1], a[2], mulc(c[2], a[1])),
-        fmsc(c[2], a[0], mulc(c[0], a[2])),
-        fmsc(c[0], a[1], mulc(c[1], a[0])),
-    ]
-}
-/// `M · v` for a constant 3×3 matrix (rows).
-#[inline(always)]
-fn mat_vec3(m: &[[f64; 3]; 3], v: L3) -> L3 {
-    let row = |r: &[f64; 3]| fmac(r[2], v[2], fmac(r[1], v[1], mulc(r[0], v[0])));
-    [row(&m[0]), row(&m[1]), row(&m[2])]
-}
-/// `RotZ(θ)ᵀ · RotX(α)ᵀ · v`: frame {i-1} to frame {i} (as `robot::vec3::rot_to_next`).
-#[inline(always)]
-fn rot_to_next(ca: f64, sa: f64, c: Lanes, s: Lanes, v: L3) -> L3 {
-    let u = fmac(ca, v[1], mulc(sa, v[2]));
-    let z = fmsc(ca, v[2], mulc(sa, v[1]));
-    [fma(c, v[0], mul(s, u)), fms(c, u, mul(s, v[0])), z]
-}
-/// `RotX(α) · RotZ(θ) · v`: frame {i} to frame {i-1} (as `robot::vec3::rot_to_prev`).
-#[inline(always)]
-fn rot_to_prev(ca: f64, sa: f64, c: Lanes, s: Lanes, v: L3) -> L3 {
-    let x = fms(c, v[0], mul(s, v[1]));
-    let y = fma(s, v[0], mul(c, v[1]));
-    [x, fmsc(ca, y, mulc(sa, v[2])), fmac(sa, y, mulc(ca, v[2]))]
-}
-
-/// `(sin x, cos x)` per lane: Cody–Waite reduction by π/2 (exact for `|x| < 2^20`), then the
-/// Cephes minimax polynomials on `[-π/4, π/4]`; within 2 ulp of `f64::sin_cos` for
-/// `|x| < 1e5` (tested). Non-finite lanes give NaN.
-#[inline(always)]
-pub fn sin_cos_lanes(x: Lanes) -> (Lanes, Lanes) {
-    const PIO2_HI: f64 = 1.570_796_326_734_125_6; // first 33 bits of π/2
-    const PIO2_LO: f64 = 6.077_100_506_506_192e-11; // π/2 - PIO2_HI
-    const S: [f64; 6] = [
-        1.589_623_015_765_465_7e-10,
-        -2.505_074_776_285_780_7e-8,
-        2.755_731_362_138_572_5e-6,
-        -1.984_126_982_958_954e-4,
-        8.333_333_333_322_118e-3,
-        -1.666_666_666_666_663e-1,
-    ];
-    const C: [f64; 6] = [
-        -1.135_853_652_138_768_2e-11,
-        2.087_570_084_197_473e-9,
-        -2.755_731_417_929_674e-7,
-        2.480_158_728_885_170_5e-5,
-        -1.388_888_888_887_305_6e-3,
-        4.166_666_666_666_659_3e-2,
-    ];
-    let mut sin = [0.0; LANES];
-    let mut cos = [0.0; LANES];
-    for l in 0..LANES {
-        let q = (x[l] * std::f64::consts::FRAC_2_PI).round();
-        let r = (x[l] - q * PIO2_HI) - q * PIO2_LO;
-        let z = r * r;
-        let horner = |p: &[f64; 6]| p[1..].iter().fold(p[0], |acc, &k| acc.mul_add(z, k));
-        let (ps, pc) = (horner(&S), horner(&C));
-        let s = (r * z).mul_add(ps, r);
-        let c = (z * z).mul_add(pc, (-0.5f64).mul_add(z, 1.0));
-        // Quadrant 0..3 of q (as f64, branch-free selects).
-        let quad = q - 4.0 * (q * 0.25).floor();
-        let odd = quad == 1.0 || quad == 3.0;
-        let (s1, c1) = if odd { (c, s) } else { (s, c) };
-        sin[l] = if quad >= 2.0 { -s1 } else { s1 };
-        cos[l] = if quad == 1.0 || quad == 2.0 { -c1 } else { c1 };
-    }
-    (sin, cos)
-}
-
-/// Newton–Euler inverse dynamics of [`LANES`] states at once (see the module docs), with its
-/// scratch. Built from the same model as the scalar [`crate::robot::rne`] it mirrors.
-#[derive(Clone, Debug)]
-pub struct LaneDynamics {
-    links: Vec<LinkConst>,
-    gravity: [f64; 3],
-    cs: Vec<(Lanes, Lanes)>,
-    force: Vec<L3>,
-    moment: Vec<L3>,
-}
-
-impl LaneDynamics {
-    /// Precomputes the link constants of `model` (as [`crate::robot::RneWorkspace::new`]).
-    pub fn new(model: &RobotModel) -> Self {
-        let n = model.dof();
-        let links = LinkConst::of_model(model);
-        Self {
-            links,
-            gravity: model.gravity,
-            cs: vec![(splat(1.0), splat(0.0)); n],
-            force: vec![[splat(0.0); 3]; n],
-            moment: vec![[splat(0.0); 3]; n],
-        }
-    }
-
-    /// Joint torques [N·m] per joint and lane for angles `q` \[rad\], velocities `qd` [rad/s] and
-    /// accelerations `qdd` [rad/s²] (each `n` lane vectors).
-    #[inline(always)]
-    pub fn torques(&mut self, q: &[Lanes], qd: &[Lanes], qdd: &[Lanes], tau: &mut [Lanes]) {
-        let n = self.links.len();
-        assert!(q.len() == n && qd.len() == n && qdd.len() == n && tau.len() == n);
-        let (links, cs, force, moment) =
-            (&self.links, &mut self.cs, &mut self.force, &mut self.moment);
-        let mut w: L3 = [splat(0.0); 3];
-        let mut wd: L3 = [splat(0.0); 3];
-        let mut vd: L3 = self.gravity.map(|g| splat(-g));
-        for i in 0..n {
-            let l = &links[i];
-            let (s, c) = sin_cos_lanes(q[i].map(|x| x + l.offset));
-            cs[i] = (c, s);
-            let p = l.p.map(splat);
-            let vd_prev = add3(add3(cross3(wd, p), cross3(w, cross3(w, p))), vd);
-            vd = rot_to_next(l.ca, l.sa, c, s, vd_prev);
-            let rw = rot_to_next(l.ca, l.sa, c, s, w);
-            let rwd = rot_to_next(l.ca, l.sa, c, s, wd);
-            w = [rw[0], rw[1], add(rw[2], qd[i])];
-            wd = [
-                fma(rw[1], qd[i], rwd[0]),
-                fnma(rw[0], qd[i], rwd[1]),
-                add(rwd[2], qdd[i]),
-            ];
-            force[i] = fma3(
-                splat(l.m),
-                vd,
-                add3(cross3c(wd, l.mpc), cross3(w, cross3c(w, l.mpc))),
-            );
-            moment[i] = add3(mat_vec3(&l.inertia, wd), cross3(w, mat_vec3(&l.inertia, w)));
-        }
-        let mut f: L3 = [splat(0.0); 3];
-        let mut nm: L3 = [splat(0.0); 3];
-        for i in (0..n).rev() {
-            let l = &links[i];
-            let (rf, rn, p_next) = if i + 1 < n {
-                let ln = &links[i + 1];
-                let (c, s) = cs[i + 1];
-                (
-                    rot_to_prev(ln.ca, ln.sa, c, s, f),
-                    rot_to_prev(ln.ca, ln.sa, c, s, nm),
-                    ln.p,
-                )
-            } else {
-                ([splat(0.0); 3], [splat(0.0); 3], [0.0; 3])
-            };
-            f = add3(rf, force[i]);
-            nm = add3(
-                add3(add3(moment[i], rn), ccross3(l.pc, force[i])),
-                ccross3(p_next, rf),
-            );
-            tau[i] = fmac(l.armature, qdd[i], nm[2]);
-        }
-    }
-}
 
 /// Scratch for the lane torque sampling (`sample_torques_lanes`): transposed span
 /// coefficients and kinematic bounds, lane states, and the running torque maxima and peak
@@ -274,8 +44,9 @@ pub struct LaneScratch {
     /// `bounds[(span·n + joint)·3 + quantity][lane]`: the Bernstein bounds of `q`, `q̇`, `q̈`
     /// ([`crate::trajectory::kinematic_maxima`]), for the kinematic maxima.
     bounds: Vec<Lanes>,
+    /// Span lengths \[s\] and via times `t_0..=t_m` \[s\].
     h: Vec<Lanes>,
-    t0: Vec<Lanes>,
+    times: Vec<Lanes>,
     q: Vec<Lanes>,
     qd: Vec<Lanes>,
     qdd: Vec<Lanes>,
@@ -289,21 +60,6 @@ pub struct LaneScratch {
     peaks: Vec<PeakChoice>,
 }
 
-impl LaneScratch {
-    /// The bounds of `q`, `q̇`, `q̈` of `joint` on `span` in `lane` from the last sampling, as
-    /// [`crate::trajectory::kinematic_maxima`] computes them for one trajectory (bit for bit).
-    pub(crate) fn kinematic_bounds(
-        &self,
-        n: usize,
-        span: usize,
-        joint: usize,
-        lane: usize,
-    ) -> [f64; 3] {
-        let b = &self.bounds[(span * n + joint) * 3..][..3];
-        [b[0][lane], b[1][lane], b[2][lane]]
-    }
-}
-
 /// Samples the torques of `LANES` trajectories (same joint and span counts) at the layout of
 /// `sampling` and refines them, into each lane's maxima `out` (reset first): what
 /// [`crate::trajectory::torque_maxima_into`] does for one (same samples, same peak choice,
@@ -311,6 +67,7 @@ impl LaneScratch {
 pub fn sample_torques_lanes(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
+    model: &DynamicsModel,
     dynamics: &mut LaneDynamics,
     ls: &mut LaneScratch,
     out: &mut [JointMaxima],
@@ -318,11 +75,11 @@ pub fn sample_torques_lanes(
     match SimdPath::current() {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `current` returns only a path the CPU supports (AVX-512F and FMA).
-        SimdPath::Avx512 => unsafe { sample_avx512(splines, sampling, dynamics, ls, out) },
+        SimdPath::Avx512 => unsafe { sample_avx512(splines, sampling, model, dynamics, ls, out) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above (AVX2 and FMA).
-        SimdPath::Avx2 => unsafe { sample_avx2(splines, sampling, dynamics, ls, out) },
-        _ => sample_generic::<Portable>(splines, sampling, dynamics, ls, out),
+        SimdPath::Avx2 => unsafe { sample_avx2(splines, sampling, model, dynamics, ls, out) },
+        _ => sample_generic::<Portable>(splines, sampling, model, dynamics, ls, out),
     }
 }
 
@@ -365,6 +122,57 @@ pub fn fit_lanes(
         // SAFETY: as above (AVX2 and FMA).
         SimdPath::Avx2 => unsafe { avx2(fit, times, via, n, bc) },
         _ => fit.fit(times, via, n, bc),
+    }
+}
+
+/// The objectives and the exact kinematic maxima of the first `objectives.len()` (at most
+/// [`LANES`], as many as `kinematic.len()`) trajectories of the last [`sample_torques_lanes`]
+/// with `ls`, with the scratch `ws`: what [`crate::trajectory::objectives_into`] and
+/// [`crate::trajectory::kinematic_maxima_into`] give for each, bit for bit, in the AVX-512 or
+/// AVX2 code when the CPU has it (same results).
+pub fn objectives_and_maxima_of_lanes(
+    n: usize,
+    ls: &LaneScratch,
+    ws: &mut KinematicScratch,
+    objectives: &mut [Objectives],
+    kinematic: &mut [KinematicMaxima],
+) {
+    type Out<'a> = (&'a mut [Objectives], &'a mut [KinematicMaxima]);
+    #[inline(always)]
+    fn run(n: usize, ls: &LaneScratch, ws: &mut KinematicScratch, (obj, kin): Out) {
+        let splines = LaneSplines {
+            n,
+            times: &ls.times,
+            coef: &ls.coef,
+            stride: STRIDE,
+        };
+        objectives_lanes(&splines, obj);
+        let bounds = |span: usize, j: usize, l: usize| -> [f64; 3] {
+            let b = &ls.bounds[(span * n + j) * 3..][..3];
+            [b[0][l], b[1][l], b[2][l]]
+        };
+        kinematic_maxima_lanes(&splines, bounds, ws, kin);
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,fma")]
+    fn avx512(n: usize, ls: &LaneScratch, ws: &mut KinematicScratch, out: Out) {
+        run(n, ls, ws, out)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn avx2(n: usize, ls: &LaneScratch, ws: &mut KinematicScratch, out: Out) {
+        run(n, ls, ws, out)
+    }
+    assert_eq!(objectives.len(), kinematic.len());
+    let out = (objectives, kinematic);
+    match SimdPath::current() {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `current` returns only a path the CPU supports (AVX-512F and FMA).
+        SimdPath::Avx512 => unsafe { avx512(n, ls, ws, out) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above (AVX2 and FMA).
+        SimdPath::Avx2 => unsafe { avx2(n, ls, ws, out) },
+        _ => run(n, ls, ws, out),
     }
 }
 
@@ -440,11 +248,12 @@ pub(crate) fn with_simd_path<R>(path: SimdPath, f: impl FnOnce() -> R) -> R {
 fn sample_avx512(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
+    model: &DynamicsModel,
     dynamics: &mut LaneDynamics,
     ls: &mut LaneScratch,
     out: &mut [JointMaxima],
 ) {
-    sample_generic::<Avx2>(splines, sampling, dynamics, ls, out)
+    sample_generic::<Avx2>(splines, sampling, model, dynamics, ls, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -452,11 +261,12 @@ fn sample_avx512(
 fn sample_avx2(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
+    model: &DynamicsModel,
     dynamics: &mut LaneDynamics,
     ls: &mut LaneScratch,
     out: &mut [JointMaxima],
 ) {
-    sample_generic::<Avx2>(splines, sampling, dynamics, ls, out)
+    sample_generic::<Avx2>(splines, sampling, model, dynamics, ls, out)
 }
 
 /// The lane operation the compiler does not vectorise by itself (it splits the comparisons
@@ -522,6 +332,7 @@ impl PeakMask for Avx2 {
 fn sample_generic<I: PeakMask>(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
+    model: &DynamicsModel,
     dynamics: &mut LaneDynamics,
     ls: &mut LaneScratch,
     out: &mut [JointMaxima],
@@ -531,12 +342,14 @@ fn sample_generic<I: PeakMask>(
     ls.coef.resize(m * n * STRIDE, splat(0.0));
     ls.h.clear();
     ls.h.resize(m, splat(0.0));
-    ls.t0.clear();
-    ls.t0.resize(m, splat(0.0));
+    ls.times.clear();
+    ls.times.resize(m + 1, splat(0.0));
     for (lane, sp) in splines.iter().enumerate() {
+        for (t, &tk) in ls.times.iter_mut().zip(sp.times()) {
+            t[lane] = tk;
+        }
         for span in 0..m {
             ls.h[span][lane] = sp.span_length(span);
-            ls.t0[span][lane] = sp.times()[span];
             for j in 0..n {
                 let c = sp.span_coefficients(span, j);
                 let (vel, acc) = derivative_coefficients(c);
@@ -594,8 +407,8 @@ fn sample_generic<I: PeakMask>(
             ls.qd[j] = horner(&c[N_COEF..N_COEF + 5]);
             ls.qdd[j] = horner(&c[N_COEF + 5..]);
         }
-        dynamics.torques(&ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
-        let t = add(ls.t0[span], s);
+        dynamics.torques(model, &ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
+        let t = add(ls.times[span], s);
         for j in 0..n {
             // As TorqueScratch::push_sample, lane-wise: running maximum (strictly larger
             // values replace it), then the triple ending here offered when it is a peak.
@@ -626,16 +439,18 @@ fn sample_generic<I: PeakMask>(
             o.t_at[j] = ls.t_at[j][lane];
         }
     }
-    refine_lanes(splines, sampling, dynamics, ls, out);
+    refine_lanes(splines, sampling, model, dynamics, ls, out);
 }
 
 /// The refinement of [`crate::trajectory::torque_maxima`] (same brackets, same steps) with one
 /// lane Newton–Euler call per joint and step for all lanes, instead of one scalar call per
-/// lane. A lane whose refinement of a joint has stopped rides along (its result unused).
+/// lane, and the spline evaluated for all lanes at once (each at its own time and span, the
+/// values of [`crate::trajectory::eval_poly`]). A lane whose refinement of a joint has stopped rides along (its result unused).
 #[inline(always)]
 fn refine_lanes(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
+    model: &DynamicsModel,
     dynamics: &mut LaneDynamics,
     ls: &mut LaneScratch,
     out: &mut [JointMaxima],
@@ -652,17 +467,22 @@ fn refine_lanes(
             if xv.iter().all(Option::is_none) {
                 break;
             }
+            let (mut spans, mut s) = ([0; LANES], splat(0.0));
             for (lane, sp) in splines.iter().enumerate() {
                 // A stopped lane evaluates its start (any valid point).
                 let t = xv[lane].unwrap_or(sp.start_time());
-                let span = sp.span_of(t);
-                let s = t - sp.times()[span];
-                for j in 0..n {
-                    let [p, v, a, _] = eval_poly(sp.span_coefficients(span, j), s);
-                    (ls.q[j][lane], ls.qd[j][lane], ls.qdd[j][lane]) = (p, v, a);
-                }
+                spans[lane] = sp.span_of(t);
+                s[lane] = t - sp.times()[spans[lane]];
             }
-            dynamics.torques(&ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
+            for j in 0..n {
+                // Each lane's span coefficients of `q`, evaluated as `eval_poly` does.
+                let c: [Lanes; N_COEF] = std::array::from_fn(|k| {
+                    std::array::from_fn(|l| ls.coef[(spans[l] * n + j) * STRIDE + k][l])
+                });
+                let [p, v, a, _] = eval_poly_lanes(&c, s);
+                (ls.q[j], ls.qd[j], ls.qdd[j]) = (p, v, a);
+            }
+            dynamics.torques(model, &ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
             for lane in 0..LANES {
                 let (Some(t), Some(b)) = (xv[lane], brackets[lane].as_mut()) else {
                     brackets[lane] = None;
@@ -680,45 +500,9 @@ fn refine_lanes(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::{RneWorkspace, rne};
+    use crate::robot::lanes::sweep;
     use rand::{RngExt, SeedableRng};
     use rand_pcg::Pcg64;
-
-    fn sweep() -> usize {
-        std::env::var("TRAJSWARM_SWEEP")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(2000)
-    }
-
-    #[test]
-    fn sin_cos_matches_libm() {
-        let mut rng = Pcg64::seed_from_u64(11);
-        for _ in 0..sweep() {
-            let x: Lanes = std::array::from_fn(|l| {
-                let r: f64 = rng.random_range(-1.0..1.0);
-                r * [1.0, 4.0, 10.0, 100.0, 1e3, 1e4, 1e5, 0.01][l]
-            });
-            let (s, c) = sin_cos_lanes(x);
-            for l in 0..LANES {
-                let (es, ec) = x[l].sin_cos();
-                assert!(
-                    (s[l] - es).abs() <= 4.5e-16,
-                    "sin({}) {} vs {es}",
-                    x[l],
-                    s[l]
-                );
-                assert!(
-                    (c[l] - ec).abs() <= 4.5e-16,
-                    "cos({}) {} vs {ec}",
-                    x[l],
-                    c[l]
-                );
-            }
-        }
-        let (s, c) = sin_cos_lanes(splat(0.0));
-        assert_eq!((s[0], c[0]), (0.0, 1.0));
-    }
 
     /// Every implementation of the peak mask against `is_peak` lane by lane, on values with
     /// many ties (and NaN, which is never a peak).
@@ -738,50 +522,6 @@ mod tests {
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2 (just detected).
                 assert_eq!(unsafe { Avx2::peak_mask(&fa, &fb, &fc) }, want);
-            }
-        }
-    }
-
-    /// The lane recursion against `crate::robot::rne`, for the rigid body and with armature.
-    #[test]
-    fn lane_dynamics_match_robot_rne() {
-        let mut rng = Pcg64::seed_from_u64(5);
-        for armature in [false, true] {
-            let mut model = RobotModel::puma560();
-            model.include_motor_inertia = armature;
-            let mut lanes = LaneDynamics::new(&model);
-            let mut ws = RneWorkspace::new(&model);
-            let n = model.dof();
-            for _ in 0..sweep() / LANES + 1 {
-                let mut draw = |a: f64| -> Vec<Lanes> {
-                    (0..n)
-                        .map(|_| std::array::from_fn(|_| rng.random_range(-a..a)))
-                        .collect()
-                };
-                let (q, qd, qdd) = (draw(3.2), draw(2.0), draw(5.0));
-                let mut tau = vec![splat(0.0); n];
-                lanes.torques(&q, &qd, &qdd, &mut tau);
-                for l in 0..LANES {
-                    let pick = |v: &[Lanes]| v.iter().map(|x| x[l]).collect::<Vec<f64>>();
-                    let mut want = vec![0.0; n];
-                    rne(
-                        &model,
-                        &mut ws,
-                        &pick(&q),
-                        &pick(&qd),
-                        &pick(&qdd),
-                        &mut want,
-                    );
-                    let scale = want.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-                    for j in 0..n {
-                        assert!(
-                            (tau[j][l] - want[j]).abs() < 1e-12 * scale,
-                            "joint {j}: {} vs {}",
-                            tau[j][l],
-                            want[j]
-                        );
-                    }
-                }
             }
         }
     }

@@ -21,7 +21,7 @@ pub(crate) use bspline::check_finite;
 pub(crate) use bspline::check_times;
 pub use bspline::{BoundaryConditions, DEGREE, N_COEF, QuinticBSpline, Samples};
 pub use fit::{BandedLu, LaneFit, basis_derivatives, reciprocal_differences};
-pub use kinematic_maxima::{JointMaxima, KinematicMaxima, kinematic_maxima_into};
+pub use kinematic_maxima::{JointMaxima, KinematicMaxima, KinematicScratch, kinematic_maxima_into};
 pub use objectives::{Objectives, objectives, objectives_into};
 pub use poly::eval_poly;
 pub use torque_maxima::{TorqueSampling, TorqueScratch, torque_maxima_into};

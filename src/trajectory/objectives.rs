@@ -10,8 +10,8 @@
 //! Gauss–Legendre quadrature per span (exact to degree 7) gives the integrals exactly up to
 //! rounding.
 
-use super::bspline::{N_COEF, QuinticBSpline};
-use super::poly::eval_poly;
+use super::bspline::{LaneSplines, N_COEF, QuinticBSpline};
+use super::poly::eval_poly_lanes;
 
 /// 4-point Gauss–Legendre nodes on `[-1, 1]`.
 pub const GL_X: [f64; 4] = [
@@ -51,36 +51,56 @@ impl Objectives {
 }
 
 /// Computes the objectives of `spline` into `out` (its vectors are resized to `n`, reusing
-/// their allocation).
+/// their allocation): the one-lane case of [`objectives_lanes`].
 pub fn objectives_into(spline: &QuinticBSpline, out: &mut Objectives) {
-    let n = spline.n_joints();
-    out.rms_acc.clear();
-    out.rms_acc.resize(n, 0.0);
-    out.rms_jerk.clear();
-    out.rms_jerk.resize(n, 0.0);
-    for span in 0..spline.n_spans() {
-        let half = 0.5 * spline.span_length(span);
+    objectives_lanes(&spline.as_lanes(), std::slice::from_mut(out));
+}
+
+/// The objectives of the first `out.len()` (at most `L`) lanes of `splines` into `out`: the
+/// Gauss–Legendre sums of all lanes at once, each lane with the operations of one spline in
+/// the same order (so the same values bit for bit).
+#[inline(always)]
+pub(crate) fn objectives_lanes<const L: usize>(splines: &LaneSplines<L>, out: &mut [Objectives]) {
+    let (n, m) = (splines.n, splines.times.len() - 1);
+    assert!(out.len() <= L);
+    for o in out.iter_mut() {
+        o.rms_acc.clear();
+        o.rms_acc.resize(n, 0.0);
+        o.rms_jerk.clear();
+        o.rms_jerk.resize(n, 0.0);
+    }
+    let times = splines.times;
+    for span in 0..m {
+        let half: [f64; L] = std::array::from_fn(|l| 0.5 * (times[span + 1][l] - times[span][l]));
         for j in 0..n {
-            let c: &[f64; N_COEF] = spline.span_coefficients(span, j);
-            let (mut ia, mut ij) = (0.0, 0.0);
+            let c = &splines.coef[(span * n + j) * splines.stride..];
+            let c: [[f64; L]; N_COEF] = std::array::from_fn(|k| c[k]);
+            let (mut ia, mut ij) = ([0.0; L], [0.0; L]);
             for (x, w) in GL_X.iter().zip(GL_W) {
-                let [_, _, a, jk] = eval_poly(c, half * (1.0 + x));
-                ia += w * a * a;
-                ij += w * jk * jk;
+                let s = half.map(|h| h * (1.0 + x));
+                let [_, _, a, jk] = eval_poly_lanes(&c, s);
+                for l in 0..L {
+                    ia[l] += w * a[l] * a[l];
+                    ij[l] += w * jk[l] * jk[l];
+                }
             }
-            out.rms_acc[j] += half * ia;
-            out.rms_jerk[j] += half * ij;
+            for (l, o) in out.iter_mut().enumerate() {
+                o.rms_acc[j] += half[l] * ia[l];
+                o.rms_jerk[j] += half[l] * ij[l];
+            }
         }
     }
-    let t = spline.duration();
-    out.s1 = t;
-    out.s2 = 0.0;
-    out.s3 = 0.0;
-    for j in 0..n {
-        out.rms_acc[j] = (out.rms_acc[j] / t).sqrt();
-        out.rms_jerk[j] = (out.rms_jerk[j] / t).sqrt();
-        out.s2 += out.rms_acc[j];
-        out.s3 += out.rms_jerk[j];
+    for (l, o) in out.iter_mut().enumerate() {
+        let t = times[m][l] - times[0][l];
+        o.s1 = t;
+        o.s2 = 0.0;
+        o.s3 = 0.0;
+        for j in 0..n {
+            o.rms_acc[j] = (o.rms_acc[j] / t).sqrt();
+            o.rms_jerk[j] = (o.rms_jerk[j] / t).sqrt();
+            o.s2 += o.rms_acc[j];
+            o.s3 += o.rms_jerk[j];
+        }
     }
 }
 

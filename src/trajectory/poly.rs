@@ -8,10 +8,33 @@ use super::bspline::N_COEF;
 /// Value and first three derivatives of `Σ c_k s^k` at `s` (Horner).
 #[inline]
 pub fn eval_poly(c: &[f64; N_COEF], s: f64) -> [f64; 4] {
-    let q = ((((c[5] * s + c[4]) * s + c[3]) * s + c[2]) * s + c[1]) * s + c[0];
-    let qd = (((5.0 * c[5] * s + 4.0 * c[4]) * s + 3.0 * c[3]) * s + 2.0 * c[2]) * s + c[1];
-    let qdd = ((20.0 * c[5] * s + 12.0 * c[4]) * s + 6.0 * c[3]) * s + 2.0 * c[2];
-    let qddd = (60.0 * c[5] * s + 24.0 * c[4]) * s + 6.0 * c[3];
+    eval_poly_lanes(&c.map(|x| [x]), [s]).map(|[v]| v)
+}
+
+/// [`eval_poly`] of `W` polynomials at once, one per lane (`c[k][lane]`, `s[lane]`): in each
+/// lane the same operations in the same order, so the same values bit for bit.
+#[inline(always)]
+pub(crate) fn eval_poly_lanes<const W: usize>(
+    c: &[[f64; W]; N_COEF],
+    s: [f64; W],
+) -> [[f64; W]; 4] {
+    // Horner steps `acc · s + k`, and constants times coefficients, lane by lane.
+    let step =
+        |acc: [f64; W], k: [f64; W]| -> [f64; W] { std::array::from_fn(|l| acc[l] * s[l] + k[l]) };
+    let times = |k: f64, i: usize| -> [f64; W] { std::array::from_fn(|l| k * c[i][l]) };
+    let q = step(step(step(step(step(c[5], c[4]), c[3]), c[2]), c[1]), c[0]);
+    let qd = step(
+        step(
+            step(step(times(5.0, 5), times(4.0, 4)), times(3.0, 3)),
+            times(2.0, 2),
+        ),
+        c[1],
+    );
+    let qdd = step(
+        step(step(times(20.0, 5), times(12.0, 4)), times(6.0, 3)),
+        times(2.0, 2),
+    );
+    let qddd = step(step(times(60.0, 5), times(24.0, 4)), times(6.0, 3));
     [q, qd, qdd, qddd]
 }
 
@@ -48,43 +71,100 @@ pub(super) fn quadratic_roots_in(a: f64, b: f64, c: f64, h: f64, out: &mut [f64;
     n
 }
 
-/// A root of `f` in `[a, b]` where `f(a)` and `f(b)` have opposite signs; `f` returns the value
-/// and the derivative. Newton steps, with bisection whenever a step leaves the bracket.
-/// Stops when a step is below `1e-10` of the bracket: at a root of the derivative the value
-/// of the quantity itself is then exact to `~1e-20` relative.
-fn bracketed_root(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64, fb: f64) -> f64 {
-    let tol = 1e-10 * (b - a);
-    // Start from the secant (regula falsi) point.
-    let mut x = a - fa * (b - a) / (fb - fa);
-    if !(x > a && x < b) {
-        x = 0.5 * (a + b);
-    }
-    for _ in 0..100 {
-        let (fx, dfx) = f(x);
-        if fx == 0.0 {
-            return x;
-        }
-        if (fx > 0.0) == (fa > 0.0) {
-            a = x;
-        } else {
-            b = x;
-        }
-        let newton = x - fx / dfx;
-        let next = if newton > a && newton < b {
-            newton
-        } else {
-            0.5 * (a + b)
-        };
-        if (next - x).abs() <= tol || b - a <= tol {
-            return next;
-        }
-        x = next;
-    }
-    x
+/// A bracket `[a, b]` of a root of the derivative of order `D` (1 or 2) of the span
+/// polynomial `Σ c_k s^k` (local time `s` \[s\]), whose values `fa`, `fb` at the ends have
+/// opposite signs.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct RootBracket {
+    /// Coefficients of the polynomial (of `q`).
+    pub(super) c: [f64; N_COEF],
+    /// The bracket \[s\] and the derivative's values at its ends.
+    pub(super) a: f64,
+    pub(super) b: f64,
+    pub(super) fa: f64,
+    pub(super) fb: f64,
 }
 
-/// Roots of `f` (value, derivative) in `[0, h]`, where `f` is monotone between consecutive
-/// `breaks` (ascending, from `0` to `h`); appended to `out[count..]`, returns the new count.
+/// Brackets searched together, one per lane of the dispatched SIMD code.
+pub(super) const ROOT_LANES: usize = 8;
+
+/// The root in each of `brackets` into `roots` (same length), [`ROOT_LANES`] brackets at a
+/// time: bracketed Newton on the derivative of order `D` (its derivative of order `D + 1` as
+/// slope), from the secant point, with a bisection step whenever a Newton step leaves the
+/// bracket. Each lane stops on its own (its state is then frozen under a mask) when `f = 0`,
+/// or when a step or the bracket is below `1e-10` of the starting bracket: at a root of the
+/// derivative the value of the quantity itself is then exact to `~1e-20` relative; after 100
+/// steps at the latest. A lane's operations do not depend on the other lanes, so a root is the
+/// same bit for bit whatever was searched beside it.
+#[inline(always)]
+pub(super) fn bracketed_roots<const D: usize>(brackets: &[RootBracket], roots: &mut [f64]) {
+    const W: usize = ROOT_LANES;
+    for (group, out) in brackets.chunks(W).zip(roots.chunks_mut(W)) {
+        // Lanes past the group's end repeat its last bracket (results unused).
+        let at = |l: usize| &group[l.min(group.len() - 1)];
+        let c: [[f64; W]; N_COEF] = std::array::from_fn(|k| std::array::from_fn(|l| at(l).c[k]));
+        let mut a: [f64; W] = std::array::from_fn(|l| at(l).a);
+        let mut b: [f64; W] = std::array::from_fn(|l| at(l).b);
+        let fa: [f64; W] = std::array::from_fn(|l| at(l).fa);
+        let fb: [f64; W] = std::array::from_fn(|l| at(l).fb);
+        let tol: [f64; W] = std::array::from_fn(|l| 1e-10 * (b[l] - a[l]));
+        let mut x: [f64; W] = std::array::from_fn(|l| {
+            let x = a[l] - fa[l] * (b[l] - a[l]) / (fb[l] - fa[l]);
+            if x > a[l] && x < b[l] {
+                x
+            } else {
+                0.5 * (a[l] + b[l])
+            }
+        });
+        let mut done = [false; W];
+        let mut root = x;
+        for _ in 0..100 {
+            let d = eval_poly_lanes(&c, x);
+            let (fx, dfx) = (d[D], d[D + 1]);
+            let zero: [bool; W] = std::array::from_fn(|l| fx[l] == 0.0);
+            let keep_a: [bool; W] = std::array::from_fn(|l| (fx[l] > 0.0) == (fa[l] > 0.0));
+            let na: [f64; W] = std::array::from_fn(|l| if keep_a[l] { x[l] } else { a[l] });
+            let nb: [f64; W] = std::array::from_fn(|l| if keep_a[l] { b[l] } else { x[l] });
+            let newton: [f64; W] = std::array::from_fn(|l| x[l] - fx[l] / dfx[l]);
+            let next: [f64; W] = std::array::from_fn(|l| {
+                let inside = (newton[l] > na[l]) & (newton[l] < nb[l]);
+                if inside {
+                    newton[l]
+                } else {
+                    0.5 * (na[l] + nb[l])
+                }
+            });
+            let stop: [bool; W] = std::array::from_fn(|l| {
+                ((next[l] - x[l]).abs() <= tol[l]) | (nb[l] - na[l] <= tol[l])
+            });
+            // A live lane that stops keeps x (f = 0) or next; the others go on from next.
+            let go_on: [bool; W] = std::array::from_fn(|l| !done[l] & !zero[l] & !stop[l]);
+            root = std::array::from_fn(|l| {
+                let hit = if zero[l] { x[l] } else { next[l] };
+                if !done[l] & (zero[l] | stop[l]) {
+                    hit
+                } else {
+                    root[l]
+                }
+            });
+            a = std::array::from_fn(|l| if go_on[l] { na[l] } else { a[l] });
+            b = std::array::from_fn(|l| if go_on[l] { nb[l] } else { b[l] });
+            x = std::array::from_fn(|l| if go_on[l] { next[l] } else { x[l] });
+            done = std::array::from_fn(|l| done[l] | zero[l] | stop[l]);
+            if done.iter().all(|&d| d) {
+                break;
+            }
+        }
+        for (l, r) in out.iter_mut().enumerate() {
+            *r = if done[l] { root[l] } else { x[l] };
+        }
+    }
+}
+
+/// Roots of `f` in `[0, h]`, where `f` is monotone between consecutive `breaks` (ascending,
+/// from `0` to `h`): written to `out`, returns their count (at most `N`). A root that needs a
+/// search is handed to `search(slot, a, b, f(a), f(b))` (for [`bracketed_roots`]) and its
+/// `out[slot]` left for the caller to fill.
 ///
 /// A break where `|f| <= zero` (the rounding level of `f`, see [`rounding_level`]) is taken
 /// as the root of both intervals it bounds, without a search: `f` is monotone there, so a root
@@ -94,21 +174,22 @@ fn bracketed_root(f: impl Fn(f64) -> (f64, f64), mut a: f64, mut b: f64, fa: f64
 /// `f` is rounding noise of either sign: searching its spurious sign change near a multiple
 /// root took ~30 Newton or bisection steps.)
 pub(super) fn monotone_roots<const N: usize>(
-    f: impl Fn(f64) -> (f64, f64) + Copy,
+    f: impl Fn(f64) -> f64,
     breaks: &[f64],
     zero: f64,
     out: &mut [f64; N],
+    mut search: impl FnMut(usize, f64, f64, f64, f64),
 ) -> usize {
     let mut n = 0;
-    let mut fa = f(breaks[0]).0;
+    let mut fa = f(breaks[0]);
     for w in breaks.windows(2) {
-        let fb = f(w[1]).0;
+        let fb = f(w[1]);
         if n < N {
             if fa.abs() <= zero {
                 out[n] = w[0];
                 n += 1;
             } else if (fa > 0.0) != (fb > 0.0) && fb.abs() > zero {
-                out[n] = bracketed_root(f, w[0], w[1], fa, fb);
+                search(n, w[0], w[1], fa, fb);
                 n += 1;
             }
         }

@@ -280,7 +280,9 @@ impl Bracket {
 mod tests {
     use super::*;
     use crate::trajectory::BoundaryConditions;
-    use crate::trajectory::kinematic_maxima::{KinematicMaxima, kinematic_maxima_into};
+    use crate::trajectory::kinematic_maxima::{
+        KinematicMaxima, KinematicScratch, kinematic_maxima_into,
+    };
 
     /// The streamed peak choice: the best parabolic score, the first of equal ones.
     #[test]
@@ -328,7 +330,7 @@ mod tests {
         )
         .unwrap();
         let mut km = KinematicMaxima::default();
-        kinematic_maxima_into(&s, &mut km);
+        kinematic_maxima_into(&s, &mut KinematicScratch::default(), &mut km);
         let exact = [km.velocity.max_abs[0], km.acceleration.max_abs[0]];
         let mut ws = TorqueScratch::new(2);
         let mut out = JointMaxima::default();
