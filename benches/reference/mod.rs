@@ -116,12 +116,26 @@ impl Reference {
             // SAFETY: the CPU has AVX-512F and FMA (just detected).
             return unsafe { self.evaluate_avx512(xs, objectives, constraints) };
         }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU has AVX2 and FMA (just detected).
+            return unsafe { self.evaluate_avx2(xs, objectives, constraints) };
+        }
         self.evaluate_generic(xs, objectives, constraints)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,fma")]
     fn evaluate_avx512(&mut self, xs: &[f64], objectives: &mut [f64], constraints: &mut [f64]) {
+        self.evaluate_generic(xs, objectives, constraints)
+    }
+
+    /// The same code for CPUs without AVX-512 (the crate's lane code has this path too):
+    /// without it the fused multiply-adds would be library calls.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn evaluate_avx2(&mut self, xs: &[f64], objectives: &mut [f64], constraints: &mut [f64]) {
         self.evaluate_generic(xs, objectives, constraints)
     }
 

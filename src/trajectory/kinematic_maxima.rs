@@ -80,7 +80,8 @@ pub(crate) fn span_bounds(spline: &QuinticBSpline, span: usize, j: usize) -> [f6
 }
 
 /// Exact maxima of `|q|`, `|q̇|`, `|q̈|` of every joint of `spline` into `out`, with the
-/// reusable scratch `ws`: the one-lane case of [`kinematic_maxima_lanes`].
+/// reusable scratch `ws`: the one-lane case of the search the lane path runs
+/// ([`crate::trajectory::lanes::objectives_and_maxima_of_lanes`]).
 pub fn kinematic_maxima_into(
     spline: &QuinticBSpline,
     ws: &mut KinematicScratch,

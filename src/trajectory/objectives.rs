@@ -51,7 +51,8 @@ impl Objectives {
 }
 
 /// Computes the objectives of `spline` into `out` (its vectors are resized to `n`, reusing
-/// their allocation): the one-lane case of [`objectives_lanes`].
+/// their allocation): the one-lane case of the sums the lane path runs
+/// ([`crate::trajectory::lanes::objectives_and_maxima_of_lanes`]).
 pub fn objectives_into(spline: &QuinticBSpline, out: &mut Objectives) {
     objectives_lanes(&spline.as_lanes(), std::slice::from_mut(out));
 }
