@@ -8,7 +8,7 @@
 //! pivoting (the B-spline collocation matrix does not need it for these intervals; the crate
 //! pivots), the span Taylor coefficients, the 4-point Gauss–Legendre objectives (eq. 45-47),
 //! and at the `K·m + 1` torque samples the spline (Horner) and the crate's lane Newton–Euler
-//! ([`trajswarm::trajectory::lanes::LaneDynamics`]), keeping the sampled maxima of `|q|`,
+//! ([`trajswarm::robot::LaneDynamics`]), keeping the sampled maxima of `|q|`,
 //! `|q̇|`, `|q̈|` and `|τ|`. What it leaves out is what the crate adds on top: the exact
 //! kinematic maxima (root isolation), the choice and refinement of the torque peaks, the
 //! checks of the input and the pivoting.
@@ -18,7 +18,7 @@
 
 use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
-use trajswarm::trajectory::lanes::{LANES, LaneDynamics, Lanes};
+use trajswarm::robot::{DynamicsModel, LANES, LaneDynamics, Lanes};
 use trajswarm::trajectory::objectives::{GL_W, GL_X};
 use trajswarm::trajectory::{basis_derivatives, reciprocal_differences};
 
@@ -53,6 +53,7 @@ pub struct Reference {
     per_span: usize,
     via: Vec<f64>,
     inv_limits: Vec<f64>,
+    model: DynamicsModel,
     dynamics: LaneDynamics,
     times: Vec<Lanes>,
     knots: Vec<Lanes>,
@@ -86,7 +87,8 @@ impl Reference {
             per_span: p.torque_sampling().per_span,
             via: p.via().to_vec(),
             inv_limits,
-            dynamics: LaneDynamics::new(p.robot()),
+            model: DynamicsModel::new(p.robot()),
+            dynamics: LaneDynamics::default(),
             times: vec![splat(0.0); m + 1],
             knots: vec![splat(0.0); m + 1 + 2 * P],
             inv: Vec::new(),
@@ -114,12 +116,26 @@ impl Reference {
             // SAFETY: the CPU has AVX-512F and FMA (just detected).
             return unsafe { self.evaluate_avx512(xs, objectives, constraints) };
         }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU has AVX2 and FMA (just detected).
+            return unsafe { self.evaluate_avx2(xs, objectives, constraints) };
+        }
         self.evaluate_generic(xs, objectives, constraints)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,fma")]
     fn evaluate_avx512(&mut self, xs: &[f64], objectives: &mut [f64], constraints: &mut [f64]) {
+        self.evaluate_generic(xs, objectives, constraints)
+    }
+
+    /// The same code for CPUs without AVX-512 (the crate's lane code has this path too):
+    /// without it the fused multiply-adds would be library calls.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn evaluate_avx2(&mut self, xs: &[f64], objectives: &mut [f64], constraints: &mut [f64]) {
         self.evaluate_generic(xs, objectives, constraints)
     }
 
@@ -319,7 +335,7 @@ impl Reference {
                 self.maxima[2 * n + j] = vmax(self.maxima[2 * n + j], qdd.map(f64::abs));
             }
             self.dynamics
-                .torques(&self.q, &self.qd, &self.qdd, &mut self.tau);
+                .torques(&self.model, &self.q, &self.qd, &self.qdd, &mut self.tau);
             for j in 0..n {
                 self.maxima[3 * n + j] = vmax(self.maxima[3 * n + j], self.tau[j].map(f64::abs));
             }
