@@ -1,8 +1,10 @@
 #![doc = include_str!("../README.md")]
 
+pub mod checkpoint;
 pub mod cli;
 pub mod error;
 pub mod eval;
+pub mod f64_bits;
 pub mod indicators;
 pub mod maxima;
 pub mod mopso;

@@ -28,14 +28,19 @@
 //! whole pattern still fits.
 
 use std::collections::{HashMap, HashSet};
+use std::ops::ControlFlow;
 
 use crate::error::{Error, Result};
 use crate::eval::Evaluator;
 use crate::mopso::{
-    HistoryRecord, Mopso, MopsoConfig, RunResult, Solution, sort_by_objectives, sorted_members,
+    HistoryRecord, Mopso, MopsoConfig, RunResult, Solution, SwarmState, sort_by_objectives,
+    sorted_members,
 };
 use crate::pareto::select_by_contribution;
 use crate::refine::{Goal, Member, Poll, PollConfig, achievement};
+
+mod snapshot;
+pub use snapshot::PlanSnapshot;
 
 /// Default budget of a refined run: the paper's 40,000 evaluations (200 × 200).
 pub const DEFAULT_BUDGET: usize = 40_000;
@@ -253,10 +258,13 @@ pub struct Planned {
     pub refine: RefineStats,
     /// The swarm configuration that ran.
     pub swarm: MopsoConfig,
+    /// Whether the run was stopped before its end ([`plan_with`]'s observer): the result is
+    /// that of the generations it ran.
+    pub interrupted: bool,
 }
 
 /// Runs `config` over the box `[lower, upper]`; `on_iteration` sees every history record (swarm
-/// iterations, then refinement rounds).
+/// iterations, then refinement rounds). [`plan_with`] from a fresh random swarm, never stopped.
 pub fn plan<E: Evaluator + ?Sized>(
     config: &PlanConfig,
     evaluator: &mut E,
@@ -264,16 +272,48 @@ pub fn plan<E: Evaluator + ?Sized>(
     upper: &[f64],
     mut on_iteration: impl FnMut(&HistoryRecord),
 ) -> Result<Planned> {
+    plan_with(
+        config,
+        evaluator,
+        lower,
+        upper,
+        Start::Fresh(Vec::new()),
+        |state| {
+            on_iteration(state.last_record());
+            ControlFlow::Continue(())
+        },
+    )
+}
+
+/// Where a planned run starts.
+#[derive(Clone, Debug)]
+pub enum Start {
+    /// A new swarm: these decision vectors first (a warm start from an earlier front, see
+    /// [`Mopso::init_from`]), the other particles uniform in the box.
+    Fresh(Vec<Vec<f64>>),
+    /// Where a checkpoint left off ([`PlanState::snapshot`]). The configuration must be the
+    /// one that ran; every size is checked against it.
+    Resume(PlanSnapshot),
+}
+
+/// Runs `config` over the box `[lower, upper]` from `start`, one generation at a time (the
+/// initial swarm, each swarm iteration, each refinement round). After each generation
+/// `observe` sees the state (its [`PlanState::last_record`] for progress, its
+/// [`PlanState::snapshot`] for a checkpoint) and may stop the run
+/// ([`ControlFlow::Break`]): the result is then that of the generations so far, marked
+/// [`Planned::interrupted`]. A resumed run that is not stopped ends exactly as the run it
+/// continues would have: every draw and every evaluation is a function of the saved state.
+/// `observe` decides between generations only; it does not see the state a resume starts from.
+pub fn plan_with<E: Evaluator + ?Sized>(
+    config: &PlanConfig,
+    evaluator: &mut E,
+    lower: &[f64],
+    upper: &[f64],
+    start: Start,
+    mut observe: impl FnMut(&PlanState) -> ControlFlow<()>,
+) -> Result<Planned> {
     let swarm = config.resolved_swarm()?;
     let mopso = Mopso::new(swarm.clone())?;
-    if config.method == Method::Paper {
-        let result = mopso.run(evaluator, lower, upper, on_iteration)?;
-        return Ok(Planned {
-            result,
-            refine: RefineStats::default(),
-            swarm,
-        });
-    }
     // before any evaluation: a target must have one value per objective
     let k = evaluator.dims().n_objectives;
     if let Some((i, t)) = config
@@ -288,78 +328,174 @@ pub fn plan<E: Evaluator + ?Sized>(
         ));
     }
     let mut poll = Poll::new(config.poll, lower, upper)?;
-    let budget = config.budget();
-    let mut state = mopso.init(evaluator, lower, upper)?;
-    on_iteration(&state.history()[0]);
-    for _ in 0..swarm.iterations {
-        on_iteration(mopso.step(&mut state, evaluator)?);
+    let (mut state, mut observed) = match start {
+        Start::Fresh(seeds) => (
+            PlanState {
+                swarm: mopso.init_from(evaluator, lower, upper, &seeds)?,
+                refinement: Refinement::default(),
+            },
+            true,
+        ),
+        Start::Resume(snap) => (
+            PlanState::restore(
+                snap,
+                &mopso,
+                &config.improve_on,
+                evaluator.dims(),
+                lower,
+                upper,
+            )?,
+            false,
+        ),
+    };
+    let mut interrupted = false;
+    loop {
+        if observed && observe(&state).is_break() {
+            interrupted = true;
+            break;
+        }
+        observed = if state.swarm.iteration() < swarm.iterations {
+            mopso.step(&mut state.swarm, evaluator)?;
+            true
+        } else {
+            config.method == Method::Refined
+                && refinement_round(config, &mopso, &mut state, &mut poll, evaluator)?
+        };
+        if !observed {
+            break;
+        }
+    }
+    let mut planned = match config.method {
+        Method::Paper => Planned {
+            result: mopso.finish(state.swarm, evaluator),
+            refine: RefineStats::default(),
+            swarm,
+            interrupted,
+        },
+        Method::Refined => refined_result(config, &mopso, state, evaluator)?,
+    };
+    planned.interrupted = interrupted;
+    Ok(planned)
+}
+
+/// A planned run between two generations: the swarm's state and the refinement's (empty
+/// during the swarm). [`PlanState::snapshot`] saves it.
+#[derive(Clone, Debug)]
+pub struct PlanState {
+    swarm: SwarmState,
+    refinement: Refinement,
+}
+
+impl PlanState {
+    /// The swarm's state (positions, archive, history, random stream).
+    pub fn swarm(&self) -> &SwarmState {
+        &self.swarm
+    }
+
+    /// The history record of the last generation.
+    pub fn last_record(&self) -> &HistoryRecord {
+        self.swarm
+            .history()
+            .last()
+            .expect("the initial swarm is recorded")
+    }
+}
+
+/// The refinement's progress: the members being polled (those beating `improve_on` first),
+/// what it did so far, the positions of the members that have converged, and the members not
+/// chosen in some round, by position (chosen again, they resume their step).
+#[derive(Clone, Debug, Default)]
+struct Refinement {
+    members: Vec<Member>,
+    stats: RefineStats,
+    converged: HashSet<Vec<u64>>,
+    resting: HashMap<Vec<u64>, Member>,
+}
+
+/// One round of the refinement, or `false` when it is over (the budget spent, nothing
+/// feasible to refine, every archive member converged). The members are chosen again before
+/// the round (see the module docs).
+fn refinement_round<E: Evaluator + ?Sized>(
+    config: &PlanConfig,
+    mopso: &Mopso,
+    state: &mut PlanState,
+    poll: &mut Poll,
+    evaluator: &mut E,
+) -> Result<bool> {
+    let (swarm, r) = (&mut state.swarm, &mut state.refinement);
+    let left = config.budget().saturating_sub(swarm.evaluations());
+    if left < poll.candidates_per_member() {
+        return Ok(false);
     }
     // the members beating `improve_on` first (a round that hits the budget polls them first),
     // then the front's members
-    let mut members: Vec<Member> = Vec::new();
     let targets = config.improve_on.len();
-    let mut stats = RefineStats::default();
-    let mut converged: HashSet<Vec<u64>> = HashSet::new();
-    // members not chosen in some round, by position: chosen again, they resume their step
-    let mut resting: HashMap<Vec<u64>, Member> = HashMap::new();
-    loop {
-        let left = budget - state.evaluations();
-        if left < poll.candidates_per_member() {
-            break;
-        }
-        let archive = sorted_members(state.archive());
-        if archive.is_empty() || !archive[0].feasible() {
-            break; // nothing feasible to refine
-        }
-        if members.is_empty() {
-            members.extend(config.improve_on.iter().map(|t| {
-                let s = closest(&archive, t);
-                poll.member(&s.x, &s.objectives, &s.constraints, Goal::Beat(t.clone()))
-            }));
-        } else if !members[targets..].iter().any(|m| m.active(poll.config())) {
-            stats.restarts += 1;
-        }
-        // every round: the front members again, by contribution among the archive members not
-        // refined to convergence; a member chosen again (now or in a later round) keeps its
-        // step and pattern move
-        converged.extend(
-            members[targets..]
-                .iter()
-                .filter(|m| !m.active(poll.config()))
-                .map(|m| bits(&m.x)),
-        );
-        let fresh: Vec<Solution> = archive
-            .into_iter()
-            .filter(|s| !converged.contains(&bits(&s.x)))
-            .collect();
-        if fresh.is_empty() {
-            break; // every member of the archive has converged
-        }
-        let front = front_of(&fresh, swarm.archive, &[])?;
-        for m in members.drain(targets..) {
-            stats.moves += m.moves;
-            if m.active(poll.config()) {
-                resting.insert(bits(&m.x), Member { moves: 0, ..m });
-            }
-        }
-        // a position that left the archive (dominated or thinned) is not chosen again
-        let live: HashSet<Vec<u64>> = fresh.iter().map(|s| bits(&s.x)).collect();
-        resting.retain(|x, _| live.contains(x));
-        members.extend(front.iter().map(|s| {
-            resting
-                .remove(&bits(&s.x))
-                .unwrap_or_else(|| poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front))
-        }));
-        let (x, evals) = poll.round(&mut members, evaluator, left, state.rng_mut())?;
-        if evals.n == 0 {
-            break;
-        }
-        stats.evaluations += evals.n;
-        stats.rounds += 1;
-        on_iteration(state.offer(x, evals)?);
+    let archive = sorted_members(swarm.archive());
+    if archive.is_empty() || !archive[0].feasible() {
+        return Ok(false); // nothing feasible to refine
     }
+    if r.members.is_empty() {
+        r.members.extend(config.improve_on.iter().map(|t| {
+            let s = closest(&archive, t);
+            poll.member(&s.x, &s.objectives, &s.constraints, Goal::Beat(t.clone()))
+        }));
+    } else if !r.members[targets..].iter().any(|m| m.active(poll.config())) {
+        r.stats.restarts += 1;
+    }
+    // every round: the front members again, by contribution among the archive members not
+    // refined to convergence; a member chosen again (now or in a later round) keeps its
+    // step and pattern move
+    r.converged.extend(
+        r.members[targets..]
+            .iter()
+            .filter(|m| !m.active(poll.config()))
+            .map(|m| bits(&m.x)),
+    );
+    let fresh: Vec<Solution> = archive
+        .into_iter()
+        .filter(|s| !r.converged.contains(&bits(&s.x)))
+        .collect();
+    if fresh.is_empty() {
+        return Ok(false); // every member of the archive has converged
+    }
+    let front = front_of(&fresh, mopso.config().archive, &[])?;
+    for m in r.members.drain(targets..) {
+        r.stats.moves += m.moves;
+        if m.active(poll.config()) {
+            r.resting.insert(bits(&m.x), Member { moves: 0, ..m });
+        }
+    }
+    // a position that left the archive (dominated or thinned) is not chosen again
+    let live: HashSet<Vec<u64>> = fresh.iter().map(|s| bits(&s.x)).collect();
+    r.resting.retain(|x, _| live.contains(x));
+    r.members.extend(front.iter().map(|s| {
+        r.resting
+            .remove(&bits(&s.x))
+            .unwrap_or_else(|| poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front))
+    }));
+    let (x, evals) = poll.round(&mut r.members, evaluator, left, swarm.rng_mut())?;
+    if evals.n == 0 {
+        return Ok(false);
+    }
+    r.stats.evaluations += evals.n;
+    r.stats.rounds += 1;
+    swarm.offer(x, evals)?;
+    Ok(true)
+}
+
+/// The result of a refined run: the archive, the best point found for each `improve_on`
+/// target when it beats it, and the front chosen from the archive.
+fn refined_result<E: Evaluator + ?Sized>(
+    config: &PlanConfig,
+    mopso: &Mopso,
+    state: PlanState,
+    evaluator: &E,
+) -> Result<Planned> {
+    let Refinement {
+        members, mut stats, ..
+    } = state.refinement;
     stats.moves += members.iter().map(|m| m.moves).sum::<usize>();
-    let mut result = mopso.finish(state, evaluator);
+    let mut result = mopso.finish(state.swarm, evaluator);
     // the best point found for each target, when it beats it: the archive's closest, or the
     // member's own (the archive may have thinned it)
     let mut beaten: Vec<Solution> = Vec::new();
@@ -380,11 +516,13 @@ pub fn plan<E: Evaluator + ?Sized>(
             beaten.push(best);
         }
     }
+    let swarm = mopso.config().clone();
     result.front = front_of(&result.archive, swarm.archive, &beaten)?;
     Ok(Planned {
         result,
         refine: stats,
         swarm,
+        interrupted: false,
     })
 }
 

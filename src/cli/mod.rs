@@ -1,9 +1,11 @@
 //! The `trajswarm` command line: one module per subcommand (or family of subcommands).
 
 mod bench;
+mod checkpointing;
 mod eval;
 mod export;
 mod front_files;
+mod interrupt;
 mod jsonl;
 mod plan;
 mod plan_checks;
@@ -11,6 +13,7 @@ mod progress;
 mod robot_tools;
 mod scenario;
 mod select;
+mod warm_start;
 
 use std::process::ExitCode;
 

@@ -11,6 +11,11 @@
 //! Options given on the command line override the scenario's `[optimizer]` table. Progress:
 //! see [`super::progress`] (a bar on a terminal, else a line every 5 s; `--log FILE.jsonl`).
 //!
+//! SIGINT or SIGTERM ([`super::interrupt`]) ends the run after the current generation: the
+//! outputs of the front so far are written, `front.json` marked `"interrupted": true`, and the
+//! exit status is 130. `--checkpoint`, `--resume` and `--init` ([`super::checkpointing`]) save,
+//! continue and warm-start the main run.
+//!
 //! Before optimising, the output folder must be creatable and writable, the sizes within their
 //! maxima and the memory estimate within the limit ([`super::plan_checks`]). The outputs are
 //! written atomically ([`crate::report::output_dir`]): the data files first (a picture that
@@ -20,14 +25,18 @@
 //! non-zero.
 
 use std::io::Write as _;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
+use serde_json::{Value, json};
 
+use super::checkpointing::{Continuity, ContinuityArgs};
 use super::fail;
 use super::front_files::{self, Outcome};
+use super::interrupt::{EXIT_INTERRUPTED, Interrupt};
 use super::plan_checks::{check_memory, check_picture_options, parse_gib};
 use super::progress::{Progress, RunLog};
 use crate::error::{Error, Result};
@@ -37,7 +46,7 @@ use crate::eval::{
 use crate::indicators::igd;
 use crate::mopso::{MopsoConfig, RunResult, Variant};
 use crate::pareto::violation;
-use crate::planner::{self, Method, PlanConfig, Planned};
+use crate::planner::{self, Method, PlanConfig, Planned, Start};
 use crate::problem::Problem;
 use crate::problem::dtlz::Dtlz2;
 use crate::problem::trajectory::TrajectoryProblem;
@@ -139,6 +148,8 @@ pub struct PlanArgs {
         conflicts_with = "problem"
     )]
     max_s3: Option<f64>,
+    #[command(flatten)]
+    continuity: ContinuityArgs,
 }
 
 /// What a trajectory run draws after its front files ([`crate::report::run_report`]).
@@ -172,9 +183,13 @@ impl Pictures {
 
 /// Runs `trajswarm plan`.
 pub fn run(args: &PlanArgs) -> ExitCode {
+    let interrupt = match Interrupt::install() {
+        Ok(i) => i,
+        Err(e) => return fail(&e),
+    };
     let outcome = match &args.problem {
-        Some(name) => benchmark(name, args).map(|(o, d)| (o, d, None)),
-        None => trajectory(args),
+        Some(name) => benchmark(name, args, &interrupt).map(|(o, d)| (o, d, None)),
+        None => trajectory(args, &interrupt),
     };
     match outcome {
         Err(e) => fail(&e),
@@ -188,6 +203,21 @@ pub fn run(args: &PlanArgs) -> ExitCode {
                     let names: Vec<String> =
                         paths.iter().map(|p| p.display().to_string()).collect();
                     let _ = writeln!(stdout, "wrote {}", names.join(", "));
+                    if interrupt.received() {
+                        let _ = stdout.flush();
+                        eprintln!(
+                            "trajswarm: interrupted after {} evaluations; the outputs hold the \
+                             front so far{}",
+                            outcome.result.evaluations,
+                            args.continuity
+                                .checkpoint()
+                                .map_or(String::new(), |c| format!(
+                                    "; continue with --resume {}",
+                                    c.display()
+                                ))
+                        );
+                        return ExitCode::from(EXIT_INTERRUPTED);
+                    }
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
@@ -286,14 +316,18 @@ fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<PlanConfig> {
     Ok(p)
 }
 
-/// Runs the search with progress ([`Progress`], in evaluations); returns the result and its
-/// wall time \[s\].
+/// Runs the search with progress ([`Progress`], in evaluations), stopping after the generation
+/// in which `interrupt` is asked for; with `continuity` (the main run) from its start and with
+/// its checkpoints. Returns the result and its optimisation time \[s\] (a resumed run's
+/// includes the time before its checkpoint).
 fn optimise(
     config: &PlanConfig,
     evaluator: &mut dyn Evaluator,
     lower: &[f64],
     upper: &[f64],
     log: Option<&mut RunLog>,
+    interrupt: &Interrupt,
+    mut continuity: Option<&mut Continuity>,
 ) -> Result<(Planned, f64)> {
     let swarm = config.resolved_swarm()?;
     let total = match config.method {
@@ -302,12 +336,65 @@ fn optimise(
     };
     let mut progress = Progress::new(&swarm, total, log);
     let started = Instant::now();
-    let result = planner::plan(config, evaluator, lower, upper, |r| progress.update(r));
+    let before = continuity
+        .as_deref()
+        .and_then(Continuity::resumed_from)
+        .map_or(0.0, |(_, s)| s);
+    let start = continuity
+        .as_deref_mut()
+        .map_or(Start::Fresh(Vec::new()), Continuity::take_start);
+    let result = planner::plan_with(config, evaluator, lower, upper, start, |state| {
+        let record = state.last_record();
+        progress.update(record);
+        let stop = interrupt.requested(record.iteration);
+        if let Some(c) = continuity.as_deref_mut() {
+            c.after_generation(state, stop, before + started.elapsed().as_secs_f64());
+        }
+        if stop {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    });
     progress.finish()?;
-    Ok((result?, started.elapsed().as_secs_f64()))
+    Ok((result?, before + started.elapsed().as_secs_f64()))
 }
 
-fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
+/// What a checkpoint records of the problem besides the evaluator's answers: a scenario's
+/// via points, bounds, boundary conditions, limits, torque samples, objective caps and robot.
+fn scenario_identity(scenario: &Scenario, caps: &ObjectiveCaps) -> Value {
+    let (b, l) = (&scenario.boundary, &scenario.limits);
+    json!({
+        "name": "trajectory",
+        "robot": scenario.robot.name,
+        "via": scenario.via,
+        "dt_bounds": [scenario.dt_bounds.0, scenario.dt_bounds.1],
+        "boundary": [b.start_velocity, b.start_acceleration, b.end_velocity, b.end_acceleration],
+        "limits": [l.angle, l.velocity, l.acceleration, l.torque],
+        "torque_samples": scenario.torque_samples,
+        "caps": caps.caps(),
+    })
+}
+
+/// Records in the outcome's settings how the main run started and whether it was interrupted.
+fn note_continuity(
+    outcome: &mut Outcome,
+    args: &PlanArgs,
+    continuity: &Continuity,
+    interrupted: bool,
+) {
+    let s = &mut outcome.settings;
+    s.interrupted = interrupted.then_some(true);
+    s.resumed_from = continuity
+        .resumed_from()
+        .map(|(p, _)| p.display().to_string());
+    s.initial_front = args.continuity.init().map(|p| p.display().to_string());
+}
+
+fn trajectory(
+    args: &PlanArgs,
+    interrupt: &Interrupt,
+) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     let scenario = Scenario::load(args.scenario.as_deref())?;
     let problem = scenario.problem()?;
     let mut config = config(Some(scenario.optimizer_table()), args)?;
@@ -321,6 +408,7 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
         "the scenario sets [output] plots = false (add --report or --svg)"
     };
     check_picture_options(args.compare, args.seeds, drawing, why_not)?;
+    check_checkpoint_options(args, drawing)?;
     let caps = caps(&scenario, args)?;
     let dims = Dims {
         n_vars: problem.n_vars(),
@@ -332,13 +420,25 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     let mut log = run_log(args)?;
     let mut selected = select_backend(args.backend, &problem)?;
     let mut evaluator = Capped::new(selected.evaluator.as_mut(), caps.clone())?;
+    let (lower, upper) = (problem.lower_bounds(), problem.upper_bounds());
+    let mut continuity = Continuity::new(
+        &args.continuity,
+        scenario_identity(&scenario, &caps),
+        &config,
+        &mut evaluator,
+        lower,
+        upper,
+    )?;
     let (planned, seconds) = optimise(
         &config,
         &mut evaluator,
-        problem.lower_bounds(),
-        problem.upper_bounds(),
+        lower,
+        upper,
         log.as_mut(),
+        interrupt,
+        Some(&mut continuity),
     )?;
+    let interrupted = planned.interrupted;
     let mut outcome = planned_outcome(
         "trajectory",
         vec!["S1".into(), "S2".into(), "S3".into()],
@@ -347,6 +447,7 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
         seconds,
     );
     outcome.decision_prefix = "dt_";
+    note_continuity(&mut outcome, args, &continuity, interrupted);
     outcome.settings.scenario = Some(scenario.name.clone());
     if is_paper_scenario(&scenario) {
         outcome.reference_points = table4_points();
@@ -380,22 +481,26 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
             }
         }
     }
+    // an interrupt skips the runs not done yet, and drops the one it stopped
     let mut extra = Vec::new();
     for run in &runs {
         for &seed in &seeds {
             let mut cfg = run.clone();
             cfg.swarm.seed = seed;
             let label = run_label(&cfg);
-            if (label.clone(), seed) != main {
-                let lower = problem.lower_bounds();
+            if (label.clone(), seed) != main && !interrupt.received() {
                 let (planned, seconds) = optimise(
                     &cfg,
                     &mut evaluator,
                     lower,
-                    problem.upper_bounds(),
+                    upper,
                     log.as_mut(),
+                    interrupt,
+                    None,
                 )?;
-                extra.push((label, seed, planned.result, seconds));
+                if !planned.interrupted {
+                    extra.push((label, seed, planned.result, seconds));
+                }
             }
         }
     }
@@ -412,6 +517,20 @@ fn trajectory(args: &PlanArgs) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
         opts,
     };
     Ok((outcome, dir, Some(pictures)))
+}
+
+/// `--checkpoint` and `--resume` save and continue one run: not with `--compare` or
+/// `--seeds` (the pictures' other runs), which would go unsaved.
+fn check_checkpoint_options(args: &PlanArgs, drawing: bool) -> Result<()> {
+    let others = drawing && (args.compare || args.seeds > 1);
+    if args.continuity.uses_checkpoints() && others {
+        return Err(Error::invalid(
+            "--checkpoint/--resume",
+            "save and continue one run, not the other runs of --compare or --seeds; run those \
+             without a checkpoint",
+        ));
+    }
+    Ok(())
 }
 
 /// The name of a run in the pictures and the report: the variant, and ", refined" for the
@@ -549,38 +668,43 @@ fn fill_trajectory_entries(
     Ok(())
 }
 
-fn benchmark(name: &str, args: &PlanArgs) -> Result<(Outcome, PathBuf)> {
+fn benchmark(name: &str, args: &PlanArgs, interrupt: &Interrupt) -> Result<(Outcome, PathBuf)> {
     let zdt = |kind| Zdt::new(kind);
     match name {
         "zdt1" => run_benchmark(
             &zdt(ZdtKind::Zdt1),
             zdt(ZdtKind::Zdt1).true_front(1000),
             args,
+            interrupt,
         ),
         "zdt2" => run_benchmark(
             &zdt(ZdtKind::Zdt2),
             zdt(ZdtKind::Zdt2).true_front(1000),
             args,
+            interrupt,
         ),
         "zdt3" => run_benchmark(
             &zdt(ZdtKind::Zdt3),
             zdt(ZdtKind::Zdt3).true_front(1000),
             args,
+            interrupt,
         ),
         "zdt4" => run_benchmark(
             &zdt(ZdtKind::Zdt4),
             zdt(ZdtKind::Zdt4).true_front(1000),
             args,
+            interrupt,
         ),
         "zdt6" => run_benchmark(
             &zdt(ZdtKind::Zdt6),
             zdt(ZdtKind::Zdt6).true_front(1000),
             args,
+            interrupt,
         ),
         "dtlz2" => {
             let p = Dtlz2::three();
             let truth = p.true_front(44);
-            run_benchmark(&p, truth, args)
+            run_benchmark(&p, truth, args, interrupt)
         }
         _ => Err(Error::invalid(
             "--problem",
@@ -593,8 +717,10 @@ fn run_benchmark<P: Problem>(
     problem: &P,
     truth: Vec<f64>,
     args: &PlanArgs,
+    interrupt: &Interrupt,
 ) -> Result<(Outcome, PathBuf)> {
     let config = config(None, args)?;
+    check_checkpoint_options(args, false)?;
     let dims = Dims {
         n_vars: problem.n_vars(),
         n_objectives: problem.n_objectives(),
@@ -613,16 +739,30 @@ fn run_benchmark<P: Problem>(
     let dir = output_folder(args, Path::new("trajswarm-out"))?;
     let mut log = run_log(args)?;
     let mut evaluator = CpuEvaluator::new(problem);
+    let (lower, upper) = (problem.lower_bounds(), problem.upper_bounds());
+    let identity = json!({ "name": problem.name() });
+    let mut continuity = Continuity::new(
+        &args.continuity,
+        identity,
+        &config,
+        &mut evaluator,
+        lower,
+        upper,
+    )?;
     let (planned, seconds) = optimise(
         &config,
         &mut evaluator,
-        problem.lower_bounds(),
-        problem.upper_bounds(),
+        lower,
+        upper,
         log.as_mut(),
+        interrupt,
+        Some(&mut continuity),
     )?;
+    let interrupted = planned.interrupted;
     let k = problem.n_objectives();
     let names = (1..=k).map(|i| format!("f{i}")).collect();
     let mut outcome = planned_outcome(problem.name(), names, &config, planned, seconds);
+    note_continuity(&mut outcome, args, &continuity, interrupted);
     let f: Vec<f64> = outcome
         .result
         .front

@@ -195,6 +195,32 @@ impl Archive {
         &self.members.f
     }
 
+    /// The members as rows: decision vectors (`len × n_vars`), objectives (`len × k`),
+    /// constraint values (`len × n_cons`) and violations (`len`), row-major (for a checkpoint).
+    pub(crate) fn rows(&self) -> [&[f64]; 4] {
+        let m = &self.members;
+        [&m.x, &m.f, &m.g, &m.v]
+    }
+
+    /// Replaces the members by saved [`Archive::rows`] (a checkpoint's). The error says what
+    /// does not fit: row lengths, or more members than the cap.
+    pub(crate) fn set_rows(&mut self, [x, f, g, v]: [Vec<f64>; 4]) -> Result<(), String> {
+        let n = v.len();
+        if x.len() != n * self.n_vars || f.len() != n * self.k || g.len() != n * self.n_cons {
+            return Err(format!(
+                "{n} archive members with {} position, {} objective and {} constraint values",
+                x.len(),
+                f.len(),
+                g.len()
+            ));
+        }
+        if n > self.cap {
+            return Err(format!("{n} archive members above the cap {}", self.cap));
+        }
+        self.members = Rows { x, f, g, v };
+        Ok(())
+    }
+
     /// Offers `n` solutions (`x`: `n × n_vars`, `f`: `n × k`, `g`: `n × n_cons`, total
     /// violations `v`: `n`) and keeps the non-dominated ones, at most `cap` (see the module
     /// docs for the steps and their cost). Truncation draws from `rng` (not `Crowding`).

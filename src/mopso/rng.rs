@@ -11,8 +11,9 @@
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-/// The seeded stream of a run.
-#[derive(Clone, Debug)]
+/// The seeded stream of a run. It serialises as the generator's 128-bit state and increment
+/// (a checkpoint's stream continues exactly where it stopped).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SwarmRng(Pcg64);
 
 impl SwarmRng {

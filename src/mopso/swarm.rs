@@ -15,6 +15,9 @@ use crate::indicators::hypervolume;
 use crate::pareto::{constrained_dominates, violation};
 use crate::problem::Problem;
 
+mod snapshot;
+pub use snapshot::SwarmSnapshot;
+
 /// One solution of the reported front.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Solution {
@@ -225,6 +228,19 @@ impl Mopso {
         lower: &[f64],
         upper: &[f64],
     ) -> Result<SwarmState> {
+        self.init_from(evaluator, lower, upper, &[])
+    }
+
+    /// [`Mopso::init`] with the first particles at `start` (a warm start from an earlier front:
+    /// at most `population` decision vectors inside the box); only the other particles' positions
+    /// are drawn. With no `start` it is [`Mopso::init`].
+    pub fn init_from<E: Evaluator + ?Sized>(
+        &self,
+        evaluator: &mut E,
+        lower: &[f64],
+        upper: &[f64],
+        start: &[Vec<f64>],
+    ) -> Result<SwarmState> {
         let cfg = &self.config;
         let dims = evaluator.dims();
         let (nv, k, nc) = (dims.n_vars, dims.n_objectives, dims.n_constraints);
@@ -250,11 +266,17 @@ impl Mopso {
             }
         }
         let n = cfg.population;
+        check_start(start, lower, upper, n)?;
         let mut rng = SwarmRng::new(cfg.seed);
         let mut x = vec![0.0; n * nv];
-        for xi in x.chunks_exact_mut(nv) {
-            for (d, xd) in xi.iter_mut().enumerate() {
-                *xd = rng.uniform(lower[d], upper[d]);
+        for (i, xi) in x.chunks_exact_mut(nv).enumerate() {
+            match start.get(i) {
+                Some(s) => xi.copy_from_slice(s),
+                None => {
+                    for (d, xd) in xi.iter_mut().enumerate() {
+                        *xd = rng.uniform(lower[d], upper[d]);
+                    }
+                }
             }
         }
         let mut evals = Evaluations::default();
@@ -539,6 +561,35 @@ fn check_bounds(lower: &[f64], upper: &[f64], nv: usize) -> Result<()> {
                 format!(
                     "[{}, {}] is not a finite, non-inverted interval",
                     lower[d], upper[d]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks the positions of a warm start: at most `population` of them, each of the box's
+/// dimension and inside it. The error names the position at fault.
+fn check_start(start: &[Vec<f64>], lower: &[f64], upper: &[f64], population: usize) -> Result<()> {
+    if start.len() > population {
+        return Err(Error::invalid(
+            "initial positions",
+            format!("{} for a population of {population}", start.len()),
+        ));
+    }
+    for (i, s) in start.iter().enumerate() {
+        if s.len() != lower.len() {
+            return Err(Error::invalid(
+                format!("initial position {i}"),
+                format!("has {} values for {} variables", s.len(), lower.len()),
+            ));
+        }
+        if let Some(d) = (0..s.len()).find(|&d| !(lower[d] <= s[d] && s[d] <= upper[d])) {
+            return Err(Error::invalid(
+                format!("initial position {i}"),
+                format!(
+                    "value {d} = {} is outside [{}, {}]",
+                    s[d], lower[d], upper[d]
                 ),
             ));
         }

@@ -90,6 +90,16 @@ pub struct RunSettings {
     /// What the refinement of a refined run did.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub refinement: Option<crate::planner::RefineStats>,
+    /// `true`: the run was interrupted (SIGINT, SIGTERM) and this is the front of the
+    /// generations it ran.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub interrupted: Option<bool>,
+    /// The checkpoint the run was resumed from (`plan --resume`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub resumed_from: Option<String>,
+    /// The front file whose members started the swarm (`plan --init`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub initial_front: Option<String>,
 }
 
 /// Wall times of a run \[s\].
