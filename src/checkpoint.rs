@@ -131,14 +131,13 @@ pub fn read(path: &Path) -> Result<Checkpoint> {
     })
 }
 
-/// The first place where two identities differ: its path (`plan.swarm.seed`) and the two
-/// values there (`None` where one side lacks it). Within an object, the keys whose values are
-/// objects are compared first.
-fn first_difference(
-    a: &Value,
-    b: &Value,
-    path: &str,
-) -> Option<(String, Option<Value>, Option<Value>)> {
+/// A place where two identities differ: its path (`plan.swarm.seed`) and the two values there
+/// (`None` where one side lacks it).
+type Difference = (String, Option<Value>, Option<Value>);
+
+/// Every place where two identities differ, depth first. Within an object the keys whose
+/// values are objects come first, so that a lone value (a hash) comes after the settings.
+fn differences(a: &Value, b: &Value, path: &str, out: &mut Vec<Difference>) {
     let join = |key: &str| {
         if path.is_empty() {
             key.to_string()
@@ -148,49 +147,59 @@ fn first_difference(
     };
     match (a, b) {
         (Value::Object(x), Value::Object(y)) => {
-            // nested settings first, so that a lone value (a hash) differs only when they agree
             let mut keys: Vec<(&String, &Value)> = x.iter().collect();
             keys.sort_by_key(|(_, v)| !v.is_object());
             for (key, va) in keys {
                 match y.get(key) {
-                    Some(vb) => {
-                        if let Some(d) = first_difference(va, vb, &join(key)) {
-                            return Some(d);
-                        }
-                    }
-                    None => return Some((join(key), Some(va.clone()), None)),
+                    Some(vb) => differences(va, vb, &join(key), out),
+                    None => out.push((join(key), Some(va.clone()), None)),
                 }
             }
-            y.iter()
-                .find(|(key, _)| !x.contains_key(*key))
-                .map(|(key, vb)| (join(key), None, Some(vb.clone())))
+            out.extend(
+                y.iter()
+                    .filter(|(key, _)| !x.contains_key(*key))
+                    .map(|(key, vb)| (join(key), None, Some(vb.clone()))),
+            );
         }
-        _ if a == b => None,
-        _ => Some((path.to_string(), Some(a.clone()), Some(b.clone()))),
+        _ if a == b => {}
+        _ => out.push((path.to_string(), Some(a.clone()), Some(b.clone()))),
     }
 }
 
+/// Differences named in an error, at most.
+const SHOWN_DIFFERENCES: usize = 3;
+
 /// Refuses to resume the checkpoint `path`, of identity `saved`, in a run of identity `now`
-/// unless they are equal; the error names the first setting that differs and both values.
+/// unless they are equal; the error names the settings that differ (the first
+/// [`SHOWN_DIFFERENCES`]) with both values.
 pub fn check_identity(path: &Path, saved: &Value, now: &Value) -> Result<()> {
-    let Some((at, there, here)) = first_difference(saved, now, "") else {
+    let mut found = Vec::new();
+    differences(saved, now, "", &mut found);
+    if found.is_empty() {
         return Ok(());
-    };
-    let show = |v: Option<Value>| v.map_or("absent".to_string(), |v| v.to_string());
-    let shown = |v: String| {
+    }
+    let show = |v: &Option<Value>| {
+        let v = v.as_ref().map_or("absent".to_string(), Value::to_string);
         if v.chars().count() > 120 {
             format!("{}…", v.chars().take(120).collect::<String>())
         } else {
             v
         }
     };
+    let mut listed: Vec<String> = found
+        .iter()
+        .take(SHOWN_DIFFERENCES)
+        .map(|(at, there, here)| format!("{at} is {} there and {} here", show(there), show(here)))
+        .collect();
+    if found.len() > SHOWN_DIFFERENCES {
+        listed.push(format!("{} more", found.len() - SHOWN_DIFFERENCES));
+    }
     Err(Error::invalid(
         format!("--resume {}", path.display()),
         format!(
-            "the checkpoint is of another run: {at} is {} there and {} here; resume with the \
-             scenario and options of the run that wrote it",
-            shown(show(there)),
-            shown(show(here))
+            "the checkpoint is of another run: {}; resume with the scenario and options of the \
+             run that wrote it",
+            listed.join("; ")
         ),
     ))
 }
@@ -201,21 +210,35 @@ mod tests {
     use serde_json::json;
 
     #[test]
-    fn the_first_difference_is_named() {
-        let a = json!({"plan": {"swarm": {"seed": 1, "population": 20}}, "problem": "zdt1"});
+    fn the_differences_are_named() {
+        let a = json!({"answers": "ab", "plan": {"swarm": {"seed": 1, "population": 20}}, "problem": "zdt1"});
         let mut b = a.clone();
-        assert_eq!(first_difference(&a, &b, ""), None);
+        let found = |a: &Value, b: &Value| {
+            let mut out = Vec::new();
+            differences(a, b, "", &mut out);
+            out
+        };
+        assert!(found(&a, &b).is_empty());
+        assert!(check_identity(Path::new("ck.json"), &a, &b).is_ok());
         b["plan"]["swarm"]["seed"] = json!(2);
-        let (at, x, y) = first_difference(&a, &b, "").unwrap();
-        assert_eq!(at, "plan.swarm.seed");
-        assert_eq!((x, y), (Some(json!(1)), Some(json!(2))));
-        b = a.clone();
+        b["answers"] = json!("cd");
         b["extra"] = json!(true);
-        assert_eq!(first_difference(&a, &b, "").unwrap().0, "extra");
+        let d = found(&a, &b);
+        // the nested setting first, then the lone values, then what only one side has
+        let paths: Vec<&str> = d.iter().map(|(p, _, _)| p.as_str()).collect();
+        assert_eq!(paths, ["plan.swarm.seed", "answers", "extra"]);
+        assert_eq!(
+            (d[0].1.clone(), d[0].2.clone()),
+            (Some(json!(1)), Some(json!(2)))
+        );
+        assert_eq!((d[2].1.clone(), d[2].2.clone()), (None, Some(json!(true))));
         let err = check_identity(Path::new("ck.json"), &a, &b)
             .unwrap_err()
             .to_string();
-        assert!(err.contains("ck.json") && err.contains("extra"), "{err}");
+        assert!(
+            err.contains("ck.json") && err.contains("plan.swarm.seed is 1 there and 2 here"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-/// The paper scenario, 20 particles, front of 10, CPU, no pictures, into `dir`.
+/// The paper scenario, 20 particles, front of 10, seed 1, CPU, no pictures, into `dir`.
 fn small(dir: &Path) -> Vec<String> {
     [
         "plan",
@@ -19,8 +19,6 @@ fn small(dir: &Path) -> Vec<String> {
         "20",
         "--archive",
         "10",
-        "--seed",
-        "3",
         "--no-plots",
         "--backend",
         "cpu",
@@ -298,9 +296,17 @@ fn a_checkpoint_of_another_run_is_refused() {
     let resume = with(&args, &["--resume", &ck_s]);
     refused(
         &with(&resume, &["--seed", "4"]),
-        &[&ck_s, "plan.swarm.seed", "3", "4"],
+        &[&ck_s, "plan.swarm.seed is 1 there and 4 here"],
     );
-    refused(&with(&resume, &["--budget", "1200"]), &["plan.budget"]);
+    let base = small(&dir);
+    refused(
+        &with(&base, &["--budget", "1200", "--resume", &ck_s]),
+        &["plan.budget is 1000 there and 1200 here"],
+    );
+    refused(
+        &with(&base, &["--paper", "--resume", &ck_s]),
+        &["the checkpoint is of another run: plan."],
+    );
     // the paper scenario with its first via point moved
     let scenario = dir.with_extension("moved.toml");
     let (ok, text, err) = cli_support::run(&["scenario", "show"], "");
@@ -336,8 +342,9 @@ fn damaged_checkpoints_are_refused() {
     let resume = with(&args, &["--resume", &bad_s]);
     std::fs::write(&bad, &text[..text.len() / 2]).unwrap();
     refused(&resume, &[&bad_s, "truncated"]);
-    // one digit of the state changed: still valid JSON, but the checksum fails
-    let at = text.find("\"vel\":[").unwrap() + "\"vel\":[".len();
+    // the last digit of a velocity changed: still a valid checkpoint, but the checksum fails
+    let vel = text.find("\"vel\":[").unwrap();
+    let at = vel + text[vel..].find([',', ']']).unwrap() - 1;
     let digit = text.as_bytes()[at];
     let mut changed = text.clone().into_bytes();
     changed[at] = if digit == b'1' { b'2' } else { b'1' };
