@@ -171,7 +171,7 @@ const SHOWN_DIFFERENCES: usize = 3;
 
 /// Refuses to resume the checkpoint `path`, of identity `saved`, in a run of identity `now`
 /// unless they are equal; the error names the settings that differ (the first
-/// [`SHOWN_DIFFERENCES`]) with both values.
+/// three) with both values.
 pub fn check_identity(path: &Path, saved: &Value, now: &Value) -> Result<()> {
     let mut found = Vec::new();
     differences(saved, now, "", &mut found);

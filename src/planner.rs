@@ -293,7 +293,7 @@ pub enum Start {
     Fresh(Vec<Vec<f64>>),
     /// Where a checkpoint left off ([`PlanState::snapshot`]). The configuration must be the
     /// one that ran; every size is checked against it.
-    Resume(PlanSnapshot),
+    Resume(Box<PlanSnapshot>),
 }
 
 /// Runs `config` over the box `[lower, upper]` from `start`, one generation at a time (the
@@ -338,7 +338,7 @@ pub fn plan_with<E: Evaluator + ?Sized>(
         ),
         Start::Resume(snap) => (
             PlanState::restore(
-                snap,
+                *snap,
                 &mopso,
                 &config.improve_on,
                 evaluator.dims(),

@@ -30,11 +30,12 @@ fn small(dir: &Path) -> Vec<String> {
     .collect()
 }
 
+/// Runs `plan` with `env` (2 evaluator threads unless it says otherwise).
 fn plan(args: &[String], env: &[(&str, &str)]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_trajswarm"))
         .args(args)
-        .envs(env.iter().copied())
         .env("RAYON_NUM_THREADS", "2")
+        .envs(env.iter().copied())
         .output()
         .expect("binary starts")
 }
@@ -96,7 +97,11 @@ fn interrupt_and_resume(base: &[String], at: usize, reference: &Path, name: &str
     assert!(!f["front"].as_array().unwrap().is_empty());
     let checkpoint: Value = serde_json::from_str(&std::fs::read_to_string(&ck).unwrap()).unwrap();
     assert_eq!(checkpoint["generation"], Value::from(at));
-    let resumed = plan(&with(&args, &["--resume", &ck_s]), &[]);
+    // on another number of threads: the result does not depend on it
+    let resumed = plan(
+        &with(&args, &["--resume", &ck_s]),
+        &[("RAYON_NUM_THREADS", "1")],
+    );
     assert!(resumed.status.success(), "{}", stderr(&resumed));
     let f = front_json(&dir);
     assert_eq!(f.get("interrupted"), None);

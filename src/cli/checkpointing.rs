@@ -114,7 +114,7 @@ impl Continuity {
             let saved = checkpoint::read(path)?;
             check_identity(path, &saved.identity, now)?;
             continuity.resumed_from = Some((path.clone(), saved.elapsed_s));
-            continuity.start = Some(Start::Resume(saved.state));
+            continuity.start = Some(Start::Resume(Box::new(saved.state)));
         }
         if let Some(path) = &args.init {
             let positions = initial_positions(path, lower, upper, config.swarm.population)?;

@@ -38,8 +38,10 @@ impl Solution {
     }
 }
 
-/// Convergence record of one iteration (iteration 0 = the initial swarm).
-#[derive(Clone, Debug, PartialEq)]
+/// Convergence record of one iteration (iteration 0 = the initial swarm). It serialises its
+/// floats as their bit patterns ([`crate::f64_bits`]), for checkpoints that restore it exactly.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HistoryRecord {
     /// Iteration `k` (0 = initial swarm; refinement rounds continue the count).
     pub iteration: usize,
@@ -53,8 +55,10 @@ pub struct HistoryRecord {
     pub archive_feasible: bool,
     /// Hypervolume of the archive's feasible members against the run's fixed reference point
     /// ([`RunResult::hv_reference`]); `None` for more than 3 objectives.
+    #[serde(with = "crate::f64_bits::option")]
     pub hypervolume: Option<f64>,
     /// Smallest value of each objective over the archive.
+    #[serde(with = "crate::f64_bits::vec")]
     pub best: Vec<f64>,
 }
 

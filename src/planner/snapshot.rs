@@ -253,9 +253,14 @@ mod tests {
         })
         .unwrap();
         let snap: PlanSnapshot = serde_json::from_str(&saved.expect("stopped")).unwrap();
-        let resumed = plan_with(config, &mut e, lo, hi, Start::Resume(snap), |_| {
-            ControlFlow::Continue(())
-        })
+        let resumed = plan_with(
+            config,
+            &mut e,
+            lo,
+            hi,
+            Start::Resume(Box::new(snap)),
+            |_| ControlFlow::Continue(()),
+        )
         .unwrap();
         (first, resumed)
     }
@@ -355,7 +360,7 @@ mod tests {
             &mut e,
             lo,
             hi,
-            Start::Resume(saved.unwrap()),
+            Start::Resume(Box::new(saved.unwrap())),
             |_| ControlFlow::Continue(()),
         )
         .unwrap_err();

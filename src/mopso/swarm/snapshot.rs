@@ -54,50 +54,7 @@ pub struct SwarmSnapshot {
     evaluations: usize,
     #[serde(with = "f64_bits::vec")]
     hv_reference: Vec<f64>,
-    history: Vec<RecordSnapshot>,
-}
-
-/// A [`HistoryRecord`] with its `f64` values as bit patterns.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RecordSnapshot {
-    iteration: usize,
-    evaluations: usize,
-    archive_size: usize,
-    swarm_feasible: usize,
-    archive_feasible: bool,
-    #[serde(with = "f64_bits::option")]
-    hypervolume: Option<f64>,
-    #[serde(with = "f64_bits::vec")]
-    best: Vec<f64>,
-}
-
-impl From<&HistoryRecord> for RecordSnapshot {
-    fn from(r: &HistoryRecord) -> Self {
-        Self {
-            iteration: r.iteration,
-            evaluations: r.evaluations,
-            archive_size: r.archive_size,
-            swarm_feasible: r.swarm_feasible,
-            archive_feasible: r.archive_feasible,
-            hypervolume: r.hypervolume,
-            best: r.best.clone(),
-        }
-    }
-}
-
-impl From<RecordSnapshot> for HistoryRecord {
-    fn from(r: RecordSnapshot) -> Self {
-        Self {
-            iteration: r.iteration,
-            evaluations: r.evaluations,
-            archive_size: r.archive_size,
-            swarm_feasible: r.swarm_feasible,
-            archive_feasible: r.archive_feasible,
-            hypervolume: r.hypervolume,
-            best: r.best,
-        }
-    }
+    history: Vec<HistoryRecord>,
 }
 
 impl SwarmState {
@@ -123,7 +80,7 @@ impl SwarmState {
             iteration: self.iteration,
             evaluations: self.evaluations,
             hv_reference: self.hv_reference.clone(),
-            history: self.history.iter().map(RecordSnapshot::from).collect(),
+            history: self.history.clone(),
         }
     }
 }
@@ -224,7 +181,7 @@ impl Mopso {
             iteration: snap.iteration,
             evaluations: snap.evaluations,
             hv_reference: snap.hv_reference,
-            history: snap.history.into_iter().map(HistoryRecord::from).collect(),
+            history: snap.history,
             feasible_f: Vec::new(),
         })
     }
