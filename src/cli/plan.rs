@@ -205,9 +205,14 @@ pub fn run(args: &PlanArgs) -> ExitCode {
                     let _ = writeln!(stdout, "wrote {}", names.join(", "));
                     if interrupt.received() {
                         let _ = stdout.flush();
+                        let held = if outcome.settings.interrupted == Some(true) {
+                            "the front so far"
+                        } else {
+                            "the whole run's front (the signal came after its end)"
+                        };
                         eprintln!(
-                            "trajswarm: interrupted after {} evaluations; the outputs hold the \
-                             front so far{}",
+                            "trajswarm: interrupted after {} evaluations; the outputs hold \
+                             {held}{}",
                             outcome.result.evaluations,
                             args.continuity
                                 .checkpoint()
