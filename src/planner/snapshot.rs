@@ -238,8 +238,9 @@ mod tests {
         v.iter().map(|x| x.to_bits()).collect()
     }
 
-    /// The run stopped after generation `stop` and written to JSON, then resumed from it.
-    fn stopped_and_resumed(config: &PlanConfig, p: &Zdt, stop: usize) -> (Planned, Planned) {
+    /// The run stopped after generation `stop` and written to JSON, then resumed from it; and
+    /// how many members rested in the snapshot.
+    fn stopped_and_resumed(config: &PlanConfig, p: &Zdt, stop: usize) -> (Planned, Planned, usize) {
         let mut e = CpuEvaluator::new(p);
         let (lo, hi) = (p.lower_bounds(), p.upper_bounds());
         let mut saved = None;
@@ -253,6 +254,7 @@ mod tests {
         })
         .unwrap();
         let snap: PlanSnapshot = serde_json::from_str(&saved.expect("stopped")).unwrap();
+        let resting = snap.resting.len();
         let resumed = plan_with(
             config,
             &mut e,
@@ -262,7 +264,7 @@ mod tests {
             |_| ControlFlow::Continue(()),
         )
         .unwrap();
-        (first, resumed)
+        (first, resumed, resting)
     }
 
     fn assert_same(a: &Planned, b: &Planned) {
@@ -293,8 +295,10 @@ mod tests {
             archive: 8,
             ..MopsoConfig::default()
         };
+        // enough rounds that members rest and are chosen again (a snapshot without them
+        // fails here)
         let refined = PlanConfig {
-            budget: Some(3_000),
+            budget: Some(6_000),
             swarm_share: 0.2,
             improve_on: vec![vec![0.5, 0.6]],
             swarm: swarm.clone(),
@@ -313,13 +317,17 @@ mod tests {
             if config.method == Method::Refined {
                 assert!(whole.refine.rounds >= 4, "{:?}", whole.refine);
             }
-            let mut stops = vec![0, 5, swarm_end - 1, swarm_end, swarm_end + 1];
-            stops.extend([(swarm_end + last) / 2, last - 1]);
-            for &stop in stops.iter().filter(|&&s| s < last) {
-                let (first, resumed) = stopped_and_resumed(config, &p, stop);
+            // the swarm's first generations and its last, and every refinement round
+            let mut rested = 0;
+            for stop in [0, 5].into_iter().chain(swarm_end - 1..last) {
+                let (first, resumed, resting) = stopped_and_resumed(config, &p, stop);
                 assert!(first.interrupted && !resumed.interrupted);
                 assert_eq!(first.result.history.len(), stop + 1);
                 assert_same(&resumed, &whole);
+                rested = rested.max(resting);
+            }
+            if config.method == Method::Refined {
+                assert!(rested > 0, "some member rested at a stop");
             }
         }
     }
