@@ -161,28 +161,31 @@ fn refinement_improves_the_paper_front_and_beats_the_papers_points() {
     }
 }
 
-#[test]
-fn refined_zdt1_front_is_close_to_the_true_one() {
-    // population 100 at 25,100 evaluations; measured IGD 3.9e-3 to 4.1e-3 (seeds 1-3) against
-    // pymoo 0.6.2 NSGA-II's 4.8e-3 at the same budget
-    let p = Zdt::new(ZdtKind::Zdt1);
+/// The refined front's objectives (row-major) on a ZDT problem: population 100 at 25,100
+/// evaluations (pymoo 0.6.2 NSGA-II's budget in the comparison).
+fn zdt_front(p: &Zdt, seed: u64) -> Vec<f64> {
     let config = PlanConfig {
         budget: Some(25_100),
         swarm: trajswarm::mopso::MopsoConfig {
             population: 100,
-            seed: 3,
+            seed,
             ..Default::default()
         },
         ..PlanConfig::default()
     };
-    let r = run(&config, &p);
-    let f: Vec<f64> = r
+    run(&config, p)
         .result
         .front
         .iter()
         .flat_map(|s| s.objectives.clone())
-        .collect();
-    let d = igd(&f, &p.true_front(1000), 2).unwrap();
+        .collect()
+}
+
+#[test]
+fn refined_zdt1_front_is_close_to_the_true_one() {
+    // measured IGD 3.8e-3 to 3.9e-3 (seeds 1-3) against NSGA-II's 4.8e-3
+    let p = Zdt::new(ZdtKind::Zdt1);
+    let d = igd(&zdt_front(&p, 3), &p.true_front(1000), 2).unwrap();
     assert!(d < 4.8e-3, "IGD {d}");
 }
 
@@ -190,25 +193,9 @@ fn refined_zdt1_front_is_close_to_the_true_one() {
 fn refined_zdt3_front_covers_every_segment() {
     // ZDT3's front is five disconnected segments; at seed 1 the swarm's archive reached only
     // four (IGD 3.4e-2 before the difference moves and the members chosen every round).
-    // Population 100 at 25,100 evaluations; measured IGD below pymoo 0.6.2 NSGA-II's 4.9e-3
-    // at the same budget on seeds 1-5 (BENCHMARKS.md)
+    // Measured IGD below NSGA-II's 4.9e-3 on seeds 1-5 but seed 4 (5.0e-3; BENCHMARKS.md)
     let p = Zdt::new(ZdtKind::Zdt3);
-    let config = PlanConfig {
-        budget: Some(25_100),
-        swarm: trajswarm::mopso::MopsoConfig {
-            population: 100,
-            seed: 1,
-            ..Default::default()
-        },
-        ..PlanConfig::default()
-    };
-    let r = run(&config, &p);
-    let f: Vec<f64> = r
-        .result
-        .front
-        .iter()
-        .flat_map(|s| s.objectives.clone())
-        .collect();
+    let f = zdt_front(&p, 1);
     let truth = p.true_front(1000);
     // each segment of the true front (a run of f1 with no gap wider than 0.05) holds members
     let mut segments: Vec<(f64, f64)> = Vec::new();
