@@ -5,7 +5,7 @@
 //! 1. screens a large batch (4,096 or more offers, 2 or 3 objectives): a
 //!    [`DominanceScreen`] over the feasible members and the front of a strided sample of
 //!    16,384 offers discards every offer that it proves strictly dominated, and every
-//!    infeasible offer once a feasible solution is known, in `O(1)` each (on rayon's threads). A discarded offer
+//!    infeasible offer once a feasible solution is known, in `O(1)` each. A discarded offer
 //!    could not have survived steps 2-3 and dominates nothing that a survivor does not, so the
 //!    result is exactly that of filtering every offer;
 //! 2. filters the remaining offers' own constraint-non-dominated set ([`NonDominated`],
@@ -25,8 +25,6 @@
 //! space and at most `cap`, in lexicographic order of their objectives. Once a feasible
 //! solution has been offered the archive holds only feasible ones (a feasible solution
 //! constraint-dominates every infeasible one). All buffers are reused between updates.
-
-use rayon::prelude::*;
 
 use super::grid::Grid;
 use super::rng::SwarmRng;
@@ -312,14 +310,9 @@ impl Archive {
             return false;
         }
         self.screen.build(&self.selected_f, k);
-        // in parallel; the survivors stay in batch order
-        let screen = &self.screen;
         self.open.clear();
-        self.open.par_extend(
-            (0..n)
-                .into_par_iter()
-                .with_min_len(SCREEN_MIN)
-                .filter(|&i| v[i] == 0.0 && !screen.dominated(&f[i * k..(i + 1) * k])),
+        self.open.extend(
+            (0..n).filter(|&i| v[i] == 0.0 && !self.screen.dominated(&f[i * k..(i + 1) * k])),
         );
         true
     }

@@ -33,18 +33,14 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use rayon::prelude::*;
-
 use super::ranked::Entry;
-use super::{sort_keyed, total_key};
 
 const NONE: usize = usize::MAX;
 
 /// Reusable buffers of the crowding-distance pruning.
 #[derive(Clone, Debug, Default)]
 pub struct CrowdingPruner {
-    /// Per objective: `(key of f_j, index)` in the order of `f_j` (ties by index).
-    sorted: Vec<Vec<(u64, usize)>>,
+    order: Vec<usize>,
     /// `prev[j * n + i]`, `next[j * n + i]`: neighbours of `i` in objective `j` (`NONE` at an
     /// end).
     prev: Vec<usize>,
@@ -56,8 +52,7 @@ pub struct CrowdingPruner {
     /// The batch rounds: every point's current distance, the live points by distance,
     /// whether a neighbour went in this round, and the points so touched.
     dist: Vec<f64>,
-    /// `(key of the distance, index)` of the live points.
-    ranked: Vec<(u64, usize)>,
+    ranked: Vec<Entry>,
     touched: Vec<bool>,
     changed: Vec<usize>,
 }
@@ -78,23 +73,16 @@ impl CrowdingPruner {
         self.next.clear();
         self.next.resize(k * n, NONE);
         self.scale.clear();
-        self.sorted.resize_with(k, Vec::new);
-        // the k orders are independent: one task each
-        self.sorted[..k]
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(j, keyed)| {
-                keyed.clear();
-                keyed.extend((0..n).map(|i| (total_key(f(i, j)), i)));
-                sort_keyed(keyed);
-            });
         for j in 0..k {
-            let order = &self.sorted[j];
-            for w in order.windows(2) {
-                self.next[j * n + w[0].1] = w[1].1;
-                self.prev[j * n + w[1].1] = w[0].1;
+            self.order.clear();
+            self.order.extend(0..n);
+            self.order
+                .sort_unstable_by(|&a, &b| f(a, j).total_cmp(&f(b, j)).then(a.cmp(&b)));
+            for w in self.order.windows(2) {
+                self.next[j * n + w[0]] = w[1];
+                self.prev[j * n + w[1]] = w[0];
             }
-            let range = f(order[n - 1].1, j) - f(order[0].1, j);
+            let range = f(self.order[n - 1], j) - f(self.order[0], j);
             self.scale.push(if range > 0.0 { 1.0 / range } else { 0.0 });
         }
         let mut left = n;
@@ -144,7 +132,7 @@ impl CrowdingPruner {
         self.ranked.extend(
             (0..n)
                 .filter(|&i| self.alive[i])
-                .map(|i| (total_key(self.dist[i]), i)),
+                .map(|i| Entry::new(self.dist[i], i, 0)),
         );
         let walk = excess.min(self.ranked.len() / 4).max(1);
         self.ranked.select_nth_unstable(walk - 1);
@@ -154,7 +142,7 @@ impl CrowdingPruner {
         self.changed.clear();
         let mut removed = 0;
         for r in 0..walk {
-            let i = self.ranked[r].1;
+            let i = self.ranked[r].index;
             if self.touched[i] {
                 continue;
             }

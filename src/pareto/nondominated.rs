@@ -26,7 +26,6 @@
 use std::cmp::Ordering;
 
 use super::dominance::weakly_dominates;
-use super::{sort_keyed, total_key};
 
 /// Reusable buffers of the non-dominated filter.
 #[derive(Clone, Debug, Default)]
@@ -70,7 +69,7 @@ impl NonDominated {
                 .filter(|&i| usable(i) && violations[i] == least)
                 .map(|i| (order_key(objectives[i * k]), i)),
         );
-        sort_keyed(&mut self.keyed);
+        self.keyed.sort_unstable();
         self.order.extend(self.keyed.iter().map(|&(_, i)| i));
         let mut start = 0;
         while start < self.keyed.len() {
@@ -111,7 +110,7 @@ impl NonDominated {
                         .iter()
                         .map(|&i| (order_key(objectives[i * 3 + 1]), i)),
                 );
-                sort_keyed(&mut self.keyed);
+                self.keyed.sort_unstable();
                 self.rank.clear();
                 self.rank.resize(n, 0);
                 let mut r = 0;
@@ -157,7 +156,12 @@ impl NonDominated {
 /// A `u64` whose order is the numeric order of the finite `f` (`-0.0` and `0.0` map to the same
 /// key, so equal values compare equal as the dominance tests do).
 fn order_key(f: f64) -> u64 {
-    total_key(f + 0.0)
+    let bits = (f + 0.0).to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | 1 << 63
+    }
 }
 
 #[cfg(test)]
