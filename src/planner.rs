@@ -11,9 +11,8 @@
 //!    each round the members are chosen again: the reported front's size of archive members,
 //!    by hypervolume contribution among those not refined to convergence yet; a member chosen
 //!    again, in the next round or later, resumes its step and pattern move, a new one starts
-//!    afresh. So a region that a round
-//!    opens (a segment of a disconnected front that a difference move found) gets members in
-//!    the next. The rounds go on until the budget is spent or every archive member has
+//!    afresh. So a region that a round opens (a segment of a disconnected front that a
+//!    difference move found) gets members in the next. The rounds go on until the budget is spent or every archive member has
 //!    converged. Every candidate is offered to the archive, so the archive converges onto the
 //!    front as the budget grows.
 //! 3. **The reported front**: the `archive` members chosen from the archive's feasible ones by

@@ -50,8 +50,8 @@
 //! formulation of the problems of integrated system identification and system optimization",
 //! *IEEE Trans. Syst. Man Cybern.* 1 (1971) 296–297 (the ε-constraint method). R. Storn,
 //! K. Price, "Differential evolution – a simple and efficient heuristic for global optimization
-//! over continuous spaces", *J. Global Optim.* 11 (1997) 341–359, doi:10.1023/A:1008202821328. A. P. Wierzbicki,
-//! "The use of reference objectives in multiobjective optimization", in *Multiple Criteria
+//! over continuous spaces", *J. Global Optim.* 11 (1997) 341–359, doi:10.1023/A:1008202821328.
+//! A. P. Wierzbicki, "The use of reference objectives in multiobjective optimization", in *Multiple Criteria
 //! Decision Making Theory and Application*, Springer (1980) 468–486 (the achievement function).
 
 use crate::error::{Error, Result};
@@ -60,8 +60,9 @@ use crate::mopso::SwarmRng;
 use crate::pareto::violation;
 
 /// Up to this many decision variables every coordinate direction and every exchange pair is
-/// polled (`2n + n(n−1)` candidates, plus the pattern and difference moves); above it, this many coordinates (both signs) and twice as
-/// many exchange pairs are drawn per member and round.
+/// polled (`2n + n(n−1)` candidates, plus the pattern and difference moves); above it, this
+/// many coordinates (both signs) and twice as many exchange pairs are drawn per member and
+/// round.
 pub const FULL_PATTERN_MAX_VARS: usize = 8;
 
 /// Step sizes of the pattern search, as fractions of each variable's range.
@@ -268,8 +269,7 @@ impl Poll {
                 break;
             }
             polled.push(m);
-            self.push_pattern(m, member, rng);
-            self.push_difference(m, members, rng);
+            self.push_pattern(m, members, rng);
         }
         self.evals.resize(0, evaluator.dims());
         if self.owners.is_empty() {
@@ -337,42 +337,10 @@ impl Poll {
         Ok((&self.candidates, &self.evals))
     }
 
-    /// Appends member `m`'s difference move: `x_m + F (x_a − x_b)` for two other members
-    /// `a ≠ b` drawn at random and `F` uniform in `[0.5, 1)`, clamped to the box (the
-    /// mutation of differential evolution, Storn & Price 1997). Nothing with fewer than three
-    /// members, or when the move is zero.
-    fn push_difference(&mut self, m: usize, members: &[Member], rng: &mut SwarmRng) {
-        let count = members.len();
-        if count < 3 {
-            return;
-        }
-        let a = (m + 1 + rng.index(count - 1)) % count;
-        // the `b`-th of the members other than `m` and `a`
-        let (lo, hi) = (m.min(a), m.max(a));
-        let mut b = rng.index(count - 2);
-        if b >= lo {
-            b += 1;
-        }
-        if b >= hi {
-            b += 1;
-        }
-        let scale = 0.5 + 0.5 * rng.unit();
-        let x = &members[m].x;
-        let base = self.candidates.len();
-        for (d, &xd) in x.iter().enumerate() {
-            let v = xd + scale * (members[a].x[d] - members[b].x[d]);
-            self.candidates.push(v.clamp(self.lower[d], self.upper[d]));
-        }
-        if self.candidates[base..] == *x {
-            self.candidates.truncate(base);
-        } else {
-            self.owners.push(m);
-        }
-    }
-
-    /// Appends member `m`'s pattern to the candidates: the pattern move, then the coordinate
-    /// and the exchange directions (see the module docs).
-    fn push_pattern(&mut self, m: usize, member: &Member, rng: &mut SwarmRng) {
+    /// Appends member `m`'s pattern to the candidates: the pattern move, then the coordinate,
+    /// the exchange and the difference directions (see the module docs).
+    fn push_pattern(&mut self, m: usize, members: &[Member], rng: &mut SwarmRng) {
+        let member = &members[m];
         let n = self.lower.len();
         let (lower, upper) = (&self.lower, &self.upper);
         let mut push = |x: &[f64], at: &[(usize, f64)], clamp: bool| {
@@ -436,7 +404,33 @@ impl Poll {
                 exchange(i, j);
             }
         }
+        if let Some((a, b, scale)) = difference_draw(m, members.len(), rng) {
+            let at: Vec<(usize, f64)> = (0..n)
+                .map(|d| (d, member.x[d] + scale * (members[a].x[d] - members[b].x[d])))
+                .collect();
+            push(&member.x, &at, true);
+        }
     }
+}
+
+/// The draws of member `m`'s difference move `x_m + F (x_a − x_b)`: two other members
+/// `a ≠ b` of `count`, uniformly, and `F` uniform in `[0.5, 1)` (the mutation of differential
+/// evolution, Storn & Price 1997); `None` with fewer than three members.
+fn difference_draw(m: usize, count: usize, rng: &mut SwarmRng) -> Option<(usize, usize, f64)> {
+    if count < 3 {
+        return None;
+    }
+    let a = (m + 1 + rng.index(count - 1)) % count;
+    // the `b`-th of the members other than `m` and `a`
+    let (lo, hi) = (m.min(a), m.max(a));
+    let mut b = rng.index(count - 2);
+    if b >= lo {
+        b += 1;
+    }
+    if b >= hi {
+        b += 1;
+    }
+    Some((a, b, 0.5 + 0.5 * rng.unit()))
 }
 
 #[cfg(test)]
