@@ -35,14 +35,25 @@ use crate::mopso::{
     HistoryRecord, Mopso, MopsoConfig, RunResult, Solution, SwarmState, sort_by_objectives,
     sorted_members,
 };
-use crate::pareto::select_by_contribution;
-use crate::refine::{Goal, Member, Poll, PollConfig, achievement};
+use crate::pareto::contribution::extreme_of;
+use crate::pareto::{improve_by_swaps, select_by_contribution};
+use crate::refine::{FULL_PATTERN_MAX_VARS, Goal, Member, Poll, PollConfig, achievement};
 
 mod snapshot;
 pub use snapshot::PlanSnapshot;
 
 /// Default budget of a refined run: the paper's 40,000 evaluations (200 × 200).
 pub const DEFAULT_BUDGET: usize = 40_000;
+
+/// Default [`PlanConfig::polish_share`]: measured on the paper scenario (BENCHMARKS.md,
+/// "2026-12-17, evening").
+pub const DEFAULT_POLISH_SHARE: f64 = 0.5;
+
+/// The reported front's swap search ([`improve_by_swaps`]): the unselected archive members
+/// tried in place of each member (its nearest), and the most passes.
+pub const SWAP_NEIGHBOURS: usize = 10;
+/// See [`SWAP_NEIGHBOURS`].
+pub const SWAP_PASSES: usize = 5;
 
 /// Default large-archive cap, as a multiple of the reported front's size.
 pub const ARCHIVE_CAP_FACTOR: usize = 20;
@@ -81,6 +92,13 @@ pub struct PlanConfig {
     pub iterations: Option<usize>,
     /// Share of the budget for the swarm (refined, when `iterations` is not given).
     pub swarm_share: f64,
+    /// Share of the refinement's evaluations, at its end, that polish the would-be-reported
+    /// front (refined; see the module docs); `None`: [`DEFAULT_POLISH_SHARE`] when the poll is
+    /// full (at most [`crate::refine::FULL_PATTERN_MAX_VARS`] variables, where its model step
+    /// converges a member in a few rounds), else 0 (above, the drawn directions converge
+    /// slowly, and a polish would only stop the archive's growth: ZDT3's IGD rose from 4.5e-3
+    /// to 5.8e-3 at a share of 0.5).
+    pub polish_share: Option<f64>,
     /// Steps of the refinement.
     pub poll: PollConfig,
     /// Objective vectors to improve on (refined): for each, a refinement member searches a
@@ -97,6 +115,7 @@ impl Default for PlanConfig {
             budget: None,
             iterations: None,
             swarm_share: 0.3,
+            polish_share: None,
             poll: PollConfig::default(),
             improve_on: Vec::new(),
         }
@@ -151,6 +170,12 @@ impl PlanConfig {
                         format!("{} (must be in (0, 1])", self.swarm_share),
                     ));
                 }
+                if let Some(p) = self.polish_share.filter(|p| !(0.0..=1.0).contains(p)) {
+                    return Err(Error::invalid(
+                        "polish_share",
+                        format!("{p} (must be in [0, 1])"),
+                    ));
+                }
                 let n = s.population;
                 s.iterations = match self.iterations {
                     Some(i) => i,
@@ -189,7 +214,7 @@ impl PlanConfig {
     }
 
     /// Reads a scenario's `[optimizer]` table: `method` (`"refined"` or `"paper"`), `budget`,
-    /// `swarm_share` and `improve_on` are the planner's keys; `iterations`, when present, fixes the swarm's
+    /// `swarm_share`, `polish_share` and `improve_on` are the planner's keys; `iterations`, when present, fixes the swarm's
     /// iterations; every other key is [`MopsoConfig`]'s ([`MopsoConfig::from_table`]).
     pub fn from_table(table: &toml::Table) -> Result<Self> {
         let mut rest = table.clone();
@@ -220,6 +245,11 @@ impl PlanConfig {
             config.swarm_share = v.try_into().map_err(|e: toml::de::Error| {
                 Error::invalid("swarm_share", e.message().to_string())
             })?;
+        }
+        if let Some(v) = rest.remove("polish_share") {
+            config.polish_share = Some(v.try_into().map_err(|e: toml::de::Error| {
+                Error::invalid("polish_share", e.message().to_string())
+            })?);
         }
         config.swarm = MopsoConfig::from_table(&rest)?;
         if rest.contains_key("iterations") {
@@ -441,6 +471,19 @@ fn refinement_round<E: Evaluator + ?Sized>(
     } else if !r.members[targets..].iter().any(|m| m.active(poll.config())) {
         r.stats.restarts += 1;
     }
+    // a member beating a target moves to the archive's closest point to it when that is
+    // closer than its own (the front's members and their candidates pass near the targets
+    // too), keeping its step
+    for (m, t) in r.members[..targets].iter_mut().zip(&config.improve_on) {
+        let s = closest(&archive, t);
+        if achievement(&s.objectives, t) < achievement(&m.f, t) {
+            *m = Member {
+                step: m.step.max(poll.config().min_step),
+                moves: m.moves,
+                ..poll.member(&s.x, &s.objectives, &s.constraints, Goal::Beat(t.clone()))
+            };
+        }
+    }
     // every round: the front members again, by contribution among the archive members not
     // refined to convergence; a member chosen again (now or in a later round) keeps its
     // step and pattern move
@@ -457,7 +500,21 @@ fn refinement_round<E: Evaluator + ?Sized>(
     if fresh.is_empty() {
         return Ok(false); // every member of the archive has converged
     }
-    let front = front_of(&fresh, mopso.config().archive, &[])?;
+    // the polish (see the module docs): the would-be-reported front, no difference moves
+    let n_vars = evaluator.dims().n_vars;
+    let polishing = swarm.evaluations() >= polish_start(config, mopso.config(), n_vars);
+    let front = if polishing {
+        let feasible: Vec<Solution> = sorted_members(swarm.archive())
+            .into_iter()
+            .filter(Solution::feasible)
+            .collect();
+        front_of(&feasible, mopso.config().archive, &[])?
+            .into_iter()
+            .filter(|s| !r.converged.contains(&bits(&s.x)))
+            .collect()
+    } else {
+        front_of(&fresh, mopso.config().archive, &[])?
+    };
     for m in r.members.drain(targets..) {
         r.stats.moves += m.moves;
         if m.active(poll.config()) {
@@ -472,14 +529,41 @@ fn refinement_round<E: Evaluator + ?Sized>(
             .remove(&bits(&s.x))
             .unwrap_or_else(|| poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front))
     }));
-    let (x, evals) = poll.round(&mut r.members, evaluator, left, swarm.rng_mut())?;
+    let (x, evals) = poll.round(&mut r.members, evaluator, left, !polishing, swarm.rng_mut())?;
     if evals.n == 0 {
         return Ok(false);
     }
     r.stats.evaluations += evals.n;
     r.stats.rounds += 1;
+    if polishing {
+        // only the members' new positions join the archive: an unpolished candidate would
+        // be reported
+        let moved: Vec<bool> = {
+            let n = x.len() / evals.n;
+            let at: HashSet<Vec<u64>> = r.members.iter().map(|m| bits(&m.x)).collect();
+            x.chunks(n).map(|c| at.contains(&bits(c))).collect()
+        };
+        swarm.offer_some(x, evals, &moved)?;
+        return Ok(true);
+    }
     swarm.offer(x, evals)?;
     Ok(true)
+}
+
+/// The evaluation count from which a refined run over `n_vars` variables polishes: the last
+/// [`PlanConfig::polish_share`] of the refinement's evaluations (the budget less the swarm's
+/// `population × (iterations + 1)`).
+fn polish_start(config: &PlanConfig, swarm: &MopsoConfig, n_vars: usize) -> usize {
+    let share = config
+        .polish_share
+        .unwrap_or(if n_vars <= FULL_PATTERN_MAX_VARS {
+            DEFAULT_POLISH_SHARE
+        } else {
+            0.0
+        });
+    let budget = config.budget();
+    let refinement = budget.saturating_sub(swarm.population * (swarm.iterations + 1));
+    budget - (share * refinement as f64).round() as usize
 }
 
 /// The result of a refined run: the archive, the best point found for each `improve_on`
@@ -496,8 +580,9 @@ fn refined_result<E: Evaluator + ?Sized>(
     stats.moves += members.iter().map(|m| m.moves).sum::<usize>();
     let mut result = mopso.finish(state.swarm, evaluator);
     // the best point found for each target, when it beats it: the archive's closest, or the
-    // member's own (the archive may have thinned it)
-    let mut beaten: Vec<Solution> = Vec::new();
+    // member's own (the archive may have thinned it); forced into the front only when the
+    // front chosen without it has no member that beats the target
+    let mut beaten: Vec<(&Vec<f64>, Solution)> = Vec::new();
     for (t, m) in config.improve_on.iter().zip(&members) {
         let own = Solution {
             x: m.x.clone(),
@@ -511,12 +596,25 @@ fn refined_result<E: Evaluator + ?Sized>(
         } else {
             best.clone()
         };
-        if achievement(&best.objectives, t) < 0.0 && !beaten.contains(&best) {
-            beaten.push(best);
+        if achievement(&best.objectives, t) < 0.0 {
+            beaten.push((t, best));
         }
     }
     let swarm = mopso.config().clone();
-    result.front = front_of(&result.archive, swarm.archive, &beaten)?;
+    result.front = front_of(&result.archive, swarm.archive, &[])?;
+    let mut forced: Vec<Solution> = Vec::new();
+    for (t, best) in beaten {
+        let covered = result
+            .front
+            .iter()
+            .any(|s| achievement(&s.objectives, t) < 0.0);
+        if !covered && !forced.contains(&best) {
+            forced.push(best);
+        }
+    }
+    if !forced.is_empty() {
+        result.front = front_of(&result.archive, swarm.archive, &forced)?;
+    }
     Ok(Planned {
         result,
         refine: stats,
@@ -541,7 +639,9 @@ fn closest<'a>(archive: &'a [Solution], t: &[f64]) -> &'a Solution {
 
 /// The reported front of an archive (sorted as [`sorted_members`]): the `forced` solutions,
 /// then archive members cut to `size - forced.len()` by hypervolume contribution in the
-/// archive's normalised objective space (reference 1.1), sorted as the archive. A forced
+/// archive's normalised objective space (reference 1.1), improved by single swaps with nearby
+/// archive members ([`improve_by_swaps`]; the extremes of each objective stay), sorted as the
+/// archive. A forced
 /// solution that is also an archive member appears once.
 pub fn front_of(archive: &[Solution], size: usize, forced: &[Solution]) -> Result<Vec<Solution>> {
     let archive: Vec<Solution> = archive
@@ -577,7 +677,21 @@ pub fn front_of(archive: &[Solution], size: usize, forced: &[Solution]) -> Resul
                 .collect::<Vec<_>>()
         })
         .collect();
-    let keep = select_by_contribution(&normalised, k, &vec![1.1; k], size)?;
+    let reference = vec![1.1; k];
+    let greedy = select_by_contribution(&normalised, k, &reference, size)?;
+    let mut fixed = vec![false; archive.len()];
+    for j in 0..k {
+        fixed[extreme_of(&normalised, k, j)] = true;
+    }
+    let keep = improve_by_swaps(
+        &normalised,
+        k,
+        &reference,
+        &greedy,
+        &fixed,
+        SWAP_NEIGHBOURS,
+        SWAP_PASSES,
+    )?;
     front.extend(keep.into_iter().map(|i| archive[i].clone()));
     sort_by_objectives(&mut front);
     Ok(front)

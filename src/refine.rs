@@ -59,6 +59,9 @@ use crate::eval::{Evaluations, Evaluator};
 use crate::mopso::SwarmRng;
 use crate::pareto::violation;
 
+pub mod model_step;
+use model_step::QuadraticModels;
+
 /// Up to this many decision variables every coordinate direction and every exchange pair is
 /// polled (`2n + n(n−1)` candidates, plus the pattern and difference moves); above it, this
 /// many coordinates (both signs) and twice as many exchange pairs are drawn per member and
@@ -180,6 +183,9 @@ pub struct Member {
     /// The pattern move of the next round: the sum of the steps of every acceptable candidate
     /// of the last round (zeros when none was).
     pub momentum: Vec<f64>,
+    /// The model step's candidates for the next round ([`model_step`], flattened; empty when
+    /// the last round's poll gave no model).
+    pub proposals: Vec<f64>,
 }
 
 impl Member {
@@ -197,6 +203,9 @@ pub struct Poll {
     upper: Vec<f64>,
     /// Members' candidates of the last round: `(member, x)`, in poll order.
     owners: Vec<usize>,
+    /// Whether each candidate is a point of its member's stencil (a coordinate or exchange
+    /// step), which the quadratic models are fitted to.
+    stencil: Vec<bool>,
     candidates: Vec<f64>,
     evals: Evaluations,
 }
@@ -210,6 +219,7 @@ impl Poll {
             lower: lower.to_vec(),
             upper: upper.to_vec(),
             owners: Vec::new(),
+            stencil: Vec::new(),
             candidates: Vec::new(),
             evals: Evaluations::default(),
         })
@@ -230,6 +240,7 @@ impl Poll {
             step: self.config.initial_step,
             moves: 0,
             momentum: vec![0.0; x.len()],
+            proposals: Vec::new(),
         }
     }
 
@@ -238,7 +249,7 @@ impl Poll {
     pub fn candidates_per_member(&self) -> usize {
         let n = self.lower.len();
         if n <= FULL_PATTERN_MAX_VARS {
-            2 + 2 * n + n * n.saturating_sub(1)
+            2 + 2 * n + n * n.saturating_sub(1) + model_step::STEP_FRACTIONS.len()
         } else {
             2 + 4 * FULL_PATTERN_MAX_VARS
         }
@@ -254,10 +265,12 @@ impl Poll {
         members: &mut [Member],
         evaluator: &mut E,
         budget: usize,
+        explore: bool,
         rng: &mut SwarmRng,
     ) -> Result<(&[f64], &Evaluations)> {
         let n = self.lower.len();
         self.owners.clear();
+        self.stencil.clear();
         self.candidates.clear();
         let per_member = self.candidates_per_member();
         let mut polled = Vec::new();
@@ -269,7 +282,7 @@ impl Poll {
                 break;
             }
             polled.push(m);
-            self.push_pattern(m, members, rng);
+            self.push_pattern(m, members, explore, rng);
         }
         self.evals.resize(0, evaluator.dims());
         if self.owners.is_empty() {
@@ -315,6 +328,10 @@ impl Poll {
                 }
             }
         }
+        let models: Vec<Option<QuadraticModels>> = polled
+            .iter()
+            .map(|&m| self.fit(m, &members[m], k))
+            .collect();
         for &m in &polled {
             let member = &mut members[m];
             match best[m] {
@@ -334,16 +351,42 @@ impl Poll {
                 None => member.step *= 0.5,
             }
         }
+        for (&m, model) in polled.iter().zip(models) {
+            members[m].proposals = model.map_or_else(Vec::new, |model| {
+                model_step::sqp_proposals(&model, &members[m].x, &self.lower, &self.upper)
+            });
+        }
         Ok((&self.candidates, &self.evals))
+    }
+
+    /// The quadratic models of member `m` (at its position before the round's move) fitted to
+    /// its stencil's evaluations, when it searches the front with the full pattern
+    /// ([`model_step`]).
+    fn fit(&self, m: usize, member: &Member, k: usize) -> Option<QuadraticModels> {
+        let n = self.lower.len();
+        if member.goal != Goal::Front || n > FULL_PATTERN_MAX_VARS {
+            return None;
+        }
+        let (mut points, mut values) = (Vec::new(), Vec::new());
+        for (c, _) in self
+            .owners
+            .iter()
+            .enumerate()
+            .filter(|&(c, &o)| o == m && self.stencil[c])
+        {
+            points.extend((0..n).map(|d| self.candidates[c * n + d] - member.x[d]));
+            values.extend_from_slice(&self.evals.objectives[c * k..(c + 1) * k]);
+        }
+        QuadraticModels::fit(&member.x, &member.f, &points, &values)
     }
 
     /// Appends member `m`'s pattern to the candidates: the pattern move, then the coordinate,
     /// the exchange and the difference directions (see the module docs).
-    fn push_pattern(&mut self, m: usize, members: &[Member], rng: &mut SwarmRng) {
+    fn push_pattern(&mut self, m: usize, members: &[Member], explore: bool, rng: &mut SwarmRng) {
         let member = &members[m];
         let n = self.lower.len();
         let (lower, upper) = (&self.lower, &self.upper);
-        let mut push = |x: &[f64], at: &[(usize, f64)], clamp: bool| {
+        let mut push = |x: &[f64], at: &[(usize, f64)], clamp: bool, stencil: bool| {
             let base = self.candidates.len();
             self.candidates.extend_from_slice(x);
             for &(d, v) in at {
@@ -363,12 +406,17 @@ impl Poll {
                 return;
             }
             self.owners.push(m);
+            self.stencil.push(stencil);
         };
+        for y in member.proposals.chunks(n) {
+            let at: Vec<(usize, f64)> = y.iter().copied().enumerate().collect();
+            push(&member.x, &at, true, false);
+        }
         if member.momentum.iter().any(|&v| v != 0.0) {
             let at: Vec<(usize, f64)> = (0..n)
                 .map(|d| (d, member.x[d] + member.momentum[d]))
                 .collect();
-            push(&member.x, &at, true);
+            push(&member.x, &at, true, false);
         }
         let range = |d: usize| upper[d] - lower[d];
         let full = n <= FULL_PATTERN_MAX_VARS;
@@ -380,6 +428,7 @@ impl Poll {
                     &member.x,
                     &[(d, member.x[d] + sign * member.step * range(d))],
                     true,
+                    true,
                 );
             }
         }
@@ -389,6 +438,7 @@ impl Poll {
                 &member.x,
                 &[(i, member.x[i] + h), (j, member.x[j] - h)],
                 false,
+                true,
             );
         };
         if full {
@@ -404,11 +454,14 @@ impl Poll {
                 exchange(i, j);
             }
         }
+        if !explore {
+            return;
+        }
         if let Some((a, b, scale)) = difference_draw(m, members.len(), rng) {
             let at: Vec<(usize, f64)> = (0..n)
                 .map(|d| (d, member.x[d] + scale * (members[a].x[d] - members[b].x[d])))
                 .collect();
-            push(&member.x, &at, true);
+            push(&member.x, &at, true, false);
         }
     }
 }
@@ -466,7 +519,7 @@ mod tests {
         for _ in 0..60 {
             let before: Vec<Vec<f64>> = members.iter().map(|m| m.f.clone()).collect();
             let (x, ev) = poll
-                .round(&mut members, &mut e, usize::MAX, &mut rng)
+                .round(&mut members, &mut e, usize::MAX, true, &mut rng)
                 .unwrap();
             evaluations += ev.n;
             assert_eq!(x.len(), ev.n * n);
@@ -507,7 +560,9 @@ mod tests {
         // room for two members' worst-case patterns: at x = 0 most steps leave the box, so the
         // third fits too; the budget is kept and every candidate is inside the box
         let budget = 2 * per + 1;
-        let (cands, ev) = poll.round(&mut members, &mut e, budget, &mut rng).unwrap();
+        let (cands, ev) = poll
+            .round(&mut members, &mut e, budget, true, &mut rng)
+            .unwrap();
         assert!(ev.n <= budget && ev.n > 0);
         assert!(cands.iter().all(|v| (0.0..=1.0).contains(v)));
         // exactly one member's worst case: only the first is polled
@@ -515,10 +570,12 @@ mod tests {
         fresh
             .iter_mut()
             .for_each(|m| m.step = PollConfig::default().initial_step);
-        let (_, ev) = poll.round(&mut fresh, &mut e, per, &mut rng).unwrap();
+        let (_, ev) = poll.round(&mut fresh, &mut e, per, true, &mut rng).unwrap();
         assert!(ev.n <= per);
         assert_eq!(fresh[1].step, PollConfig::default().initial_step);
-        let (_, ev) = poll.round(&mut members, &mut e, per - 1, &mut rng).unwrap();
+        let (_, ev) = poll
+            .round(&mut members, &mut e, per - 1, true, &mut rng)
+            .unwrap();
         assert_eq!(ev.n, 0);
     }
 

@@ -88,6 +88,10 @@ pub struct PlanArgs {
     /// Share of the budget the swarm gets before the refinement, in (0, 1] [default: 0.3].
     #[arg(long, conflicts_with = "paper")]
     swarm_share: Option<f64>,
+    /// Share of the refinement's evaluations, at its end, that polish the front to be reported,
+    /// in [0, 1] [default: 0.5 up to 8 variables, else 0].
+    #[arg(long, conflicts_with = "paper")]
+    polish_share: Option<f64>,
     /// Cap of the large archive the front is chosen from [default: 20 × --archive].
     #[arg(long, conflicts_with = "paper")]
     archive_cap: Option<usize>,
@@ -310,6 +314,9 @@ fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<PlanConfig> {
     }
     if let Some(share) = args.swarm_share {
         p.swarm_share = share;
+    }
+    if let Some(share) = args.polish_share {
+        p.polish_share = Some(share);
     }
     if args.paper {
         p.method = Method::Paper;

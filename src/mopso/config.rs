@@ -14,7 +14,13 @@ use crate::error::{Error, Result};
 
 /// Keys of a scenario's `[optimizer]` table that the planner reads ([`crate::planner`]), not the
 /// swarm: [`MopsoConfig::from_table`] skips them.
-pub const PLANNER_KEYS: [&str; 4] = ["method", "budget", "swarm_share", "improve_on"];
+pub const PLANNER_KEYS: [&str; 5] = [
+    "method",
+    "budget",
+    "swarm_share",
+    "polish_share",
+    "improve_on",
+];
 
 /// Which MOPSO runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]

@@ -148,16 +148,47 @@ impl SwarmState {
     /// evaluations) to the archive, counts them as evaluations and records a history entry
     /// (the next iteration number). Returns the record.
     pub fn offer(&mut self, x: &[f64], evals: &Evaluations) -> Result<&HistoryRecord> {
+        self.offer_some(x, evals, &vec![true; evals.n])
+    }
+
+    /// [`SwarmState::offer`] for the points with `keep[i]` only; every point of `evals` counts
+    /// as evaluated (and in the record's feasible count).
+    pub fn offer_some(
+        &mut self,
+        x: &[f64],
+        evals: &Evaluations,
+        keep: &[bool],
+    ) -> Result<&HistoryRecord> {
         let mut viol = vec![0.0; evals.n];
         let k = self.hv_reference.len();
         let nc = evals.constraints.len().checked_div(evals.n).unwrap_or(0);
         check_evaluations(evals, evals.n, k, nc)?;
+        if keep.len() != evals.n {
+            return Err(Error::invalid(
+                "keep",
+                format!("{} flags for {} points", keep.len(), evals.n),
+            ));
+        }
         violations(evals, k, nc, &mut viol);
+        let nv = x.len().checked_div(evals.n).unwrap_or(0);
+        let rows = |w: usize, v: &[f64]| -> Vec<f64> {
+            v.chunks(w.max(1))
+                .zip(keep)
+                .filter(|(_, k)| **k)
+                .flat_map(|(r, _)| r.iter().copied())
+                .collect()
+        };
+        let kept_viol: Vec<f64> = viol
+            .iter()
+            .zip(keep)
+            .filter(|(_, k)| **k)
+            .map(|(v, _)| *v)
+            .collect();
         self.archive.update(
-            x,
-            &evals.objectives,
-            &evals.constraints,
-            &viol,
+            &rows(nv, x),
+            &rows(k, &evals.objectives),
+            &rows(nc, &evals.constraints),
+            &kept_viol,
             self.truncation,
             &mut self.rng,
         );

@@ -97,6 +97,43 @@ pub fn select_by_contribution(
     }
 }
 
+/// The contribution of the point `p` (length `k`) to the set `others ∪ {p}` (`others`:
+/// `m × k`, row-major) with respect to `reference`, in one scan of `others` by the module's
+/// delimiter formulation: `vol[p, u] − HV(corners inside [p, u), reference u)`. For one point of
+/// a set that changes ([`super::improve_by_swaps`]); [`contributions`] gives every point's.
+/// Errors as [`contributions`] does.
+pub fn contribution_to(p: &[f64], others: &[f64], reference: &[f64]) -> Result<f64> {
+    let k = p.len();
+    check(others, k, reference)?;
+    check(p, k, reference)?;
+    if p.iter().zip(reference).any(|(a, r)| a >= r) {
+        return Ok(0.0);
+    }
+    let mut upper = reference.to_vec();
+    let mut corners: Vec<f64> = Vec::new();
+    for q in others.chunks(k) {
+        let above: Vec<usize> = (0..k).filter(|&j| q[j] > p[j]).collect();
+        match above.as_slice() {
+            [] => return Ok(0.0), // q weakly dominates p
+            [j] => upper[*j] = upper[*j].min(q[*j]),
+            _ => corners.extend(q.iter().zip(p).map(|(a, b)| a.max(*b))),
+        }
+    }
+    let inside: Vec<f64> = corners
+        .chunks(k)
+        .filter(|c| c.iter().zip(&upper).all(|(a, u)| a < u))
+        .flatten()
+        .copied()
+        .collect();
+    let cube: f64 = (0..k).map(|i| (upper[i] - p[i]).max(0.0)).product();
+    let covered = if inside.is_empty() || cube == 0.0 {
+        0.0
+    } else {
+        hypervolume(&inside, &upper)?
+    };
+    Ok((cube - covered).max(0.0))
+}
+
 fn check(front: &[f64], k: usize, reference: &[f64]) -> Result<()> {
     if !(2..=3).contains(&k) {
         return Err(Error::invalid(
@@ -167,7 +204,7 @@ fn greedy<const K: usize>(
 
 /// The point with the least objective `j`, then the lexicographically least, then the lowest
 /// index (a non-dominated point).
-fn extreme_of(front: &[f64], k: usize, j: usize) -> usize {
+pub(crate) fn extreme_of(front: &[f64], k: usize, j: usize) -> usize {
     let row = |i: usize| &front[i * k..(i + 1) * k];
     (0..front.len() / k)
         .min_by(|&a, &b| {

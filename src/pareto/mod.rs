@@ -9,6 +9,7 @@
 //!   by removing the least contributor repeatedly.
 //! * [`crowding`]: thinning by crowding distance, one point at a time.
 //! * [`screen`]: a constant-time screen for points strictly dominated by a reference set.
+//! * [`subset_swaps`]: a hypervolume subset improved by single swaps.
 
 pub mod contribution;
 pub mod crowding;
@@ -16,9 +17,11 @@ pub mod dominance;
 pub mod nondominated;
 mod ranked;
 pub mod screen;
+pub mod subset_swaps;
 
 pub use contribution::{contributions, select_by_contribution};
 pub use crowding::CrowdingPruner;
 pub use dominance::{constrained_dominates, dominates, violation, weakly_dominates};
 pub use nondominated::NonDominated;
 pub use screen::DominanceScreen;
+pub use subset_swaps::improve_by_swaps;

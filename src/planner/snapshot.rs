@@ -48,6 +48,8 @@ struct MemberSnapshot {
     target: Option<Target>,
     #[serde(with = "f64_bits::vec")]
     momentum: Vec<f64>,
+    #[serde(with = "f64_bits::vec", default)]
+    proposals: Vec<f64>,
 }
 
 /// The point a [`Goal::Beat`] member searches to beat.
@@ -68,6 +70,7 @@ impl From<&Member> for MemberSnapshot {
                 Goal::Beat(t) => Some(Target(t.clone())),
             },
             momentum: m.momentum.clone(),
+            proposals: m.proposals.clone(),
         }
     }
 }
@@ -82,6 +85,7 @@ impl From<MemberSnapshot> for Member {
             moves: m.moves,
             goal: m.target.map_or(Goal::Front, |Target(t)| Goal::Beat(t)),
             momentum: m.momentum,
+            proposals: m.proposals,
         }
     }
 }
@@ -143,6 +147,7 @@ impl PlanState {
             let target_ok = m.target.as_ref().is_none_or(|Target(t)| t.len() == k);
             if m.x.len() != nv
                 || m.momentum.len() != nv
+                || m.proposals.len() % nv.max(1) != 0
                 || m.f.len() != k
                 || m.g.len() != nc
                 || !target_ok
@@ -203,6 +208,7 @@ impl PlanConfig {
             budget,
             iterations,
             swarm_share,
+            polish_share,
             poll,
             improve_on,
         } = self;
@@ -217,6 +223,7 @@ impl PlanConfig {
             "budget": budget,
             "iterations": iterations,
             "swarm_share": swarm_share,
+            "polish_share": polish_share,
             "poll": {"initial_step": initial_step, "max_step": max_step, "min_step": min_step},
             "improve_on": improve_on,
         })
