@@ -1,4 +1,4 @@
-// The CPU's rule for torque peaks (crate::trajectory::constraints): a sampled peak is scored by
+// The CPU's rule for torque peaks (crate::trajectory::torque_maxima): a sampled peak is scored by
 // the vertex of the parabola through it and its two neighbours, and the best-scoring one is
 // refined by parabolic steps on a bracket. Shared by sample_rne.wgsl (scores) and refine.wgsl
 // (steps). Abscissae are relative to the peak's sample [s], which keeps float32 precise.
@@ -35,4 +35,25 @@ fn parabola_peak(x: vec3<f32>, f: vec3<f32>) -> f32 {
     let l1 = (xv - x.x) * (xv - x.z) / ((x.y - x.x) * (x.y - x.z));
     let l2 = (xv - x.x) * (xv - x.y) / ((x.z - x.x) * (x.z - x.y));
     return max(f.x * l0 + f.y * l1 + f.z * l2, f.y);
+}
+
+// The error bound of the torque maxima (crate::trajectory::torque_bound, which states what is
+// certified and what is assumed): a sample interval of width w [s] with signed end values fa,
+// fb [N m] and a curvature bound m >= |tau_j''| [N m/s^2] holds no |tau_j| above its bound.
+
+/// Upper bound [N m] on |f| over the interval (torque_bound::interval_bound).
+fn interval_bound(w: f32, fa: f32, fb: f32, m: f32) -> f32 {
+    let a = 0.125 * m * w * w;
+    let d = fb - fa;
+    let ends = max(abs(fa), abs(fb));
+    let inner = 0.5 * abs(fa + fb) + a + d * d / (16.0 * a);
+    return select(ends, inner, abs(d) < 4.0 * a);
+}
+
+/// Offset [s] from the left end where a candidate interval is split: the maximiser of its
+/// bound, clamped into [w/4, 3w/4] (torque_bound::split_offset).
+fn split_offset(w: f32, fa: f32, fb: f32, m: f32) -> f32 {
+    let shift = (fb - fa) / (w * m);
+    let u = select(0.5 * w - shift, 0.5 * w + shift, fa + fb >= 0.0);
+    return clamp(u, 0.25 * w, 0.75 * w);
 }

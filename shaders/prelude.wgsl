@@ -9,10 +9,12 @@
 //   spline_solve.wgsl  per particle:           knots from dt, collocation solve, per-span Taylor
 //                                              coefficients, objectives S1..S3 (eq. 46-47)
 //   sample_rne.wgsl    one workgroup per particle, one invocation per torque sample: Newton-Euler
-//                                              torques, per-joint max |tau| and the bracket of
-//                                              the best sampled peak by workgroup reductions
-//   refine.wgsl        per (particle, joint):  two parabolic steps on that bracket, exact
-//                                              kinematic maxima, g = max/limit - 1 (eq. 48)
+//                                              torques, per-joint max |tau|, the bracket of
+//                                              the best sampled peak by workgroup reductions,
+//                                              the error bound's candidate intervals
+//   refine.wgsl        per (particle, joint):  two parabolic steps on that bracket, the error
+//                                              bound's branch and bound, exact kinematic
+//                                              maxima, g = max/limit - 1 (eq. 48)
 //
 // The problem's sizes are pipeline-overridable constants (set by the host through
 // PipelineCompilationOptions::constants, one pipeline per problem shape), so every loop over
@@ -28,20 +30,32 @@ const MAX_CTRL: u32 = 36u;
 const MAX_UNKNOWNS: u32 = 30u;
 /// Invocations per workgroup of every stage.
 const LANES: u32 = 32u;
+/// Most candidate intervals of the torque error bound per (particle, joint). Twin:
+/// `MAX_CANDIDATES`.
+const MAX_CANDIDATES: u32 = 16u;
+/// Most open pieces of one candidate's branch and bound per invocation. Twin: `STACK_DEPTH`.
+const STACK_DEPTH: u32 = 12u;
+/// Most Newton-Euler calls of one (particle, joint)'s branch and bound. Twin:
+/// `GPU_EVALUATION_BUDGET`.
+const EVALUATION_BUDGET: u32 = 256u;
 
 /// Joints n (1..=MAX_JOINTS).
 override N_JOINTS: u32;
 /// Time intervals m = via points - 1 (1..MAX_VIA).
 override N_SPANS: u32;
-/// Torque sample intervals per knot span (samples at tau = k / K, k = 0..K-1, plus t_m).
+/// Torque sample intervals per knot span (samples at tau = k / K, k = 0..K-1, plus t_m), at
+/// least: a span whose joints sweep fast gets more (sample_rne.wgsl, resolved_per_span).
 override SAMPLES_PER_SPAN: u32;
 /// Parabolic refinement steps on the best sampled torque peak of each joint.
 override REFINE_STEPS: u32;
 
-/// Gravity. Twin: `GpuParams`.
+/// Gravity and the torque error bound's settings. Twin: `GpuParams`.
 struct Params {
     /// Gravity in the base frame [m/s^2] (w unused).
     gravity: vec4<f32>,
+    /// Torque error bound (crate::trajectory::torque_bound): relative tolerance, curvature
+    /// safety factor, 1 / RESOLVED_SWEEP [1/rad], MAX_RESOLVED_PER_SPAN.
+    torque: vec4<f32>,
 }
 
 /// One link in modified DH with its inertial parameters, all in frame {i}. Twin: `GpuLink`.
@@ -69,9 +83,9 @@ fn out_stride() -> u32 {
     return 3u + 4u * N_JOINTS;
 }
 
-/// Torque samples per particle: K per span, plus the end point t_m.
-fn n_samples() -> u32 {
-    return N_SPANS * SAMPLES_PER_SPAN + 1u;
+/// vec4s per (particle, joint) in the peak buffer (sample_rne.wgsl). Twin: `PEAK_VECS`.
+fn peak_vecs() -> u32 {
+    return 4u + 2u * MAX_CANDIDATES;
 }
 
 /// Index of this workgroup in a 2-D dispatch (x fastest), which lifts the 65,535-workgroup

@@ -1,39 +1,103 @@
 // Stage 2, one workgroup per particle, one invocation per torque sample: the samples laid out
 // as on the CPU (crate::trajectory::TorqueSampling: K per span at tau = i / K, then the end
-// point t_m), one Newton-Euler call per invocation and sample, and per joint
-//   * the maximum of the sampled |tau_j|, and
-//   * the best-scoring sampled peak (crate::trajectory::constraints: the vertex of the parabola
-//     through a local maximum and its neighbours; the earliest of equal scores) with its
-//     bracket, for refine.wgsl to refine,
-// both by workgroup-memory tree reductions (independent of the subgroup size).
+// point t_m, and more in a span whose joints sweep fast: torque_bound::resolved_per_span), one
+// Newton-Euler call per invocation and sample, and per joint
+//   * the maximum of the sampled |tau_j|,
+//   * the best-scoring sampled peak (crate::trajectory::torque_maxima: the vertex of the
+//     parabola through a local maximum and its neighbours; the earliest of equal scores) with
+//     its bracket, for refine.wgsl to polish, by workgroup-memory tree reductions, and
+//   * the candidate intervals of the error bound (crate::trajectory::torque_bound): every
+//     sample interval whose bound on |tau_j|, from the curvature estimate S max(|D2|) of the
+//     second differences at its ends, exceeds the running maximum times (1 + tol), for
+//     refine.wgsl's branch and bound. At most MAX_CANDIDATES per joint: when more qualify,
+//     those with the smallest bounds are dropped and the largest bound dropped is kept (the
+//     overflow bound), which refine.wgsl reports where it stays unresolved.
 //
-// The particle's span coefficients are staged in workgroup memory first. The samples are taken
-// LANES at a time in chunks that overlap by two samples, so that every sample scored has both
-// neighbours in its chunk: chunk c holds samples c (LANES - 2) .. c (LANES - 2) + LANES - 1 and
-// scores its interior ones.
+// The particle's span coefficients are staged in workgroup memory first, then the sample
+// intervals of each span (off). The samples are taken LANES at a time in chunks that overlap
+// by three samples: chunk c holds samples c STRIDE .. c STRIDE + LANES - 1, scores the peaks
+// of its lanes 1..STRIDE and bounds the intervals [k, k + 1] starting there (and the first
+// interval, in chunk 0), whose second differences at both ends lie inside the chunk.
 //
-// f64 reference: crate::trajectory::constraints::torque_maxima_into (the sampling pass).
+// Peak buffer, peak_vecs() vec4 per (particle, joint):
+//   0: sampled max |tau_j| [N m], best peak's score [N m] (-1: none), overflow bound [N m]
+//      (0: none), number of candidates
+//   1: |tau_j| at the samples before, at and after the peak [N m], 0
+//   2: the peak's sample as (span, local time) of the interval before it and of the one after
+//      it: span_l, tau in span_l, span_r, tau in span_r
+//   3: lengths [s] of those intervals, 0, 0
+//   4 + 2 i, 5 + 2 i: candidate i, in order of decreasing bound: (span, tau_a, tau_b, curvature
+//      bound M [N m/s^2]) and (signed tau_j at tau_a and tau_b [N m], its bound [N m], 0)
+//
+// f64 reference: crate::trajectory::torque_maxima::torque_maxima_into (the sampling pass).
 
 /// Per (particle, span), written by spline_solve.wgsl.
 @group(0) @binding(2) var<storage, read> coeffs: array<f32>;
-/// Per (particle, joint) two vec4: (max |tau| [N m], index of the best peak's sample or -1,
-/// its score [N m], 0) and (|tau| at the samples before, at and after the peak [N m], 0).
+/// Per (particle, joint), the layout above.
 @group(0) @binding(3) var<storage, read_write> peaks: array<vec4<f32>>;
 
 /// The particle's coefficient rows (the layout of `coeffs`).
 var<workgroup> wco: array<f32, (MAX_VIA - 1u) * (1u + 6u * MAX_JOINTS)>;
+/// Index of the first sample of each span, then of the end point t_m: span s has
+/// off[s + 1] - off[s] sample intervals.
+var<workgroup> off: array<u32, MAX_VIA>;
+/// Samples of the particle: off[N_SPANS] + 1.
+var<workgroup> n_total: u32;
 /// Per joint: the best peak so far (score [N m], sample index, |tau| at the bracket's samples).
 var<workgroup> best_score: array<f32, MAX_JOINTS>;
 var<workgroup> best_k: array<f32, MAX_JOINTS>;
 var<workgroup> best_f: array<vec4<f32>, MAX_JOINTS>;
 
 /// New samples per chunk.
-const STRIDE: u32 = LANES - 2u;
+const STRIDE: u32 = LANES - 3u;
+
+/// Sample intervals of span s (torque_bound::resolved_per_span): SAMPLES_PER_SPAN, or
+/// ceil(sweep / RESOLVED_SWEEP) where the sweep [rad] is the sum over the joints of the
+/// Bernstein bounds of |dq/dtau| on the span, at most MAX_RESOLVED_PER_SPAN.
+fn resolved_per_span(s: u32) -> u32 {
+    let base = s * coeff_stride();
+    var sweep = 0.0;
+    for (var j = 0u; j < N_JOINTS; j++) {
+        let c = base + 1u + 6u * j;
+        // dq/dtau = b0 + b1 tau + ... + b4 tau^4; its Bernstein coefficients on [0, 1].
+        let b0 = wco[c + 1u];
+        let b1 = 2.0 * wco[c + 2u];
+        let b2 = 3.0 * wco[c + 3u];
+        let b3 = 4.0 * wco[c + 4u];
+        let b4 = 5.0 * wco[c + 5u];
+        let e = max(abs(b0), abs(b0 + 0.25 * b1));
+        let m = max(abs(b0 + 0.5 * b1 + b2 / 6.0), abs(b0 + 0.75 * b1 + 0.5 * b2 + 0.25 * b3));
+        sweep += max(max(e, m), abs(b0 + b1 + b2 + b3 + b4));
+    }
+    let need = ceil(sweep * params.torque.z);
+    let k = f32(SAMPLES_PER_SPAN);
+    // Also a NaN sweep: no extra samples.
+    if (!(need > k)) {
+        return SAMPLES_PER_SPAN;
+    }
+    return u32(min(need, max(params.torque.w, k)));
+}
+
+/// Span of sample k: the last span starting at or before it.
+fn span_of(k: u32) -> u32 {
+    var s = 0u;
+    for (var i = 1u; i < N_SPANS; i++) {
+        if (off[i] <= k) {
+            s = i;
+        }
+    }
+    return s;
+}
+
+/// Local time of sample k in span s.
+fn local_time(k: u32, s: u32) -> f32 {
+    return f32(k - off[s]) / f32(off[s + 1u] - off[s]);
+}
 
 /// Puts the state of sample k into `lane`'s Newton-Euler entry slots.
 fn sample_state(k: u32, lane: u32) {
-    let span = min(k / SAMPLES_PER_SPAN, N_SPANS - 1u);
-    let t = f32(k - span * SAMPLES_PER_SPAN) / f32(SAMPLES_PER_SPAN);
+    let span = span_of(k);
+    let t = local_time(k, span);
     let base = span * coeff_stride();
     let ih = 1.0 / wco[base];
     for (var j = 0u; j < N_JOINTS; j++) {
@@ -49,9 +113,137 @@ fn sample_state(k: u32, lane: u32) {
     }
 }
 
-/// Length [s] of the sample interval [k, k + 1] (k < n_samples() - 1).
+/// Length [s] of the sample interval [k, k + 1] (k < n_total - 1).
 fn spacing(k: u32) -> f32 {
-    return wco[(k / SAMPLES_PER_SPAN) * coeff_stride()] / f32(SAMPLES_PER_SPAN);
+    let s = span_of(k);
+    return wco[s * coeff_stride()] / f32(off[s + 1u] - off[s]);
+}
+
+/// Second divided difference 2 f[t0, t1, t2] [N m/s^2] of the samples g at spacings h0, h1
+/// [s] (torque_bound::difference_weights, second_difference).
+fn second_difference(h0: f32, h1: f32, g: vec3<f32>) -> f32 {
+    let r0 = 1.0 / h0;
+    let r1 = 1.0 / h1;
+    let r2 = 2.0 / (h0 + h1);
+    return ((g.z - g.y) * r1 - (g.y - g.x) * r0) * r2;
+}
+
+/// After the chunk's Newton-Euler calls, for this lane's sample k: per joint its peak score
+/// (-1: not scored or not a peak) in slot 1, k in slot 2 and the second difference (0 at an
+/// end of the chunk or of the trajectory) in slot 3.
+fn local_terms(k: u32, lane: u32, ns: u32) {
+    let interior = lane >= 1u && lane + 1u < LANES && k + 1u < ns;
+    var x = vec3<f32>(0.0);
+    if (interior) {
+        x = vec3<f32>(-spacing(k - 1u), 0.0, spacing(k));
+    }
+    for (var j = 0u; j < N_JOINTS; j++) {
+        var score = -1.0;
+        var d2 = 0.0;
+        if (interior) {
+            let g = vec3<f32>(
+                rne[rs(j, 0u, lane - 1u)],
+                rne[rs(j, 0u, lane)],
+                rne[rs(j, 0u, lane + 1u)],
+            );
+            d2 = second_difference(-x.x, x.z, g);
+            let f = abs(g);
+            if (lane <= STRIDE && is_peak(f.x, f.y, f.z)) {
+                score = parabola_peak(x, f);
+            }
+        }
+        rne[rs(j, 1u, lane)] = score;
+        rne[rs(j, 2u, lane)] = f32(k);
+        rne[rs(j, 3u, lane)] = d2;
+    }
+}
+
+/// For the interval [k, k + 1] of this lane (lanes 1..STRIDE, and lane 0 of the first chunk),
+/// per joint its bound [N m] in slot 4 (-1: not this lane's) and its curvature bound M in slot
+/// 5: M = S max(|D2|) at its ends, the first interval's left end and the last one's right end
+/// taking the second difference of their neighbour sample.
+fn interval_terms(c: u32, k: u32, lane: u32, ns: u32) {
+    let owns = k + 1u < ns && ((lane >= 1u && lane <= STRIDE) || (c == 0u && lane == 0u));
+    var w = 0.0;
+    if (owns) {
+        w = spacing(k);
+    }
+    for (var j = 0u; j < N_JOINTS; j++) {
+        var bound = -1.0;
+        var m = 0.0;
+        if (owns) {
+            var left = rne[rs(j, 3u, lane)];
+            if (lane == 0u) {
+                left = rne[rs(j, 3u, 1u)];
+            }
+            var right = rne[rs(j, 3u, lane + 1u)];
+            if (k + 2u >= ns) {
+                right = rne[rs(j, 3u, lane)];
+            }
+            m = params.torque.y * max(abs(left), abs(right));
+            bound = interval_bound(w, rne[rs(j, 0u, lane)], rne[rs(j, 0u, lane + 1u)], m);
+        }
+        rne[rs(j, 4u, lane)] = bound;
+        rne[rs(j, 5u, lane)] = m;
+    }
+}
+
+/// Offers the interval [k, k + 1] of chunk lane l (bound above the threshold thr [N m]) to
+/// the candidates of joint j in the peak rows from o, `count` of them: appended while there is
+/// room, else it replaces the one with the smallest bound if its own is larger. Returns the new
+/// count and the bound [N m] of the interval dropped (0: none, or one already resolved, its
+/// bound at most thr).
+fn offer(o: u32, count: u32, thr: f32, j: u32, k: u32, l: u32) -> vec2<f32> {
+    let s = span_of(k);
+    let c0 = vec4<f32>(f32(s), local_time(k, s), local_time(k + 1u, s), rne[rs(j, 5u, l)]);
+    let c1 = vec4<f32>(rne[rs(j, 0u, l)], rne[rs(j, 0u, l + 1u)], rne[rs(j, 4u, l)], 0.0);
+    if (count < MAX_CANDIDATES) {
+        peaks[o + 4u + 2u * count] = c0;
+        peaks[o + 5u + 2u * count] = c1;
+        return vec2<f32>(f32(count + 1u), 0.0);
+    }
+    var low = 0u;
+    var lb = peaks[o + 5u].z;
+    for (var i = 1u; i < MAX_CANDIDATES; i++) {
+        let b = peaks[o + 5u + 2u * i].z;
+        if (b < lb) {
+            low = i;
+            lb = b;
+        }
+    }
+    if (c1.z <= lb) {
+        return vec2<f32>(f32(count), c1.z);
+    }
+    peaks[o + 4u + 2u * low] = c0;
+    peaks[o + 5u + 2u * low] = c1;
+    return vec2<f32>(f32(count), select(lb, 0.0, lb <= thr));
+}
+
+/// Keeps the `count` candidates from o whose bound exceeds thr [N m], in order of decreasing
+/// bound (stable: insertion sort); returns how many.
+fn sort_candidates(o: u32, count: u32, thr: f32) -> u32 {
+    var kept = 0u;
+    for (var i = 0u; i < MAX_CANDIDATES; i++) {
+        if (i < count) {
+            let c0 = peaks[o + 4u + 2u * i];
+            let c1 = peaks[o + 5u + 2u * i];
+            if (c1.z > thr) {
+                var at = kept;
+                for (var step = 0u; step < MAX_CANDIDATES; step++) {
+                    if (at == 0u || peaks[o + 3u + 2u * at].z >= c1.z) {
+                        break;
+                    }
+                    peaks[o + 4u + 2u * at] = peaks[o + 2u + 2u * at];
+                    peaks[o + 5u + 2u * at] = peaks[o + 3u + 2u * at];
+                    at -= 1u;
+                }
+                peaks[o + 4u + 2u * at] = c0;
+                peaks[o + 5u + 2u * at] = c1;
+                kept += 1u;
+            }
+        }
+    }
+    return kept;
 }
 
 @compute @workgroup_size(LANES)
@@ -61,7 +253,7 @@ fn main(
     @builtin(local_invocation_index) lane: u32,
 ) {
     let p = flat_workgroup(wg, nwg);
-    if (p >= arrayLength(&peaks) / (2u * N_JOINTS)) {
+    if (p >= arrayLength(&peaks) / (peak_vecs() * N_JOINTS)) {
         return;
     }
     let per = N_SPANS * coeff_stride();
@@ -74,43 +266,37 @@ fn main(
         best_f[lane] = vec4<f32>(0.0);
     }
     workgroupBarrier();
+    if (lane < N_SPANS) {
+        off[lane + 1u] = resolved_per_span(lane);
+    }
+    workgroupBarrier();
+    if (lane == 0u) {
+        off[0] = 0u;
+        for (var s = 0u; s < N_SPANS; s++) {
+            off[s + 1u] += off[s];
+        }
+        n_total = off[N_SPANS] + 1u;
+    }
+    // At most N_SPANS MAX_RESOLVED_PER_SPAN + 1 samples.
+    let ns = workgroupUniformLoad(&n_total);
 
-    var tmax: array<f32, MAX_JOINTS>;
-    let ns = n_samples();
+    // Lane j < N_JOINTS: joint j's running maximum [N m], candidates and overflow bound.
+    let o = (p * N_JOINTS + lane) * peak_vecs();
+    var run = 0.0;
+    var count = 0u;
+    var overflow = 0.0;
     let chunks = max(1u, (ns + STRIDE - 3u) / STRIDE);
     for (var c = 0u; c < chunks; c++) {
         let k = c * STRIDE + lane;
         if (k < ns) {
             sample_state(k, lane);
             newton_euler(lane);
-            for (var j = 0u; j < N_JOINTS; j++) {
-                tmax[j] = max(tmax[j], abs(rne[rs(j, 0u, lane)]));
-            }
         }
         workgroupBarrier();
-        // Score this lane's sample if it is an interior sample of the chunk and of the
-        // trajectory. Slots 1 and 2 of a lane are free once its Newton-Euler call is done.
-        let interior = lane >= 1u && lane + 1u < LANES && k + 1u < ns;
-        var x = vec3<f32>(0.0);
-        if (interior) {
-            x = vec3<f32>(-spacing(k - 1u), 0.0, spacing(k));
-        }
-        for (var j = 0u; j < N_JOINTS; j++) {
-            var score = -1.0;
-            if (interior) {
-                let f = vec3<f32>(
-                    abs(rne[rs(j, 0u, lane - 1u)]),
-                    abs(rne[rs(j, 0u, lane)]),
-                    abs(rne[rs(j, 0u, lane + 1u)]),
-                );
-                if (is_peak(f.x, f.y, f.z)) {
-                    score = parabola_peak(x, f);
-                }
-            }
-            rne[rs(j, 1u, lane)] = score;
-            rne[rs(j, 2u, lane)] = f32(k);
-        }
+        // Slots 1..7 of a lane are free once its Newton-Euler call is done.
+        local_terms(k, lane, ns);
         workgroupBarrier();
+        interval_terms(c, k, lane, ns);
         // Best score per joint over the chunk, the lowest sample of equal scores.
         for (var s = LANES / 2u; s > 0u; s = s >> 1u) {
             if (lane < s) {
@@ -127,8 +313,8 @@ fn main(
             }
             workgroupBarrier();
         }
-        // Merge into the running choice: only a strictly better score replaces it.
         if (lane < N_JOINTS) {
+            // Merge into the running choice: only a strictly better score replaces it.
             let sc = rne[rs(lane, 1u, 0u)];
             if (sc > best_score[lane]) {
                 let kw = u32(rne[rs(lane, 2u, 0u)]);
@@ -142,27 +328,38 @@ fn main(
                     0.0,
                 );
             }
-        }
-        workgroupBarrier();
-    }
-
-    // Maximum of |tau_j| over the lanes.
-    for (var j = 0u; j < N_JOINTS; j++) {
-        rne[rs(j, 1u, lane)] = tmax[j];
-    }
-    workgroupBarrier();
-    for (var s = LANES / 2u; s > 0u; s = s >> 1u) {
-        if (lane < s) {
-            for (var j = 0u; j < N_JOINTS; j++) {
-                let a = rs(j, 1u, lane);
-                rne[a] = max(rne[a], rne[a + s]);
+            // The chunk's samples, then its intervals above the running maximum's threshold.
+            for (var l = 0u; l < LANES; l++) {
+                if (c * STRIDE + l < ns) {
+                    run = max(run, abs(rne[rs(lane, 0u, l)]));
+                }
+            }
+            let thr = run * (1.0 + params.torque.x);
+            for (var l = 0u; l <= STRIDE; l++) {
+                if (rne[rs(lane, 4u, l)] > thr) {
+                    let r = offer(o, count, thr, lane, c * STRIDE + l, l);
+                    count = u32(r.x);
+                    overflow = max(overflow, r.y);
+                }
             }
         }
         workgroupBarrier();
     }
+
     if (lane < N_JOINTS) {
-        let o = 2u * (p * N_JOINTS + lane);
-        peaks[o] = vec4<f32>(rne[rs(lane, 1u, 0u)], best_k[lane], best_score[lane], 0.0);
+        let kept = sort_candidates(o, count, run * (1.0 + params.torque.x));
+        var geo = vec4<f32>(0.0);
+        var lengths = vec4<f32>(0.0);
+        if (best_k[lane] >= 0.0) {
+            let k = u32(best_k[lane]);
+            let sl = span_of(k - 1u);
+            let sr = span_of(k);
+            geo = vec4<f32>(f32(sl), local_time(k, sl), f32(sr), local_time(k, sr));
+            lengths = vec4<f32>(spacing(k - 1u), spacing(k), 0.0, 0.0);
+        }
+        peaks[o] = vec4<f32>(run, best_score[lane], overflow, f32(kept));
         peaks[o + 1u] = best_f[lane];
+        peaks[o + 2u] = geo;
+        peaks[o + 3u] = lengths;
     }
 }

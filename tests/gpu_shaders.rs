@@ -1,12 +1,14 @@
 //! Every WGSL stage parses, validates and specialises with naga (no adapter needed); the WGSL
 //! structs shared with Rust have the sizes of their `#[repr(C)]` twins; and, read from naga's
 //! layout of each entry point, every invocation needs at most 256 B of private memory
-//! (function plus private address space) and every workgroup at most 16 KiB.
+//! (function plus private address space) and every workgroup at most 16 KiB (the error
+//! bound's candidate lists live in the peak buffer, its branch-and-bound stacks in workgroup
+//! memory: `STACK_DEPTH` pieces per invocation).
 #![cfg(feature = "gpu")]
 
 use trajswarm::eval::gpu::{
-    GpuLink, GpuParams, MAX_JOINTS, MAX_REFINE_STEPS, MAX_VIA, SAMPLES_PER_SPAN_RANGE, Shape,
-    shaders,
+    GPU_EVALUATION_BUDGET, GpuLink, GpuParams, MAX_CANDIDATES, MAX_JOINTS, MAX_REFINE_STEPS,
+    MAX_VIA, SAMPLES_PER_SPAN_RANGE, STACK_DEPTH, Shape, shaders,
 };
 use wgpu::naga;
 
@@ -215,5 +217,14 @@ fn struct_layouts_match_rust() {
             MAX_VIA - 2
         );
         assert_eq!(wgsl_const_u32(&module, "LANES"), shaders::LANES);
+        assert_eq!(
+            wgsl_const_u32(&module, "MAX_CANDIDATES") as usize,
+            MAX_CANDIDATES
+        );
+        assert_eq!(wgsl_const_u32(&module, "STACK_DEPTH") as usize, STACK_DEPTH);
+        assert_eq!(
+            wgsl_const_u32(&module, "EVALUATION_BUDGET"),
+            GPU_EVALUATION_BUDGET
+        );
     }
 }

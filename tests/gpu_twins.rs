@@ -1,6 +1,8 @@
 //! Each GPU stage against its float32 CPU twin (`trajswarm::eval::gpu::twin`), on the buffers
-//! the previous GPU stage wrote: stage 1's coefficients and objectives, stage 2's peak buffer (max |τ|, the chosen peak's sample, its
-//! score and bracket) and stage 3's constraint values, tightly (f32 against f32: 2e-5
+//! the previous GPU stage wrote: stage 1's coefficients and objectives, stage 2's peak buffer
+//! (max |τ|, the chosen peak's score and bracket, the error bound's candidate intervals and
+//! overflow bound) and stage 3's constraint values (after the polish and the branch and
+//! bound), tightly (f32 against f32: 2e-5
 //! relative, the room left for FMA contraction and `sin`/`cos` in the driver), on robots of
 //! 1, 3, 6 and 8 joints, 2 to 32 via points, more than 256 samples per particle, the paper's
 //! motor armature off and on.
@@ -16,7 +18,7 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use trajswarm::eval::Evaluations;
 use trajswarm::eval::gpu::twin::{self, TwinProblem};
-use trajswarm::eval::gpu::{GpuContext, GpuEvaluator, GpuProblemData};
+use trajswarm::eval::gpu::{GpuContext, GpuEvaluator, GpuProblemData, PEAK_VECS};
 use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
 
@@ -105,8 +107,12 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
         .map(|c| [c[0], c[1], c[2], c[3]])
         .collect();
     assert_eq!(peaks.len(), gpu_peaks.len(), "{label}: peak rows");
-    let mut same_peak = 0;
-    for (row, (g, t)) in gpu_peaks.chunks(2).zip(peaks.chunks(2)).enumerate() {
+    let (mut same_peak, mut same_candidates, mut candidates) = (0, 0, 0);
+    for (row, (g, t)) in gpu_peaks
+        .chunks(PEAK_VECS)
+        .zip(peaks.chunks(PEAK_VECS))
+        .enumerate()
+    {
         let floor = 1e-3 * t[0][0].max(1.0);
         assert!(
             close(g[0][0], t[0][0], floor),
@@ -114,30 +120,53 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
             g[0][0],
             t[0][0]
         );
-        if g[0][1] == t[0][1] {
+        // The peak's score, and its bracket where it is the same peak (the same sample).
+        assert!(
+            close(g[0][1], t[0][1], floor),
+            "{label} row {row}: score {:?} twin {:?}",
+            g[0],
+            t[0]
+        );
+        if g[2] == t[2] && g[3] == t[3] {
             same_peak += 1;
-            assert!(
-                close(g[0][2], t[0][2], floor),
-                "{label} row {row}: score {g:?} twin {t:?}"
-            );
             for i in 0..3 {
                 assert!(
                     close(g[1][i], t[1][i], floor),
                     "{label} row {row}: bracket {g:?} twin {t:?}"
                 );
             }
-        } else {
-            // Another peak only where two peaks' scores tie within rounding.
-            assert!(
-                close(g[0][2], t[0][2], floor),
-                "{label} row {row}: peak {g:?} twin {t:?}"
-            );
+        }
+        // The error bound's overflow bound and candidates: the same intervals (unless one's
+        // bound is within rounding of the threshold), their values and bounds.
+        assert!(
+            close(g[0][2], t[0][2], floor),
+            "{label} row {row}: overflow {} twin {}",
+            g[0][2],
+            t[0][2]
+        );
+        candidates += t[0][3] as usize;
+        if g[0][3] == t[0][3] {
+            same_candidates += 1;
+            for i in 0..t[0][3] as usize {
+                let (gc, tc) = (&g[4 + 2 * i..6 + 2 * i], &t[4 + 2 * i..6 + 2 * i]);
+                assert_eq!(gc[0][..3], tc[0][..3], "{label} row {row}: candidate {i}");
+                for v in 0..3 {
+                    assert!(
+                        close(gc[1][v], tc[1][v], floor),
+                        "{label} row {row}: candidate {i} gpu {gc:?} twin {tc:?}"
+                    );
+                }
+            }
         }
     }
+    let joints = count * n;
     assert!(
-        same_peak * 100 >= 99 * count * n,
-        "{label}: {same_peak} of {} peaks the same",
-        count * n
+        same_peak * 100 >= 99 * joints,
+        "{label}: {same_peak} of {joints} peaks the same"
+    );
+    assert!(
+        same_candidates * 100 >= 99 * joints,
+        "{label}: {same_candidates} of {joints} candidate lists the same"
     );
 
     // Stage 3: the twin's constraint values from the GPU's coefficients and peaks.
@@ -156,8 +185,8 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
         }
     }
     eprintln!(
-        "{label}: {count} particles, {same_peak} of {} peaks identical",
-        count * n
+        "{label}: {count} particles, {same_peak} of {joints} peaks and {same_candidates} \
+         candidate lists identical ({candidates} candidates in the twin)"
     );
 }
 

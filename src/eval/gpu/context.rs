@@ -211,7 +211,9 @@ impl GpuContext {
                 // SAFETY: the only check turned off is naga's forced loop bounding. Every loop
                 // of the shaders ends: each runs a counter up to a bound fixed by the override
                 // constants or a constant (`for (var i = a; i < b; i += c)` with c > 0, or
-                // halving a power of two down to 0); none waits on memory. Bounds checks stay.
+                // halving a power of two down to 0), or, for the sample chunks of
+                // sample_rne.wgsl, a count of samples capped by MAX_RESOLVED_PER_SPAN per span;
+                // none waits on memory. Bounds checks stay.
                 unsafe { device.create_shader_module_trusted(desc, checks) }
             })
         })?;

@@ -10,6 +10,9 @@ use bytemuck::{Pod, Zeroable};
 use crate::error::{Error, Result};
 use crate::problem::trajectory::TrajectoryProblem;
 use crate::robot::{JointLimits, RobotModel};
+use crate::trajectory::torque_bound::{
+    CURVATURE_SAFETY, DEFAULT_TORQUE_TOLERANCE, MAX_RESOLVED_PER_SPAN, RESOLVED_SWEEP,
+};
 
 /// Most joints a robot may have on the GPU backend (WGSL `MAX_JOINTS`).
 pub const MAX_JOINTS: usize = 8;
@@ -19,13 +22,34 @@ pub const MAX_VIA: usize = 32;
 pub const SAMPLES_PER_SPAN_RANGE: std::ops::RangeInclusive<u32> = 1..=4096;
 /// Most parabolic refinement steps per joint.
 pub const MAX_REFINE_STEPS: u32 = 16;
+/// Most candidate intervals of the torque error bound (`crate::trajectory::torque_bound`) that
+/// stage 2 keeps per (particle, joint) (WGSL `MAX_CANDIDATES`). When more intervals could
+/// hold a larger `|τ_j|` than the running maximum, the ones with the smallest bounds are
+/// dropped and the largest bound dropped is reported instead where it stays unresolved: an
+/// over-estimate, the safe side of the limit check.
+pub const MAX_CANDIDATES: usize = 16;
+/// Most open pieces of one candidate's branch and bound in stage 3, per invocation in
+/// workgroup memory (WGSL `STACK_DEPTH`): a split that would overflow it reports its pieces'
+/// bounds as unresolved. Depth first, a stack of `d` pieces is `d - 1` splits deep, and each
+/// split shrinks the width to at most 3/4: 11 splits narrow a sample interval by 24.
+pub const STACK_DEPTH: usize = 12;
+/// Newton–Euler calls the branch and bound of one (particle, joint) may make in stage 3 before
+/// it reports the largest unresolved bound (WGSL `EVALUATION_BUDGET`).
+pub const GPU_EVALUATION_BUDGET: u32 = 256;
+/// `vec4`s per (particle, joint) in the peak buffer: 4 of header and bracket, then 2 per
+/// candidate (WGSL `peak_vecs()`).
+pub const PEAK_VECS: usize = 4 + 2 * MAX_CANDIDATES;
 
-/// Gravity (WGSL `Params`, a uniform). Keep in sync with shaders/prelude.wgsl.
+/// Gravity and the torque error bound's settings (WGSL `Params`, a uniform). Keep in sync
+/// with shaders/prelude.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GpuParams {
     /// Gravity in the base frame [m/s²]; `w` unused.
     pub gravity: [f32; 4],
+    /// The torque error bound (`crate::trajectory::torque_bound`): relative tolerance `tol`,
+    /// curvature safety factor `S`, `1 / RESOLVED_SWEEP` \[1/rad\], `MAX_RESOLVED_PER_SPAN`.
+    pub torque: [f32; 4],
 }
 
 /// The problem's shape: the values of the shaders' `override` constants (`N_JOINTS`,
@@ -51,11 +75,6 @@ impl Shape {
             ("SAMPLES_PER_SPAN", f64::from(self.samples_per_span)),
             ("REFINE_STEPS", f64::from(self.refine_steps)),
         ]
-    }
-
-    /// Torque samples per particle: `m K + 1`.
-    pub fn n_samples(&self) -> usize {
-        self.n_spans as usize * self.samples_per_span as usize + 1
     }
 }
 
@@ -118,7 +137,22 @@ impl GpuProblemData {
             narrow(sampling.per_span),
         )?;
         data.set_refine_steps(narrow(sampling.refine_steps))?;
+        data.set_torque_tolerance(sampling.tolerance)?;
         Ok(data)
+    }
+
+    /// Sets the relative tolerance of the torque maxima's error bound (the CPU's default is
+    /// [`DEFAULT_TORQUE_TOLERANCE`]; `inf` turns the bound off). In float32 the bound holds to
+    /// `tol` plus the float32 rounding of Newton–Euler (`tests/gpu_torque_bound.rs`).
+    pub fn set_torque_tolerance(&mut self, tol: f64) -> Result<()> {
+        if !(tol >= 0.0) {
+            return Err(Error::invalid(
+                "torque tolerance",
+                format!("{tol}; must be at least 0"),
+            ));
+        }
+        self.params.torque[0] = tol as f32;
+        Ok(())
     }
 
     /// Sets the parabolic refinement steps per joint (the CPU's default is 2).
@@ -291,6 +325,12 @@ impl GpuProblemData {
             },
             params: GpuParams {
                 gravity: [g[0] as f32, g[1] as f32, g[2] as f32, 0.0],
+                torque: [
+                    DEFAULT_TORQUE_TOLERANCE as f32,
+                    CURVATURE_SAFETY as f32,
+                    (1.0 / RESOLVED_SWEEP) as f32,
+                    MAX_RESOLVED_PER_SPAN as f32,
+                ],
             },
             links,
             limits,
@@ -319,8 +359,8 @@ impl GpuProblemData {
         self.n_spans() * (1 + 6 * self.n_joints())
     }
 
-    /// Floats per particle in the peak buffer: two `vec4` per joint.
+    /// Floats per particle in the peak buffer: [`PEAK_VECS`] `vec4` per joint.
     pub fn peak_floats(&self) -> usize {
-        8 * self.n_joints()
+        4 * PEAK_VECS * self.n_joints()
     }
 }

@@ -13,12 +13,15 @@
 //!    Gauss–Legendre quadrature (exact) one lane per (span, joint), objectives `S1 = T`, `S2`,
 //!    `S3` (eq. 46-47).
 //! 2. `sample_rne.wgsl`, one workgroup per particle and one invocation per torque sample, the
-//!    CPU's sample layout ([`crate::trajectory::TorqueSampling`]): Newton–Euler torques (eq.
-//!    24-32), and per joint the maximum `|τ|` and the best-scoring sampled peak by workgroup
-//!    reductions.
+//!    CPU's sample layout ([`crate::trajectory::TorqueSampling`], with the extra samples of
+//!    the error bound where the joints sweep fast): Newton–Euler torques (eq. 24-32), and per
+//!    joint the maximum `|τ|`, the best-scoring sampled peak by workgroup reductions, and the
+//!    candidate intervals of the error bound ([`crate::trajectory::torque_bound`]; at most
+//!    [`MAX_CANDIDATES`]).
 //! 3. `refine.wgsl`, per (particle, joint): the CPU's refinement (parabolic steps on the bracket
-//!    of the best peak), the exact kinematic maxima by the CPU's root method, and
-//!    `g = max/limit − 1` (eq. 48).
+//!    of the best peak, then the error bound's branch and bound on the candidates, at most
+//!    [`GPU_EVALUATION_BUDGET`] Newton–Euler calls and [`STACK_DEPTH`] open pieces), the exact
+//!    kinematic maxima by the CPU's root method, and `g = max/limit − 1` (eq. 48).
 //!
 //! The problem's sizes ([`Shape`]) are WGSL `override` constants: the pipelines are
 //! specialised per shape and cached on the [`GpuContext`]. Links and gravity are uniforms,
@@ -37,6 +40,6 @@ pub mod twin;
 pub use context::{GpuContext, GpuCounts, PendingMap, describe, is_software};
 pub use evaluator::{Chunking, GpuEvaluator, StageBuffers};
 pub use layout::{
-    GpuLink, GpuParams, GpuProblemData, MAX_JOINTS, MAX_REFINE_STEPS, MAX_VIA,
-    SAMPLES_PER_SPAN_RANGE, Shape,
+    GPU_EVALUATION_BUDGET, GpuLink, GpuParams, GpuProblemData, MAX_CANDIDATES, MAX_JOINTS,
+    MAX_REFINE_STEPS, MAX_VIA, PEAK_VECS, SAMPLES_PER_SPAN_RANGE, STACK_DEPTH, Shape,
 };

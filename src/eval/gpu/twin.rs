@@ -9,6 +9,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::layout::{GpuLink, GpuParams, Shape};
+use super::shaders::LANES;
 
 type V3 = [f32; 3];
 
@@ -158,17 +159,71 @@ fn parabola_peak(x: V3, f: V3) -> f32 {
     (f[0] * l0 + f[1] * l1 + f[2] * l2).max(f[1])
 }
 
-/// The buffers stages 2 and 3 read besides the swarm's: sizes, gravity, links (padded),
-/// limits.
+/// `interval_bound` of `peaks.wgsl` (`crate::trajectory::torque_bound::interval_bound`).
+fn interval_bound(w: f32, fa: f32, fb: f32, m: f32) -> f32 {
+    let a = 0.125 * m * w * w;
+    let d = fb - fa;
+    let ends = fa.abs().max(fb.abs());
+    let inner = 0.5 * (fa + fb).abs() + a + d * d / (16.0 * a);
+    if d.abs() < 4.0 * a { inner } else { ends }
+}
+
+/// `split_offset` of `peaks.wgsl`.
+fn split_offset(w: f32, fa: f32, fb: f32, m: f32) -> f32 {
+    let shift = (fb - fa) / (w * m);
+    let u = if fa + fb >= 0.0 {
+        0.5 * w + shift
+    } else {
+        0.5 * w - shift
+    };
+    u.clamp(0.25 * w, 0.75 * w)
+}
+
+/// `second_difference` of `sample_rne.wgsl`: `2 f[t0, t1, t2]` at spacings `h0`, `h1`.
+fn second_difference(h0: f32, h1: f32, g: V3) -> f32 {
+    let (r0, r1, r2) = (1.0 / h0, 1.0 / h1, 2.0 / (h0 + h1));
+    ((g[2] - g[1]) * r1 - (g[1] - g[0]) * r0) * r2
+}
+
+/// New samples per chunk of `sample_rne.wgsl` (`LANES - 3`).
+const STRIDE: usize = LANES as usize - 3;
+
+/// The buffers stages 2 and 3 read besides the swarm's: sizes, gravity and the error bound's
+/// settings, links (padded), limits.
 pub struct TwinProblem<'a> {
     /// The override constants.
     pub shape: Shape,
-    /// Gravity.
+    /// Gravity and the error bound's settings.
     pub params: &'a GpuParams,
     /// Links.
     pub links: &'a [GpuLink],
     /// Per joint `[angle, velocity, acceleration, torque]` limits.
     pub limits: &'a [[f32; 4]],
+}
+
+/// The sample layout of one particle in `sample_rne.wgsl`: the first sample of each span, then
+/// the end point's index (`off`).
+struct Layout {
+    off: Vec<usize>,
+}
+
+impl Layout {
+    /// `span_of` of `sample_rne.wgsl`.
+    fn span_of(&self, k: usize) -> usize {
+        let m = self.off.len() - 1;
+        (1..m).filter(|&i| self.off[i] <= k).last().unwrap_or(0)
+    }
+
+    /// `local_time` of `sample_rne.wgsl`.
+    fn local_time(&self, k: usize, s: usize) -> f32 {
+        (k - self.off[s]) as f32 / (self.off[s + 1] - self.off[s]) as f32
+    }
+
+    /// `spacing` of `sample_rne.wgsl`, on the coefficient rows `co` of stride `stride`.
+    fn spacing(&self, co: &[f32], stride: usize, k: usize) -> f32 {
+        let s = self.span_of(k);
+        co[s * stride] / (self.off[s + 1] - self.off[s]) as f32
+    }
 }
 
 impl TwinProblem<'_> {
@@ -178,10 +233,6 @@ impl TwinProblem<'_> {
 
     fn stride(&self) -> usize {
         1 + 6 * self.n()
-    }
-
-    fn k(&self) -> usize {
-        self.shape.samples_per_span as usize
     }
 
     /// Torques at local time `t` of span `span` of the particle whose coefficient rows are
@@ -195,97 +246,268 @@ impl TwinProblem<'_> {
         newton_euler(self.params, self.links, &state)
     }
 
+    /// `resolved_per_span` of `sample_rne.wgsl`: the sample intervals of span `s`.
+    fn resolved_per_span(&self, co: &[f32], s: usize) -> usize {
+        let base = s * self.stride();
+        let mut sweep = 0.0f32;
+        for j in 0..self.n() {
+            let c = base + 1 + 6 * j;
+            let b0 = co[c + 1];
+            let b1 = 2.0 * co[c + 2];
+            let b2 = 3.0 * co[c + 3];
+            let b3 = 4.0 * co[c + 4];
+            let b4 = 5.0 * co[c + 5];
+            let e = b0.abs().max((b0 + 0.25 * b1).abs());
+            let m = (b0 + 0.5 * b1 + b2 / 6.0)
+                .abs()
+                .max((b0 + 0.75 * b1 + 0.5 * b2 + 0.25 * b3).abs());
+            sweep += e.max(m).max((b0 + b1 + b2 + b3 + b4).abs());
+        }
+        let need = (sweep * self.params.torque[2]).ceil();
+        let k = self.shape.samples_per_span as f32;
+        if !(need > k) {
+            return self.shape.samples_per_span as usize;
+        }
+        need.min(self.params.torque[3].max(k)) as usize
+    }
+
     /// Stage 2 (`sample_rne.wgsl`) on the coefficient buffer `coeffs` (`m (1 + 6n)` floats per
-    /// particle): the peak buffer, two `vec4` per (particle, joint).
+    /// particle): the peak buffer, [`super::PEAK_VECS`] `vec4` per (particle, joint).
     pub fn sample_rne(&self, coeffs: &[f32]) -> Vec<[f32; 4]> {
-        let (n, m, k) = (self.n(), self.shape.n_spans as usize, self.k());
-        let ns = self.shape.n_samples();
+        let (n, m, stride) = (self.n(), self.shape.n_spans as usize, self.stride());
+        let tol1 = 1.0 + self.params.torque[0];
         let mut peaks = Vec::new();
-        for co in coeffs.chunks_exact(m * self.stride()) {
-            let abs_tau: Vec<Vec<f32>> = (0..ns)
-                .map(|s| {
-                    let span = (s / k).min(m - 1);
-                    let t = (s - span * k) as f32 / k as f32;
-                    self.torques(co, span, t).iter().map(|v| v.abs()).collect()
+        for co in coeffs.chunks_exact(m * stride) {
+            let mut off = vec![0usize; m + 1];
+            for s in 0..m {
+                off[s + 1] = off[s] + self.resolved_per_span(co, s);
+            }
+            let lay = Layout { off };
+            let ns = lay.off[m] + 1;
+            let spacing = |k: usize| lay.spacing(co, stride, k);
+            let tau: Vec<Vec<f32>> = (0..ns)
+                .map(|k| {
+                    let s = lay.span_of(k);
+                    self.torques(co, s, lay.local_time(k, s))
                 })
                 .collect();
-            let spacing = |s: usize| co[(s / k) * self.stride()] / k as f32;
+            let d2 = |k: usize, j: usize| {
+                if k >= 1 && k + 1 < ns {
+                    let g = [tau[k - 1][j], tau[k][j], tau[k + 1][j]];
+                    second_difference(spacing(k - 1), spacing(k), g)
+                } else {
+                    0.0
+                }
+            };
+            let chunks = ((ns + STRIDE - 3) / STRIDE).max(1);
             for j in 0..n {
-                let tmax = abs_tau.iter().map(|t| t[j]).fold(0.0f32, f32::max);
+                // The best peak: the earliest of the best scores.
                 let mut best: Option<(f32, usize)> = None;
-                for s in 1..ns.saturating_sub(1) {
-                    let f = [abs_tau[s - 1][j], abs_tau[s][j], abs_tau[s + 1][j]];
+                for k in 1..ns.saturating_sub(1) {
+                    let f = [tau[k - 1][j].abs(), tau[k][j].abs(), tau[k + 1][j].abs()];
                     if is_peak(f[0], f[1], f[2]) {
-                        let score = parabola_peak([-spacing(s - 1), 0.0, spacing(s)], f);
+                        let score = parabola_peak([-spacing(k - 1), 0.0, spacing(k)], f);
                         if best.is_none_or(|(b, _)| score > b) {
-                            best = Some((score, s));
+                            best = Some((score, k));
                         }
                     }
                 }
-                match best {
-                    Some((score, s)) => {
-                        peaks.push([tmax, s as f32, score, 0.0]);
-                        peaks.push([abs_tau[s - 1][j], abs_tau[s][j], abs_tau[s + 1][j], 0.0]);
+                // The candidates, offered chunk by chunk.
+                let (mut run, mut overflow) = (0.0f32, 0.0f32);
+                let mut list: Vec<[[f32; 4]; 2]> = Vec::new();
+                for c in 0..chunks {
+                    let base = c * STRIDE;
+                    for k in base..(base + LANES as usize).min(ns) {
+                        run = run.max(tau[k][j].abs());
                     }
-                    None => {
-                        peaks.push([tmax, -1.0, -1.0, 0.0]);
-                        peaks.push([0.0; 4]);
+                    let thr = run * tol1;
+                    for l in 0..=STRIDE {
+                        let k = base + l;
+                        if !(k + 1 < ns && (l >= 1 || c == 0)) {
+                            continue;
+                        }
+                        let left = if l == 0 { d2(k + 1, j) } else { d2(k, j) };
+                        let right = if k + 2 >= ns { d2(k, j) } else { d2(k + 1, j) };
+                        let mm = self.params.torque[1] * left.abs().max(right.abs());
+                        let (fa, fb) = (tau[k][j], tau[k + 1][j]);
+                        let b = interval_bound(spacing(k), fa, fb, mm);
+                        if !(b > thr) {
+                            continue;
+                        }
+                        let s = lay.span_of(k);
+                        let cand = [
+                            [s as f32, lay.local_time(k, s), lay.local_time(k + 1, s), mm],
+                            [fa, fb, b, 0.0],
+                        ];
+                        if list.len() < super::MAX_CANDIDATES {
+                            list.push(cand);
+                            continue;
+                        }
+                        // `offer`: the smallest bound (the first of equal ones) goes.
+                        let (mut low, mut lb) = (0, list[0][1][2]);
+                        for (i, e) in list.iter().enumerate().skip(1) {
+                            if e[1][2] < lb {
+                                (low, lb) = (i, e[1][2]);
+                            }
+                        }
+                        if b <= lb {
+                            overflow = overflow.max(b);
+                        } else {
+                            list[low] = cand;
+                            overflow = overflow.max(if lb <= thr { 0.0 } else { lb });
+                        }
                     }
+                }
+                // `sort_candidates`: above the final threshold, decreasing bound, stable.
+                let thr = run * tol1;
+                list.retain(|e| e[1][2] > thr);
+                list.sort_by(|a, b| b[1][2].total_cmp(&a[1][2]));
+                let (score, bracket, geo, lengths) = match best {
+                    Some((score, k)) => {
+                        let (sl, sr) = (lay.span_of(k - 1), lay.span_of(k));
+                        (
+                            score,
+                            [
+                                tau[k - 1][j].abs(),
+                                tau[k][j].abs(),
+                                tau[k + 1][j].abs(),
+                                0.0,
+                            ],
+                            [
+                                sl as f32,
+                                lay.local_time(k, sl),
+                                sr as f32,
+                                lay.local_time(k, sr),
+                            ],
+                            [spacing(k - 1), spacing(k), 0.0, 0.0],
+                        )
+                    }
+                    None => (-1.0, [0.0; 4], [0.0; 4], [0.0; 4]),
+                };
+                peaks.push([run, score, overflow, list.len() as f32]);
+                peaks.extend([bracket, geo, lengths]);
+                for i in 0..super::MAX_CANDIDATES {
+                    peaks.extend(list.get(i).copied().unwrap_or([[0.0; 4]; 2]));
                 }
             }
         }
         peaks
     }
 
+    /// `polish` of `refine.wgsl`: parabolic steps on the bracket of the peak rows `rows` of
+    /// joint `j` of the particle with coefficient rows `co`; every joint's `|τ|` at the points
+    /// evaluated goes into `cand`.
+    fn polish(&self, co: &[f32], rows: &[[f32; 4]], j: usize, cand: &mut [f32]) {
+        let (geo, lengths) = (rows[2], rows[3]);
+        let mut x = [-lengths[0], 0.0, lengths[1]];
+        let mut f = [rows[1][0], rows[1][1], rows[1][2]];
+        for _ in 0..self.shape.refine_steps {
+            let Some(xv) = parabola_vertex(x, f) else {
+                break;
+            };
+            if !(xv > x[0] && xv < x[2] && xv != x[1]) {
+                break;
+            }
+            let (span, t) = if xv < 0.0 {
+                (geo[0] as usize, geo[1])
+            } else {
+                (geo[2] as usize, geo[3])
+            };
+            let tau = self.torques(co, span, t + xv / co[span * self.stride()]);
+            for (mx, v) in cand.iter_mut().zip(&tau) {
+                *mx = mx.max(v.abs());
+            }
+            let fv = tau[j].abs();
+            (x, f) = if xv < x[1] {
+                if fv >= f[1] {
+                    ([x[0], xv, x[1]], [f[0], fv, f[1]])
+                } else {
+                    ([xv, x[1], x[2]], [fv, f[1], f[2]])
+                }
+            } else if fv >= f[1] {
+                ([x[1], xv, x[2]], [f[1], fv, f[2]])
+            } else {
+                ([x[0], x[1], xv], [f[0], f[1], fv])
+            };
+        }
+    }
+
+    /// `bound_search` of `refine.wgsl`: the branch and bound on the candidates of the peak rows
+    /// `rows` from the maximum `start` [N·m]; every joint's `|τ|` at the points evaluated goes
+    /// into `cand`.
+    fn bound_search(
+        &self,
+        co: &[f32],
+        rows: &[[f32; 4]],
+        j: usize,
+        start: f32,
+        cand: &mut [f32],
+    ) -> f32 {
+        let head = rows[0];
+        let tol1 = 1.0 + self.params.torque[0];
+        let (mut best, mut unresolved, mut evals) = (start, head[2], 0u32);
+        for ci in 0..head[3] as usize {
+            let (c0, c1) = (rows[4 + 2 * ci], rows[5 + 2 * ci]);
+            let span = c0[0] as usize;
+            let (h, m) = (co[span * self.stride()], c0[3]);
+            let mut stack = vec![[c0[1], c0[2], c1[0], c1[1]]];
+            while let Some(q) = stack.pop() {
+                let w = (q[1] - q[0]) * h;
+                let b = interval_bound(w, q[2], q[3], m);
+                if !(b > best * tol1) {
+                    continue;
+                }
+                let x = q[0] + split_offset(w, q[2], q[3], m) / h;
+                if evals >= super::GPU_EVALUATION_BUDGET
+                    || !(x > q[0] && x < q[1])
+                    || stack.len() + 2 > super::STACK_DEPTH
+                {
+                    unresolved = unresolved.max(b);
+                    continue;
+                }
+                evals += 1;
+                let tau = self.torques(co, span, x);
+                for (mx, v) in cand.iter_mut().zip(&tau) {
+                    *mx = mx.max(v.abs());
+                }
+                let v = tau[j];
+                best = best.max(v.abs());
+                let left = [q[0], x, q[2], v];
+                let right = [x, q[1], v, q[3]];
+                let bl = interval_bound((x - q[0]) * h, q[2], v, m);
+                let br = interval_bound((q[1] - x) * h, v, q[3], m);
+                if br > bl {
+                    stack.extend([left, right]);
+                } else {
+                    stack.extend([right, left]);
+                }
+            }
+        }
+        if unresolved > best * tol1 {
+            unresolved
+        } else {
+            best
+        }
+    }
+
     /// Stage 3 (`refine.wgsl`) on the coefficient and peak buffers: writes the constraint
     /// values of each particle's output row (`3 + 4n` floats, the first 3 left alone).
     pub fn refine(&self, coeffs: &[f32], peaks: &[[f32; 4]], out: &mut [f32]) {
-        let (n, m, k) = (self.n(), self.shape.n_spans as usize, self.k());
+        let (n, m) = (self.n(), self.shape.n_spans as usize);
         let stride = self.stride();
+        let pv = super::PEAK_VECS;
         for (p, co) in coeffs.chunks_exact(m * stride).enumerate() {
-            let mut tmax: Vec<f32> = (0..n).map(|j| peaks[2 * (p * n + j)][0]).collect();
+            let mut tmax: Vec<f32> = (0..n).map(|j| peaks[(p * n + j) * pv][0]).collect();
             for j in 0..n {
-                let pk = peaks[2 * (p * n + j)];
-                if pk[1] < 0.0 {
-                    continue;
+                let rows = &peaks[(p * n + j) * pv..(p * n + j + 1) * pv];
+                let mut cand = vec![0.0f32; n];
+                if rows[0][1] >= 0.0 {
+                    self.polish(co, rows, j, &mut cand);
                 }
-                let s = pk[1] as usize;
-                let spacing = |i: usize| co[(i / k) * stride] / k as f32;
-                let (dl, dr) = (spacing(s - 1), spacing(s));
-                let mut x = [-dl, 0.0, dr];
-                let b = peaks[2 * (p * n + j) + 1];
-                let mut f = [b[0], b[1], b[2]];
-                for _ in 0..self.shape.refine_steps {
-                    let Some(xv) = parabola_vertex(x, f) else {
-                        break;
-                    };
-                    if !(xv > x[0] && xv < x[2] && xv != x[1]) {
-                        break;
-                    }
-                    let (left, dx) = if xv < 0.0 {
-                        (s - 1, xv + spacing(s - 1))
-                    } else {
-                        (s, xv)
-                    };
-                    let span = left / k;
-                    let h = co[span * stride];
-                    let t = (left - span * k) as f32 / k as f32 + dx / h;
-                    let tau = self.torques(co, span, t);
-                    for (mx, v) in tmax.iter_mut().zip(&tau) {
-                        *mx = mx.max(v.abs());
-                    }
-                    let fv = tau[j].abs();
-                    (x, f) = if xv < x[1] {
-                        if fv >= f[1] {
-                            ([x[0], xv, x[1]], [f[0], fv, f[1]])
-                        } else {
-                            ([xv, x[1], x[2]], [fv, f[1], f[2]])
-                        }
-                    } else if fv >= f[1] {
-                        ([x[1], xv, x[2]], [f[1], fv, f[2]])
-                    } else {
-                        ([x[0], x[1], xv], [f[0], f[1], fv])
-                    };
+                let found = self.bound_search(co, rows, j, rows[0][0].max(cand[j]), &mut cand);
+                cand[j] = cand[j].max(found);
+                for (mx, c) in tmax.iter_mut().zip(&cand) {
+                    *mx = mx.max(*c);
                 }
             }
             let row = &mut out[p * (3 + 4 * n)..(p + 1) * (3 + 4 * n)];
