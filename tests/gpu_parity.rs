@@ -188,13 +188,10 @@ fn three_joint_arm_with_four_via_points(ctx: &Arc<GpuContext>) {
 fn other_via_counts_and_boundary_conditions(ctx: &Arc<GpuContext>) {
     let robot = RobotModel::puma560();
     let n = robot.dof();
-    // Random via points with random intervals make violent motions whose torque peaks the
-    // default density does not resolve on the GPU (up to 30 % short on 32 via points): the
-    // CPU's error bound (crate::trajectory::torque_bound) is not on the GPU yet. At 200 per
-    // span the GPU's sampled and polished maxima have converged to the CPU's.
+    // Random via points with random intervals make violent motions; at the default density
+    // both backends hold their torque maxima to the error bound's tolerance (1e-3).
     for (count, seed) in [(2, 21), (3, 22), (9, 23), (32, 24)] {
         let problem = TrajectoryProblem::builder(robot.clone(), random_via(&robot, count, seed))
-            .torque_samples(200 * (count - 1))
             .build()
             .expect("problem");
         let mut gpu = gpu_for(ctx, &problem);
@@ -220,7 +217,6 @@ fn other_via_counts_and_boundary_conditions(ctx: &Arc<GpuContext>) {
     };
     let problem = TrajectoryProblem::builder(robot.clone(), random_via(&robot, 5, 32))
         .boundary_conditions(bc)
-        .torque_samples(200 * 4)
         .build()
         .expect("problem");
     let mut gpu = gpu_for(ctx, &problem);
@@ -234,13 +230,11 @@ fn other_via_counts_and_boundary_conditions(ctx: &Arc<GpuContext>) {
 }
 
 /// The Puma 560 cut to one joint, and extended to eight with copies of its last link (and its
-/// limits), on 2 and 32 via points; the eight-joint case has 6201 torque samples per particle.
+/// limits), on 2 and 32 via points, at the default density.
 fn one_and_eight_joint_robots(ctx: &Arc<GpuContext>) {
-    // 200 samples per span on 32 via points: see other_via_counts_and_boundary_conditions.
-    for (n, count, samples, seed) in [(1, 2, 100, 71), (8, 32, 6200, 72)] {
+    for (n, count, seed) in [(1, 2, 71), (8, 32, 72)] {
         let robot = gpu_support::puma_with_joints(n);
         let problem = TrajectoryProblem::builder(robot.clone(), random_via(&robot, count, seed))
-            .torque_samples(samples)
             .build()
             .expect("problem");
         let mut gpu = gpu_for(ctx, &problem);

@@ -21,7 +21,6 @@ use rayon::prelude::*;
 use torque_support::{dense_torque_maxima, violent_trajectories};
 use trajswarm::eval::gpu::{GpuContext, GpuEvaluator};
 use trajswarm::eval::{Evaluations, Evaluator};
-use trajswarm::problem::Problem;
 
 fn main() -> std::process::ExitCode {
     gpu_support::main(
