@@ -43,6 +43,8 @@ var<workgroup> wco: array<f32, (MAX_VIA - 1u) * (1u + 6u * MAX_JOINTS)>;
 var<workgroup> off: array<u32, MAX_VIA>;
 /// Samples of the particle: off[N_SPANS] + 1.
 var<workgroup> n_total: u32;
+/// Length [s] of the sample intervals of each span.
+var<workgroup> gap: array<f32, MAX_VIA - 1u>;
 /// Per joint: the best peak so far (score [N m], sample index, |tau| at the bracket's samples).
 var<workgroup> best_score: array<f32, MAX_JOINTS>;
 var<workgroup> best_k: array<f32, MAX_JOINTS>;
@@ -94,9 +96,8 @@ fn local_time(k: u32, s: u32) -> f32 {
     return f32(k - off[s]) / f32(off[s + 1u] - off[s]);
 }
 
-/// Puts the state of sample k into `lane`'s Newton-Euler entry slots.
-fn sample_state(k: u32, lane: u32) {
-    let span = span_of(k);
+/// Puts the state of sample k, in span `span`, into `lane`'s Newton-Euler entry slots.
+fn sample_state(k: u32, span: u32, lane: u32) {
     let t = local_time(k, span);
     let base = span * coeff_stride();
     let ih = 1.0 / wco[base];
@@ -115,8 +116,7 @@ fn sample_state(k: u32, lane: u32) {
 
 /// Length [s] of the sample interval [k, k + 1] (k < n_total - 1).
 fn spacing(k: u32) -> f32 {
-    let s = span_of(k);
-    return wco[s * coeff_stride()] / f32(off[s + 1u] - off[s]);
+    return gap[span_of(k)];
 }
 
 /// Second divided difference 2 f[t0, t1, t2] [N m/s^2] of the samples g at spacings h0, h1
@@ -128,14 +128,15 @@ fn second_difference(h0: f32, h1: f32, g: vec3<f32>) -> f32 {
     return ((g.z - g.y) * r1 - (g.y - g.x) * r0) * r2;
 }
 
-/// After the chunk's Newton-Euler calls, for this lane's sample k: per joint its peak score
-/// (-1: not scored or not a peak) in slot 1, k in slot 2 and the second difference (0 at an
-/// end of the chunk or of the trajectory) in slot 3.
-fn local_terms(k: u32, lane: u32, ns: u32) {
+/// After the chunk's Newton-Euler calls, for this lane's sample k in span s: per joint its
+/// peak score (-1: not scored or not a peak) in slot 1, k in slot 2 and the second difference
+/// (0 at an end of the chunk or of the trajectory) in slot 3.
+fn local_terms(k: u32, s: u32, lane: u32, ns: u32) {
     let interior = lane >= 1u && lane + 1u < LANES && k + 1u < ns;
     var x = vec3<f32>(0.0);
     if (interior) {
-        x = vec3<f32>(-spacing(k - 1u), 0.0, spacing(k));
+        // The interval before k lies in the span before when k starts its span.
+        x = vec3<f32>(-gap[select(s, s - 1u, k == off[s])], 0.0, gap[s]);
     }
     for (var j = 0u; j < N_JOINTS; j++) {
         var score = -1.0;
@@ -162,12 +163,9 @@ fn local_terms(k: u32, lane: u32, ns: u32) {
 /// per joint its bound [N m] in slot 4 (-1: not this lane's) and its curvature bound M in slot
 /// 5: M = S max(|D2|) at its ends, the first interval's left end and the last one's right end
 /// taking the second difference of their neighbour sample.
-fn interval_terms(c: u32, k: u32, lane: u32, ns: u32) {
+fn interval_terms(c: u32, k: u32, s: u32, lane: u32, ns: u32) {
     let owns = k + 1u < ns && ((lane >= 1u && lane <= STRIDE) || (c == 0u && lane == 0u));
-    var w = 0.0;
-    if (owns) {
-        w = spacing(k);
-    }
+    let w = gap[s];
     for (var j = 0u; j < N_JOINTS; j++) {
         var bound = -1.0;
         var m = 0.0;
@@ -267,7 +265,9 @@ fn main(
     }
     workgroupBarrier();
     if (lane < N_SPANS) {
-        off[lane + 1u] = resolved_per_span(lane);
+        let k = resolved_per_span(lane);
+        off[lane + 1u] = k;
+        gap[lane] = wco[lane * coeff_stride()] / f32(k);
     }
     workgroupBarrier();
     if (lane == 0u) {
@@ -288,15 +288,16 @@ fn main(
     let chunks = max(1u, (ns + STRIDE - 3u) / STRIDE);
     for (var c = 0u; c < chunks; c++) {
         let k = c * STRIDE + lane;
+        let span = span_of(min(k, ns - 1u));
         if (k < ns) {
-            sample_state(k, lane);
+            sample_state(k, span, lane);
             newton_euler(lane);
         }
         workgroupBarrier();
         // Slots 1..7 of a lane are free once its Newton-Euler call is done.
-        local_terms(k, lane, ns);
+        local_terms(k, span, lane, ns);
         workgroupBarrier();
-        interval_terms(c, k, lane, ns);
+        interval_terms(c, k, span, lane, ns);
         // Best score per joint over the chunk, the lowest sample of equal scores.
         for (var s = LANES / 2u; s > 0u; s = s >> 1u) {
             if (lane < s) {

@@ -4,7 +4,8 @@
 //! overflow bound) and stage 3's constraint values (after the polish and the branch and
 //! bound), tightly (f32 against f32: 2e-5
 //! relative, the room left for FMA contraction and `sin`/`cos` in the driver), on robots of
-//! 1, 3, 6 and 8 joints, 2 to 32 via points, more than 256 samples per particle, the paper's
+//! 1, 3, 6 and 8 joints, 2 to 32 via points, more than 256 samples per particle, a density
+//! low enough that the error bound adds samples and its candidate lists overflow, the paper's
 //! motor armature off and on.
 
 #[macro_use]
@@ -107,7 +108,7 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
         .map(|c| [c[0], c[1], c[2], c[3]])
         .collect();
     assert_eq!(peaks.len(), gpu_peaks.len(), "{label}: peak rows");
-    let (mut same_peak, mut same_candidates, mut candidates) = (0, 0, 0);
+    let (mut same_peak, mut same_candidates, mut candidates, mut overflows) = (0, 0, 0, 0);
     for (row, (g, t)) in gpu_peaks
         .chunks(PEAK_VECS)
         .zip(peaks.chunks(PEAK_VECS))
@@ -145,6 +146,7 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
             t[0][2]
         );
         candidates += t[0][3] as usize;
+        overflows += usize::from(t[0][2] > 0.0);
         if g[0][3] == t[0][3] {
             same_candidates += 1;
             for i in 0..t[0][3] as usize {
@@ -186,27 +188,33 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
     }
     eprintln!(
         "{label}: {count} particles, {same_peak} of {joints} peaks and {same_candidates} \
-         candidate lists identical ({candidates} candidates in the twin)"
+         candidate lists identical ({candidates} candidates, {overflows} lists overflowed in the \
+         twin)"
     );
 }
 
 fn stages_match_their_cpu_twins(ctx: &Arc<GpuContext>) {
-    // (joints, via points, torque samples, particles, motor armature)
-    for (n, via, samples, count, armature) in [
-        (6, 6, 200, 40, false),
-        (1, 2, 60, 9, false),
-        (3, 9, 300, 17, true),
-        (8, 32, 620, 5, true),
+    // (joints, via points, torque samples, particles, motor armature, torque tolerance)
+    for (n, via, samples, count, armature, tol) in [
+        (6, 6, 200, 40, false, 1e-3),
+        (1, 2, 60, 9, false, 1e-3),
+        (3, 9, 300, 17, true, 1e-3),
+        (8, 32, 620, 5, true, 1e-3),
+        // 2 samples per span: spans take the resolution rule's extra samples. Tolerance 1e-9
+        // (1 + tol = 1 in f32): the branch and bound ends on pieces too narrow to split, on
+        // its stack or on its budget, and reports what it left unresolved.
+        (6, 32, 62, 4, false, 1e-9),
     ] {
         let mut r = gpu_support::puma_with_joints(n);
         r.include_motor_inertia = armature;
         let problem = TrajectoryProblem::builder(r.clone(), random_via(&r, via, n as u64))
             .torque_samples(samples)
+            .torque_tolerance(tol)
             .build()
             .expect("problem");
         check_stages(
             ctx,
-            &format!("{n} joints, {via} via, {samples} samples"),
+            &format!("{n} joints, {via} via, {samples} samples, tolerance {tol}"),
             &problem,
             count,
         );
