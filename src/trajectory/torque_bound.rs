@@ -35,6 +35,15 @@
 //! `tol / (1 + tol) < tol` of it, relative. A search that reaches its evaluation budget
 //! reports the largest bound it could not resolve instead: an over-estimate, on the safe side
 //! of the limit check.
+//!
+//! **On the GPU** (`shaders/sample_rne.wgsl`, `shaders/refine.wgsl`, float32) the same rules
+//! run in fixed-size memory: stage 2 takes the `resolved_per_span` samples and keeps at most
+//! `MAX_CANDIDATES` candidates per joint (when more qualify, the smallest bounds are dropped
+//! and the largest bound dropped is reported where it stays unresolved); stage 3 refines them
+//! depth first with at most `STACK_DEPTH` open pieces and `GPU_EVALUATION_BUDGET` calls,
+//! reporting a piece it cannot split as unresolved (constants in `eval::gpu`, feature `gpu`).
+//! The result holds to `tol` plus float32's rounding of Newton–Euler
+//! (`tests/gpu_torque_bound.rs`).
 
 /// The safety factor `S` on the curvature estimate (see the module docs): the smallest power
 /// of two with which the bound holds on the dense-scan tests (`tests/torque_bound.rs`) at the
@@ -79,31 +88,42 @@ pub(crate) fn resolved_per_span(per_span: usize, h: f64, sweep_rate: f64) -> usi
     (need.min(MAX_RESOLVED_PER_SPAN as f64) as usize).max(per_span)
 }
 
-/// Upper bound [N·m] on `|f|` over an interval of width `w` \[s\] with end values `fa`, `fb`
-/// [N·m], given `|f''| <= m` [N·m/s²] on it (module docs). Branch-free but for one select, so
-/// that the lane version vectorises.
-#[inline(always)]
-pub(crate) fn interval_bound(w: f64, fa: f64, fb: f64, m: f64) -> f64 {
-    let a = 0.125 * m * w * w;
-    let d = fb - fa;
-    let ends = fa.abs().max(fb.abs());
-    let inner = 0.5 * (fa + fb).abs() + a + d * d / (16.0 * a);
-    if d.abs() < 4.0 * a { inner } else { ends }
+/// The interval rules for one float type: `$bound`, the upper bound [N·m] on `|f|` over an
+/// interval of width `w` \[s\] with end values `fa`, `fb` [N·m], given `|f''| <= m`
+/// [N·m/s²] on it (module docs; branch-free but for one select, so that the lane version
+/// vectorises), and `$split`, the point where a candidate interval is split, as an offset
+/// \[s\] from its left end: the maximiser of its bound (of `f` when `fa + fb >= 0`, else of
+/// `-f`), `w/2 ± d / (w m)`, clamped into `[w/4, 3w/4]`. One body for the float64 CPU path and
+/// the float32 twin of the GPU shaders (`eval::gpu::twin`, `shaders/peaks.wgsl`).
+macro_rules! interval_rules {
+    ($f:ty, $bound:ident, $split:ident) => {
+        /// The interval bound (see [`interval_rules`]).
+        #[inline(always)]
+        pub(crate) fn $bound(w: $f, fa: $f, fb: $f, m: $f) -> $f {
+            let a = 0.125 * m * w * w;
+            let d = fb - fa;
+            let ends = fa.abs().max(fb.abs());
+            let inner = 0.5 * (fa + fb).abs() + a + d * d / (16.0 * a);
+            if d.abs() < 4.0 * a { inner } else { ends }
+        }
+
+        /// The split point (see [`interval_rules`]).
+        #[inline]
+        pub(crate) fn $split(w: $f, fa: $f, fb: $f, m: $f) -> $f {
+            let shift = (fb - fa) / (w * m);
+            let u = if fa + fb >= 0.0 {
+                0.5 * w + shift
+            } else {
+                0.5 * w - shift
+            };
+            u.clamp(0.25 * w, 0.75 * w)
+        }
+    };
 }
 
-/// The point, as an offset \[s\] from the left end, where a candidate interval is split: the
-/// maximiser of its bound (of `f` when `fa + fb >= 0`, else of `-f`), `w/2 ± d / (w m)`,
-/// clamped into `[w/4, 3w/4]`.
-#[inline]
-fn split_offset(w: f64, fa: f64, fb: f64, m: f64) -> f64 {
-    let shift = (fb - fa) / (w * m);
-    let u = if fa + fb >= 0.0 {
-        0.5 * w + shift
-    } else {
-        0.5 * w - shift
-    };
-    u.clamp(0.25 * w, 0.75 * w)
-}
+interval_rules!(f64, interval_bound, split_offset);
+#[cfg(feature = "gpu")]
+interval_rules!(f32, interval_bound_f32, split_offset_f32);
 
 /// The weights `[1/h0, 1/h1, 2/(h0 + h1)]` \[1/s\] of [`second_difference`] for sample times
 /// `t` \[s\], `h0 = t1 - t0`, `h1 = t2 - t1`: the same for every joint of a sample.

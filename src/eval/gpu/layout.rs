@@ -145,7 +145,7 @@ impl GpuProblemData {
     /// [`DEFAULT_TORQUE_TOLERANCE`]; `inf` turns the bound off). In float32 the bound holds to
     /// `tol` plus the float32 rounding of Newton–Euler (`tests/gpu_torque_bound.rs`).
     pub fn set_torque_tolerance(&mut self, tol: f64) -> Result<()> {
-        if !(tol >= 0.0) {
+        if tol.is_nan() || tol < 0.0 {
             return Err(Error::invalid(
                 "torque tolerance",
                 format!("{tol}; must be at least 0"),

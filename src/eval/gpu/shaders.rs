@@ -9,7 +9,8 @@ pub const SPLINE_SOLVE: &str = concat!(
 );
 
 /// Stage 2, one workgroup per particle, one invocation per torque sample: Newton–Euler
-/// torques, per-joint maxima and best sampled peaks by workgroup reductions.
+/// torques, per-joint maxima and best sampled peaks by workgroup reductions, and the torque
+/// error bound's candidate intervals.
 pub const SAMPLE_RNE: &str = concat!(
     include_str!("../../../shaders/prelude.wgsl"),
     include_str!("../../../shaders/rne.wgsl"),
@@ -17,8 +18,8 @@ pub const SAMPLE_RNE: &str = concat!(
     include_str!("../../../shaders/sample_rne.wgsl")
 );
 
-/// Stage 3, per (particle, joint): torque refinement, exact kinematic maxima, constraint
-/// values.
+/// Stage 3, per (particle, joint): torque refinement (parabolic polish, then the error bound's
+/// branch and bound), exact kinematic maxima, constraint values.
 pub const REFINE: &str = concat!(
     include_str!("../../../shaders/prelude.wgsl"),
     include_str!("../../../shaders/rne.wgsl"),

@@ -10,6 +10,11 @@
 
 use super::layout::{GpuLink, GpuParams, Shape};
 use super::shaders::LANES;
+// `interval_bound`, `split_offset` of `peaks.wgsl`.
+use crate::trajectory::torque_bound::{
+    interval_bound_f32 as interval_bound, split_offset_f32 as split_offset,
+};
+use std::cmp::Ordering::Greater;
 
 type V3 = [f32; 3];
 
@@ -159,26 +164,6 @@ fn parabola_peak(x: V3, f: V3) -> f32 {
     (f[0] * l0 + f[1] * l1 + f[2] * l2).max(f[1])
 }
 
-/// `interval_bound` of `peaks.wgsl` (`crate::trajectory::torque_bound::interval_bound`).
-fn interval_bound(w: f32, fa: f32, fb: f32, m: f32) -> f32 {
-    let a = 0.125 * m * w * w;
-    let d = fb - fa;
-    let ends = fa.abs().max(fb.abs());
-    let inner = 0.5 * (fa + fb).abs() + a + d * d / (16.0 * a);
-    if d.abs() < 4.0 * a { inner } else { ends }
-}
-
-/// `split_offset` of `peaks.wgsl`.
-fn split_offset(w: f32, fa: f32, fb: f32, m: f32) -> f32 {
-    let shift = (fb - fa) / (w * m);
-    let u = if fa + fb >= 0.0 {
-        0.5 * w + shift
-    } else {
-        0.5 * w - shift
-    };
-    u.clamp(0.25 * w, 0.75 * w)
-}
-
 /// `second_difference` of `sample_rne.wgsl`: `2 f[t0, t1, t2]` at spacings `h0`, `h1`.
 fn second_difference(h0: f32, h1: f32, g: V3) -> f32 {
     let (r0, r1, r2) = (1.0 / h0, 1.0 / h1, 2.0 / (h0 + h1));
@@ -211,7 +196,7 @@ impl Layout {
     /// `span_of` of `sample_rne.wgsl`.
     fn span_of(&self, k: usize) -> usize {
         let m = self.off.len() - 1;
-        (1..m).filter(|&i| self.off[i] <= k).last().unwrap_or(0)
+        (1..m).rev().find(|&i| self.off[i] <= k).unwrap_or(0)
     }
 
     /// `local_time` of `sample_rne.wgsl`.
@@ -265,7 +250,7 @@ impl TwinProblem<'_> {
         }
         let need = (sweep * self.params.torque[2]).ceil();
         let k = self.shape.samples_per_span as f32;
-        if !(need > k) {
+        if need.partial_cmp(&k) != Some(Greater) {
             return self.shape.samples_per_span as usize;
         }
         need.min(self.params.torque[3].max(k)) as usize
@@ -331,7 +316,7 @@ impl TwinProblem<'_> {
                         let mm = self.params.torque[1] * left.abs().max(right.abs());
                         let (fa, fb) = (tau[k][j], tau[k + 1][j]);
                         let b = interval_bound(spacing(k), fa, fb, mm);
-                        if !(b > thr) {
+                        if b.partial_cmp(&thr) != Some(Greater) {
                             continue;
                         }
                         let s = lay.span_of(k);
@@ -454,7 +439,7 @@ impl TwinProblem<'_> {
             while let Some(q) = stack.pop() {
                 let w = (q[1] - q[0]) * h;
                 let b = interval_bound(w, q[2], q[3], m);
-                if !(b > best * tol1) {
+                if b.partial_cmp(&(best * tol1)) != Some(Greater) {
                     continue;
                 }
                 let x = q[0] + split_offset(w, q[2], q[3], m) / h;
