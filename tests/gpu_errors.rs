@@ -78,6 +78,13 @@ fn problems_beyond_the_maxima_are_refused() {
     let mut data = GpuProblemData::new(&robot, &via(3), 4).expect("data");
     data.set_refine_steps(MAX_REFINE_STEPS + 1)
         .expect_err("too many refinement steps");
+    for bad in [-1e-3, f64::NAN] {
+        let err = data.set_torque_tolerance(bad).expect_err("bad tolerance");
+        assert!(err.to_string().contains("torque tolerance"), "{err}");
+    }
+    data.set_torque_tolerance(f64::INFINITY)
+        .expect("no error bound");
+    assert_eq!(data.params.torque[0], f32::INFINITY);
     let mut big = robot.clone();
     while big.dof() <= MAX_JOINTS {
         big.links.push(robot.links[5].clone());
