@@ -9,7 +9,7 @@
 //! `F32_SLACK` [N·m] is float32's allowance (the float32 Newton–Euler rounding, relative to
 //! the joint's torque limit: the constraint ratios are what the optimiser sees) and
 //! `SCAN_MISS` the scan's own miss (`tests/torque_bound.rs`). The old GPU path, which only
-//! polished the best sampled peak, missed these maxima by up to 30 %.
+//! polished the best sampled peak, missed them by up to 47 % (909 maxima outside the bound).
 
 #[macro_use]
 mod gpu_support;

@@ -60,7 +60,9 @@ pub struct Shape {
     pub n_joints: u32,
     /// Time intervals `m` (via points − 1).
     pub n_spans: u32,
-    /// Torque sample intervals `K` per knot span (samples at `τ = i/K`, `i = 0..K`, then `t_m`).
+    /// Torque sample intervals `K` per knot span (samples at `τ = i/K`, `i = 0..K`, then `t_m`),
+    /// at least: stage 2 adds samples where the joints sweep fast (`torque_bound`'s
+    /// resolution rule).
     pub samples_per_span: u32,
     /// Parabolic refinement steps on each joint's best sampled torque peak.
     pub refine_steps: u32,
