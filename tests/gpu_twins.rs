@@ -1,8 +1,11 @@
 //! Each GPU stage against its float32 CPU twin (`trajswarm::eval::gpu::twin`), on the buffers
-//! the previous GPU stage wrote: stage 1's coefficients and objectives, stage 2's peak buffer (max |τ|, the chosen peak's sample, its
-//! score and bracket) and stage 3's constraint values, tightly (f32 against f32: 2e-5
+//! the previous GPU stage wrote: stage 1's coefficients and objectives, stage 2's peak buffer
+//! (max |τ|, the chosen peak's score and bracket, the error bound's candidate intervals and
+//! overflow bound) and stage 3's constraint values (after the polish and the branch and
+//! bound), tightly (f32 against f32: 2e-5
 //! relative, the room left for FMA contraction and `sin`/`cos` in the driver), on robots of
-//! 1, 3, 6 and 8 joints, 2 to 32 via points, more than 256 samples per particle, the paper's
+//! 1, 3, 6 and 8 joints, 2 to 32 via points, more than 256 samples per particle, a density
+//! low enough that the error bound adds samples and its candidate lists overflow, the paper's
 //! motor armature off and on.
 
 #[macro_use]
@@ -16,7 +19,7 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use trajswarm::eval::Evaluations;
 use trajswarm::eval::gpu::twin::{self, TwinProblem};
-use trajswarm::eval::gpu::{GpuContext, GpuEvaluator, GpuProblemData};
+use trajswarm::eval::gpu::{GpuContext, GpuEvaluator, GpuProblemData, PEAK_VECS};
 use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
 
@@ -105,8 +108,12 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
         .map(|c| [c[0], c[1], c[2], c[3]])
         .collect();
     assert_eq!(peaks.len(), gpu_peaks.len(), "{label}: peak rows");
-    let mut same_peak = 0;
-    for (row, (g, t)) in gpu_peaks.chunks(2).zip(peaks.chunks(2)).enumerate() {
+    let (mut same_peak, mut same_candidates, mut candidates, mut overflows) = (0, 0, 0, 0);
+    for (row, (g, t)) in gpu_peaks
+        .chunks(PEAK_VECS)
+        .zip(peaks.chunks(PEAK_VECS))
+        .enumerate()
+    {
         let floor = 1e-3 * t[0][0].max(1.0);
         assert!(
             close(g[0][0], t[0][0], floor),
@@ -114,30 +121,54 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
             g[0][0],
             t[0][0]
         );
-        if g[0][1] == t[0][1] {
+        // The peak's score, and its bracket where it is the same peak (the same sample).
+        assert!(
+            close(g[0][1], t[0][1], floor),
+            "{label} row {row}: score {:?} twin {:?}",
+            g[0],
+            t[0]
+        );
+        if g[2] == t[2] && g[3] == t[3] {
             same_peak += 1;
-            assert!(
-                close(g[0][2], t[0][2], floor),
-                "{label} row {row}: score {g:?} twin {t:?}"
-            );
             for i in 0..3 {
                 assert!(
                     close(g[1][i], t[1][i], floor),
                     "{label} row {row}: bracket {g:?} twin {t:?}"
                 );
             }
-        } else {
-            // Another peak only where two peaks' scores tie within rounding.
-            assert!(
-                close(g[0][2], t[0][2], floor),
-                "{label} row {row}: peak {g:?} twin {t:?}"
-            );
+        }
+        // The error bound's overflow bound and candidates: the same intervals (unless one's
+        // bound is within rounding of the threshold), their values and bounds.
+        assert!(
+            close(g[0][2], t[0][2], floor),
+            "{label} row {row}: overflow {} twin {}",
+            g[0][2],
+            t[0][2]
+        );
+        candidates += t[0][3] as usize;
+        overflows += usize::from(t[0][2] > 0.0);
+        if g[0][3] == t[0][3] {
+            same_candidates += 1;
+            for i in 0..t[0][3] as usize {
+                let (gc, tc) = (&g[4 + 2 * i..6 + 2 * i], &t[4 + 2 * i..6 + 2 * i]);
+                assert_eq!(gc[0][..3], tc[0][..3], "{label} row {row}: candidate {i}");
+                for v in 0..3 {
+                    assert!(
+                        close(gc[1][v], tc[1][v], floor),
+                        "{label} row {row}: candidate {i} gpu {gc:?} twin {tc:?}"
+                    );
+                }
+            }
         }
     }
+    let joints = count * n;
     assert!(
-        same_peak * 100 >= 99 * count * n,
-        "{label}: {same_peak} of {} peaks the same",
-        count * n
+        same_peak * 100 >= 99 * joints,
+        "{label}: {same_peak} of {joints} peaks the same"
+    );
+    assert!(
+        same_candidates * 100 >= 99 * joints,
+        "{label}: {same_candidates} of {joints} candidate lists the same"
     );
 
     // Stage 3: the twin's constraint values from the GPU's coefficients and peaks.
@@ -156,28 +187,34 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
         }
     }
     eprintln!(
-        "{label}: {count} particles, {same_peak} of {} peaks identical",
-        count * n
+        "{label}: {count} particles, {same_peak} of {joints} peaks and {same_candidates} \
+         candidate lists identical ({candidates} candidates, {overflows} lists overflowed in the \
+         twin)"
     );
 }
 
 fn stages_match_their_cpu_twins(ctx: &Arc<GpuContext>) {
-    // (joints, via points, torque samples, particles, motor armature)
-    for (n, via, samples, count, armature) in [
-        (6, 6, 200, 40, false),
-        (1, 2, 60, 9, false),
-        (3, 9, 300, 17, true),
-        (8, 32, 620, 5, true),
+    // (joints, via points, torque samples, particles, motor armature, torque tolerance)
+    for (n, via, samples, count, armature, tol) in [
+        (6, 6, 200, 40, false, 1e-3),
+        (1, 2, 60, 9, false, 1e-3),
+        (3, 9, 300, 17, true, 1e-3),
+        (8, 32, 620, 5, true, 1e-3),
+        // 2 samples per span: spans take the resolution rule's extra samples. Tolerance 1e-9
+        // (1 + tol = 1 in f32): the branch and bound ends on pieces too narrow to split, on
+        // its stack or on its budget, and reports what it left unresolved.
+        (6, 32, 62, 4, false, 1e-9),
     ] {
         let mut r = gpu_support::puma_with_joints(n);
         r.include_motor_inertia = armature;
         let problem = TrajectoryProblem::builder(r.clone(), random_via(&r, via, n as u64))
             .torque_samples(samples)
+            .torque_tolerance(tol)
             .build()
             .expect("problem");
         check_stages(
             ctx,
-            &format!("{n} joints, {via} via, {samples} samples"),
+            &format!("{n} joints, {via} via, {samples} samples, tolerance {tol}"),
             &problem,
             count,
         );
