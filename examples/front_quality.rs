@@ -152,14 +152,14 @@ fn main() -> trajswarm::Result<()> {
             };
             let budget = cfg.budget.map_or("40,200".to_string(), |b| b.to_string());
             println!(
-                "| {name} | {budget} | {seed} | {hv:.5} | {} / {} | {med} | {p90} | {wall:.2} |",
+                "| {name} | {budget} | {seed} | {hv:.6} | {} / {} | {med} | {p90} | {wall:.2} |",
                 beats(b),
                 beats(c)
             );
         }
         let (lo, hi) = range(&hvs);
         println!(
-            "| {name} | | median (range) | {:.5} ({lo:.5}–{hi:.5}) | | | | |",
+            "| {name} | | median (range) | {:.6} ({lo:.6}–{hi:.6}) | | | | |",
             median(&hvs)
         );
     }

@@ -36,7 +36,7 @@ use crate::mopso::{
     sorted_members,
 };
 use crate::pareto::contribution::extreme_of;
-use crate::pareto::{improve_by_swaps, select_by_contribution};
+use crate::pareto::{contributions, improve_by_swaps, select_by_contribution};
 use crate::refine::{FULL_PATTERN_MAX_VARS, Goal, Member, Poll, PollConfig, achievement};
 
 mod snapshot;
@@ -513,7 +513,7 @@ fn refinement_round<E: Evaluator + ?Sized>(
             .filter(|s| !r.converged.contains(&bits(&s.x)))
             .collect()
     } else {
-        front_of(&fresh, mopso.config().archive, &[])?
+        chosen_by_contribution(&fresh, mopso.config().archive, &[], 0)?
     };
     for m in r.members.drain(targets..) {
         r.stats.moves += m.moves;
@@ -637,34 +637,41 @@ fn closest<'a>(archive: &'a [Solution], t: &[f64]) -> &'a Solution {
         .expect("the archive is not empty")
 }
 
-/// The reported front of an archive (sorted as [`sorted_members`]): the `forced` solutions,
-/// then archive members cut to `size - forced.len()` by hypervolume contribution in the
-/// archive's normalised objective space (reference 1.1), improved by single swaps with nearby
-/// archive members ([`improve_by_swaps`]; the extremes of each objective stay), sorted as the
-/// archive. A forced
+/// The reported front of an archive (sorted as [`sorted_members`]): `size` of the archive's
+/// members and the `forced` solutions, all of these, chosen by hypervolume contribution in
+/// their normalised objective space (reference 1.1): the greedy cut, then each forced solution
+/// it left out in place of the least contributor, then single swaps with nearby archive
+/// members ([`improve_by_swaps`]); the forced solutions and the extremes of each objective
+/// stay. A forced
 /// solution that is also an archive member appears once.
 pub fn front_of(archive: &[Solution], size: usize, forced: &[Solution]) -> Result<Vec<Solution>> {
-    let archive: Vec<Solution> = archive
-        .iter()
-        .filter(|s| !forced.contains(s))
-        .cloned()
-        .collect();
-    let size = size.saturating_sub(forced.len());
-    let mut front = forced.to_vec();
-    if archive.len() <= size {
-        front.extend(archive);
-        sort_by_objectives(&mut front);
-        return Ok(front);
+    chosen_by_contribution(archive, size, forced, SWAP_PASSES)
+}
+
+/// [`front_of`] with at most `passes` passes of swaps (0: the greedy cut alone, as each
+/// exploring refinement round chooses its members).
+fn chosen_by_contribution(
+    archive: &[Solution],
+    size: usize,
+    forced: &[Solution],
+    passes: usize,
+) -> Result<Vec<Solution>> {
+    // the candidates: the forced solutions first, then the archive's others
+    let mut all: Vec<Solution> = forced.to_vec();
+    all.extend(archive.iter().filter(|s| !forced.contains(s)).cloned());
+    if all.len() <= size.max(forced.len()) {
+        sort_by_objectives(&mut all);
+        return Ok(all);
     }
-    let k = archive[0].objectives.len();
+    let k = all[0].objectives.len();
     let (mut lo, mut hi) = (vec![f64::INFINITY; k], vec![f64::NEG_INFINITY; k]);
-    for s in &archive {
+    for s in &all {
         for j in 0..k {
             lo[j] = lo[j].min(s.objectives[j]);
             hi[j] = hi[j].max(s.objectives[j]);
         }
     }
-    let normalised: Vec<f64> = archive
+    let normalised: Vec<f64> = all
         .iter()
         .flat_map(|s| {
             s.objectives
@@ -678,21 +685,42 @@ pub fn front_of(archive: &[Solution], size: usize, forced: &[Solution]) -> Resul
         })
         .collect();
     let reference = vec![1.1; k];
-    let greedy = select_by_contribution(&normalised, k, &reference, size)?;
-    let mut fixed = vec![false; archive.len()];
+    let mut fixed = vec![false; all.len()];
     for j in 0..k {
         fixed[extreme_of(&normalised, k, j)] = true;
     }
+    fixed[..forced.len()].fill(true);
+    let mut chosen = select_by_contribution(&normalised, k, &reference, size.max(forced.len()))?;
+    // each forced solution the greedy cut left out replaces the least contributor that is not
+    // fixed, with the forced ones present
+    for f in 0..forced.len() {
+        if chosen.contains(&f) {
+            continue;
+        }
+        chosen.push(f);
+        let rows: Vec<f64> = chosen
+            .iter()
+            .flat_map(|&i| normalised[i * k..(i + 1) * k].iter().copied())
+            .collect();
+        let c = contributions(&rows, k, &reference)?;
+        if let Some(slot) = (0..chosen.len())
+            .filter(|&slot| !fixed[chosen[slot]])
+            .min_by(|&a, &b| c[a].total_cmp(&c[b]).then(chosen[a].cmp(&chosen[b])))
+        {
+            chosen.swap_remove(slot);
+        }
+    }
+    chosen.sort_unstable();
     let keep = improve_by_swaps(
         &normalised,
         k,
         &reference,
-        &greedy,
+        &chosen,
         &fixed,
         SWAP_NEIGHBOURS,
-        SWAP_PASSES,
+        passes,
     )?;
-    front.extend(keep.into_iter().map(|i| archive[i].clone()));
+    let mut front: Vec<Solution> = keep.into_iter().map(|i| all[i].clone()).collect();
     sort_by_objectives(&mut front);
     Ok(front)
 }

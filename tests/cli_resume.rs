@@ -409,3 +409,71 @@ fn init_warm_starts_from_an_earlier_front() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// The `(iteration, evaluations)` of every record of a `--log` file.
+fn log_records(path: &Path) -> Vec<(u64, u64)> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let v: Value = serde_json::from_str(l).unwrap();
+            (
+                v["iteration"].as_u64().unwrap(),
+                v["evaluations"].as_u64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// A resumed run's `--log` continues the interrupted run's: the records up to the checkpoint
+/// are kept, those the interrupted run wrote after it are dropped, and the whole log lists the
+/// uninterrupted run's generations once each.
+#[test]
+fn a_resumed_log_continues_from_the_checkpoint() {
+    let reference = cli_support::temp_dir("log-whole");
+    let whole_log = reference.with_extension("log.jsonl");
+    let base = with(&small(&reference), &["--budget", "6000"]);
+    let whole = plan(
+        &with(&base, &["--log", &whole_log.display().to_string()]),
+        &[],
+    );
+    assert!(whole.status.success(), "{}", stderr(&whole));
+    let dir = cli_support::temp_dir("log-resumed");
+    let (ck, log) = (
+        dir.with_extension("ck.json"),
+        dir.with_extension("log.jsonl"),
+    );
+    let early = dir.with_extension("ck4.json");
+    let mut args = base.clone();
+    let out_at = args.iter().position(|a| a == "--out").unwrap() + 1;
+    args[out_at] = dir.display().to_string();
+    let args = with(
+        &args,
+        &[
+            "--log",
+            &log.display().to_string(),
+            "--checkpoint",
+            &ck.display().to_string(),
+        ],
+    );
+    // stopped at 4 (checkpoint 4), resumed and stopped at 8: the log reaches 8
+    let stop = |at: &str, extra: &[&str]| {
+        let o = plan(&with(&args, extra), &[("TRAJSWARM_INTERRUPT_AT", at)]);
+        assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    };
+    stop("4", &[]);
+    std::fs::copy(&ck, &early).unwrap();
+    let early_s = early.display().to_string();
+    stop("8", &["--resume", &early_s]);
+    assert_eq!(log_records(&log).last().unwrap().0, 8);
+    // resumed from generation 4 again: 5..8 are written once, by this run
+    let resumed = plan(&with(&args, &["--resume", &early_s]), &[]);
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
+    assert_eq!(log_records(&log), log_records(&whole_log));
+    for f in [&ck, &log, &early, &whole_log] {
+        let _ = std::fs::remove_file(f);
+    }
+    for d in [dir, reference] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

@@ -213,3 +213,45 @@ fn refined_zdt3_front_covers_every_segment() {
     let d = igd(&f, &truth, 2).unwrap();
     assert!(d < 4.9e-3, "IGD {d}");
 }
+
+/// The default plan's reported members are polished: from each of 10 members spread over the
+/// front, 25 more rounds of the ε-constraint search (at the member's own travel time and
+/// acceleration) lower S3 by 0.4 % on average (measured, seed 1; at most 2.4 %), against 1.2 %
+/// (at most 5.3 %) without the polish (`polish_share` 0).
+#[test]
+fn reported_members_are_polished_onto_the_front() {
+    use trajswarm::mopso::SwarmRng;
+    use trajswarm::refine::{Goal, Poll, PollConfig};
+    let (config, problem) = paper_config();
+    // the relative S3 that 25 further rounds take off each of 10 members
+    let gains = |config: &PlanConfig| -> Vec<f64> {
+        let front = run(config, &problem).result.front;
+        let mut e = CpuEvaluator::new(&problem);
+        let mut poll = Poll::new(
+            PollConfig::default(),
+            problem.lower_bounds(),
+            problem.upper_bounds(),
+        )
+        .unwrap();
+        let mut rng = SwarmRng::new(5);
+        (0..10)
+            .map(|i| {
+                let s = &front[i * (front.len() - 1) / 9];
+                let mut m = vec![poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front)];
+                for _ in 0..25 {
+                    poll.round(&mut m, &mut e, usize::MAX, false, &mut rng)
+                        .unwrap();
+                }
+                1.0 - m[0].f[2] / s.objectives[2]
+            })
+            .collect()
+    };
+    let mean = |g: &[f64]| g.iter().sum::<f64>() / g.len() as f64;
+    let polished = gains(&config);
+    assert!(mean(&polished) < 0.006, "{polished:?}");
+    assert!(polished.iter().all(|g| *g < 0.03), "{polished:?}");
+    let mut unpolished = config.clone();
+    unpolished.polish_share = Some(0.0);
+    let unpolished = gains(&unpolished);
+    assert!(mean(&unpolished) > 2.0 * mean(&polished), "{unpolished:?}");
+}

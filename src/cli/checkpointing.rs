@@ -20,7 +20,7 @@ use super::warm_start::initial_positions;
 use crate::checkpoint::{self, Checkpoint, check_identity};
 use crate::error::{Error, Result};
 use crate::eval::{Evaluations, Evaluator};
-use crate::planner::{PlanConfig, PlanState, Start};
+use crate::planner::{PlanConfig, PlanSnapshot, PlanState, Start};
 use crate::report::output_dir::check_writable;
 
 /// The options of `plan` that start, save and continue a run.
@@ -132,6 +132,14 @@ impl Continuity {
             });
         }
         Ok(continuity)
+    }
+
+    /// The checkpoint's state when the run resumes (until [`Continuity::take_start`]).
+    pub fn resumed_state(&self) -> Option<&PlanSnapshot> {
+        match &self.start {
+            Some(Start::Resume(snap)) => Some(snap),
+            _ => None,
+        }
     }
 
     /// How the run starts (taken once: later calls start a fresh random swarm).

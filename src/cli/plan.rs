@@ -277,9 +277,14 @@ fn output_folder(args: &PlanArgs, default: &Path) -> Result<PathBuf> {
     Ok(dir)
 }
 
-/// The `--log` file, created before anything is computed.
-fn run_log(args: &PlanArgs) -> Result<Option<RunLog>> {
-    args.log.as_deref().map(RunLog::create).transpose()
+/// The `--log` file, opened before anything is computed: afresh, or for a resumed run with
+/// the records of the generations up to its checkpoint kept ([`RunLog::open`]).
+fn run_log(args: &PlanArgs, continuity: &Continuity) -> Result<Option<RunLog>> {
+    let kept = continuity.resumed_state().map(|s| s.generation());
+    args.log
+        .as_deref()
+        .map(|path| RunLog::open(path, kept))
+        .transpose()
 }
 
 /// The scenario's (or the default) configuration with the command-line overrides, validated.
@@ -346,7 +351,11 @@ fn optimise(
         Method::Paper => swarm.population * (swarm.iterations + 1),
         Method::Refined => config.budget(),
     };
-    let mut progress = Progress::new(&swarm, total, log);
+    let done_before = continuity
+        .as_deref()
+        .and_then(Continuity::resumed_state)
+        .map_or(0, |s| s.evaluations());
+    let mut progress = Progress::new(&swarm, total, done_before, log);
     let started = Instant::now();
     let before = continuity
         .as_deref()
@@ -429,7 +438,6 @@ fn trajectory(
     };
     check_memory(&config.swarm, dims, args.max_memory)?;
     let dir = output_folder(args, &scenario.output.dir)?;
-    let mut log = run_log(args)?;
     let mut selected = select_backend(args.backend, &problem)?;
     let mut evaluator = Capped::new(selected.evaluator.as_mut(), caps.clone())?;
     let (lower, upper) = (problem.lower_bounds(), problem.upper_bounds());
@@ -441,6 +449,7 @@ fn trajectory(
         lower,
         upper,
     )?;
+    let mut log = run_log(args, &continuity)?;
     let (planned, seconds) = optimise(
         &config,
         &mut evaluator,
@@ -749,7 +758,6 @@ fn run_benchmark<P: Problem>(
         ));
     }
     let dir = output_folder(args, Path::new("trajswarm-out"))?;
-    let mut log = run_log(args)?;
     let mut evaluator = CpuEvaluator::new(problem);
     let (lower, upper) = (problem.lower_bounds(), problem.upper_bounds());
     let identity = json!({ "name": problem.name() });
@@ -761,6 +769,7 @@ fn run_benchmark<P: Problem>(
         lower,
         upper,
     )?;
+    let mut log = run_log(args, &continuity)?;
     let (planned, seconds) = optimise(
         &config,
         &mut evaluator,

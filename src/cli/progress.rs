@@ -32,9 +32,28 @@ pub struct RunLog {
 }
 
 impl RunLog {
-    /// Creates (truncates) the log file.
-    pub fn create(path: &Path) -> Result<Self> {
-        let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    /// Opens the log file: created afresh (truncated), or for a run resumed after generation
+    /// `kept_through`, with the records of an existing log up to that generation kept and the
+    /// later ones (which the interrupted run wrote after its checkpoint, and the resumed run
+    /// writes again) dropped; the new records follow them. A line that is not a record with an
+    /// `iteration` is dropped too.
+    pub fn open(path: &Path, kept_through: Option<usize>) -> Result<Self> {
+        let kept: String = match (kept_through, std::fs::read_to_string(path)) {
+            (Some(g), Ok(old)) => old
+                .lines()
+                .filter(|line| {
+                    serde_json::from_str::<serde_json::Value>(line)
+                        .ok()
+                        .and_then(|v| v.get("iteration")?.as_u64())
+                        .is_some_and(|i| i as usize <= g)
+                })
+                .flat_map(|line| [line, "\n"])
+                .collect(),
+            _ => String::new(),
+        };
+        let mut file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+        file.write_all(kept.as_bytes())
+            .map_err(|e| Error::io(path, e))?;
         Ok(Self {
             path: path.to_path_buf(),
             out: std::io::BufWriter::new(file),
@@ -55,6 +74,8 @@ pub struct Progress<'l> {
     config: MopsoConfig,
     /// Evaluations the run will make.
     total: usize,
+    /// Evaluations made before this process took the run over (a resumed run's checkpoint).
+    done_before: usize,
     started: Instant,
     last_line: Option<Instant>,
     interval: Duration,
@@ -63,9 +84,15 @@ pub struct Progress<'l> {
 }
 
 impl<'l> Progress<'l> {
-    /// Progress of a run of `config` that makes `total` evaluations: a bar on a terminal, else
-    /// timed lines; records to `log`.
-    pub fn new(config: &MopsoConfig, total: usize, log: Option<&'l mut RunLog>) -> Self {
+    /// Progress of a run of `config` that makes `total` evaluations, `done_before` of them
+    /// before this process (a resumed run): a bar on a terminal, else timed lines; records to
+    /// `log`.
+    pub fn new(
+        config: &MopsoConfig,
+        total: usize,
+        done_before: usize,
+        log: Option<&'l mut RunLog>,
+    ) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let b = ProgressBar::new(total as u64);
             if let Ok(style) = ProgressStyle::with_template(
@@ -85,6 +112,7 @@ impl<'l> Progress<'l> {
             log,
             config: config.clone(),
             total,
+            done_before,
             started: Instant::now(),
             last_line: None,
             interval: Duration::from_secs_f64(seconds),
@@ -92,11 +120,12 @@ impl<'l> Progress<'l> {
         }
     }
 
-    /// Seconds left, extrapolated from the evaluations done so far.
+    /// Seconds left, extrapolated from the evaluations this process made so far.
     fn eta_s(&self, r: &HistoryRecord) -> f64 {
-        let done = r.evaluations.max(1) as f64;
+        let done = r.evaluations as f64;
+        let here = r.evaluations.saturating_sub(self.done_before).max(1) as f64;
         let total = self.total as f64;
-        self.started.elapsed().as_secs_f64() / done * (total - done).max(0.0)
+        self.started.elapsed().as_secs_f64() / here * (total - done).max(0.0)
     }
 
     /// Shows and logs the record of one generation.

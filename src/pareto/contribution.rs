@@ -109,22 +109,27 @@ pub fn contribution_to(p: &[f64], others: &[f64], reference: &[f64]) -> Result<f
     if p.iter().zip(reference).any(|(a, r)| a >= r) {
         return Ok(0.0);
     }
+    // first scan: a weakly dominating point, and the bounds u_j from the points above p in
+    // one objective only
     let mut upper = reference.to_vec();
-    let mut corners: Vec<f64> = Vec::new();
     for q in others.chunks(k) {
-        let above: Vec<usize> = (0..k).filter(|&j| q[j] > p[j]).collect();
-        match above.as_slice() {
-            [] => return Ok(0.0), // q weakly dominates p
-            [j] => upper[*j] = upper[*j].min(q[*j]),
-            _ => corners.extend(q.iter().zip(p).map(|(a, b)| a.max(*b))),
+        let mut above = (0..k).filter(|&j| q[j] > p[j]);
+        match (above.next(), above.next()) {
+            (None, _) => return Ok(0.0), // q weakly dominates p
+            (Some(j), None) => upper[j] = upper[j].min(q[j]),
+            _ => {}
         }
     }
-    let inside: Vec<f64> = corners
-        .chunks(k)
-        .filter(|c| c.iter().zip(&upper).all(|(a, u)| a < u))
-        .flatten()
-        .copied()
-        .collect();
+    // second scan: the corners max(p, q) of the others strictly inside [p, u)
+    let mut inside: Vec<f64> = Vec::new();
+    for q in others.chunks(k) {
+        let corner = q.iter().zip(p).map(|(a, b)| a.max(*b));
+        if corner.clone().zip(&upper).all(|(c, u)| c < *u)
+            && q.iter().zip(p).filter(|(a, b)| a > b).count() >= 2
+        {
+            inside.extend(corner);
+        }
+    }
     let cube: f64 = (0..k).map(|i| (upper[i] - p[i]).max(0.0)).product();
     let covered = if inside.is_empty() || cube == 0.0 {
         0.0
