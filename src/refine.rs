@@ -18,6 +18,11 @@
 //!   candidate of the member's last round, clamped to the box. It combines the improving
 //!   directions, which a high-dimensional problem needs (ZDT's 29 distance variables).
 //!
+//! * first of all, up to [`FULL_PATTERN_MAX_VARS`] variables, the model step ([`model_step`]):
+//!   the member's last poll determines quadratic models of every objective, and the step of
+//!   sequential quadratic programming on them follows the caps' curved surfaces, which no
+//!   straight pattern direction does (a member with active caps would otherwise shrink its
+//!   step short of the constrained minimum);
 //! * last, the difference move (the mutation of differential evolution, Storn & Price 1997):
 //!   `x + F (x_a − x_b)` for two other members `a ≠ b` drawn at random, `F` uniform in
 //!   `[0.5, 1)`, clamped to the box. Its steps follow the spread of the members over the front,
@@ -63,7 +68,8 @@ pub mod model_step;
 use model_step::QuadraticModels;
 
 /// Up to this many decision variables every coordinate direction and every exchange pair is
-/// polled (`2n + n(n−1)` candidates, plus the pattern and difference moves); above it, this
+/// polled (`2n + n(n−1)` candidates, plus the pattern and difference moves and the model
+/// step's proposals); above it, this
 /// many coordinates (both signs) and twice as many exchange pairs are drawn per member and
 /// round.
 pub const FULL_PATTERN_MAX_VARS: usize = 8;
@@ -258,8 +264,10 @@ impl Poll {
     /// One round over the active members, at most `budget` evaluations (members are polled in
     /// order until the next one's candidates would not fit): builds every candidate, evaluates
     /// them all in one `evaluator` call, and moves each member to its best acceptable
-    /// candidate or halves its step. Returns the candidates and their evaluations (for the
-    /// archive); empty when no member is active or none fits the budget.
+    /// candidate or halves its step, and fits each member's models for its next round's model
+    /// step. Without `explore` no difference moves are made (the planner's polish). Returns the
+    /// candidates and their evaluations (for the archive); empty when no member is active or
+    /// none fits the budget.
     pub fn round<E: Evaluator + ?Sized>(
         &mut self,
         members: &mut [Member],
@@ -380,8 +388,9 @@ impl Poll {
         QuadraticModels::fit(&member.x, &member.f, &points, &values)
     }
 
-    /// Appends member `m`'s pattern to the candidates: the pattern move, then the coordinate,
-    /// the exchange and the difference directions (see the module docs).
+    /// Appends member `m`'s pattern to the candidates: the model step's proposals, the pattern
+    /// move, then the coordinate, the exchange and (when `explore`) the difference directions
+    /// (see the module docs).
     fn push_pattern(&mut self, m: usize, members: &[Member], explore: bool, rng: &mut SwarmRng) {
         let member = &members[m];
         let n = self.lower.len();
