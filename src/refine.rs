@@ -69,9 +69,8 @@ use model_step::QuadraticModels;
 
 /// Up to this many decision variables every coordinate direction and every exchange pair is
 /// polled (`2n + n(n−1)` candidates, plus the pattern and difference moves and the model
-/// step's proposals); above it, this
-/// many coordinates (both signs) and twice as many exchange pairs are drawn per member and
-/// round.
+/// step's proposals); above it, this many coordinates (both signs) and twice as many exchange
+/// pairs are drawn per member and round.
 pub const FULL_PATTERN_MAX_VARS: usize = 8;
 
 /// Step sizes of the pattern search, as fractions of each variable's range.
