@@ -27,12 +27,13 @@ fn cpu_seconds() -> f64 {
     ns * 1e-9
 }
 
-/// Median wall and CPU time [ms] of `run` over 5 calls.
-fn time(mut run: impl FnMut()) -> (f64, f64) {
+/// Median wall and CPU time [ms] of `run` over 5 calls, each on a fresh `setup()` (not timed).
+fn time<S>(mut setup: impl FnMut() -> S, mut run: impl FnMut(S)) -> (f64, f64) {
     let (mut wall, mut cpu) = (Vec::new(), Vec::new());
     for _ in 0..5 {
+        let input = setup();
         let (t, c) = (Instant::now(), cpu_seconds());
-        run();
+        run(input);
         wall.push(t.elapsed().as_secs_f64() * 1e3);
         cpu.push((cpu_seconds() - c) * 1e3);
     }
@@ -51,18 +52,21 @@ fn main() {
     println!("| work | wall [ms] | CPU [ms] |\n|---|---|---|");
     for (name, lo, hi) in [("behind", 0.0, 0.1), ("about", -0.01, 0.01)] {
         let (x, f) = offers(n, lo, hi, &mut rng);
-        let (wall, cpu) = time(|| {
-            let mut a = archive.clone();
-            a.update(&x, &f, &[], &v, Truncation::Crowding, &mut SwarmRng::new(1));
-        });
+        let (wall, cpu) = time(
+            || archive.clone(),
+            |mut a| a.update(&x, &f, &[], &v, Truncation::Crowding, &mut SwarmRng::new(1)),
+        );
         println!("| update, 10⁶ offers {name} the front | {wall:.1} | {cpu:.1} |");
     }
     for (size, keep) in [(2000, 100), (4000, 200)] {
         for simplex in [false, true] {
             let f = front(size, simplex, &mut SwarmRng::new(2));
-            let (wall, cpu) = time(|| {
-                select_by_contribution(&f, 3, &[1.1; 3], keep).expect("valid front");
-            });
+            let (wall, cpu) = time(
+                || (),
+                |()| {
+                    select_by_contribution(&f, 3, &[1.1; 3], keep).expect("valid front");
+                },
+            );
             let shape = if simplex { "simplex" } else { "sphere" };
             println!("| select {size} → {keep} ({shape}) | {wall:.1} | {cpu:.1} |");
         }
