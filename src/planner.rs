@@ -214,8 +214,9 @@ impl PlanConfig {
     }
 
     /// Reads a scenario's `[optimizer]` table: `method` (`"refined"` or `"paper"`), `budget`,
-    /// `swarm_share`, `polish_share` and `improve_on` are the planner's keys; `iterations`, when present, fixes the swarm's
-    /// iterations; every other key is [`MopsoConfig`]'s ([`MopsoConfig::from_table`]).
+    /// `swarm_share`, `polish_share` and `improve_on` are the planner's keys; `iterations`, when
+    /// present, fixes the swarm's iterations; every other key is [`MopsoConfig`]'s
+    /// ([`MopsoConfig::from_table`]).
     pub fn from_table(table: &toml::Table) -> Result<Self> {
         let mut rest = table.clone();
         let mut config = Self::default();
@@ -494,8 +495,9 @@ fn refinement_round<E: Evaluator + ?Sized>(
             .map(|m| bits(&m.x)),
     );
     let fresh: Vec<Solution> = archive
-        .into_iter()
+        .iter()
         .filter(|s| !r.converged.contains(&bits(&s.x)))
+        .cloned()
         .collect();
     if fresh.is_empty() {
         return Ok(false); // every member of the archive has converged
@@ -504,10 +506,7 @@ fn refinement_round<E: Evaluator + ?Sized>(
     let n_vars = evaluator.dims().n_vars;
     let polishing = swarm.evaluations() >= polish_start(config, mopso.config(), n_vars);
     let front = if polishing {
-        let feasible: Vec<Solution> = sorted_members(swarm.archive())
-            .into_iter()
-            .filter(Solution::feasible)
-            .collect();
+        let feasible: Vec<Solution> = archive.into_iter().filter(Solution::feasible).collect();
         front_of(&feasible, mopso.config().archive, &[])?
             .into_iter()
             .filter(|s| !r.converged.contains(&bits(&s.x)))
@@ -529,24 +528,19 @@ fn refinement_round<E: Evaluator + ?Sized>(
             .remove(&bits(&s.x))
             .unwrap_or_else(|| poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front))
     }));
-    let (x, evals) = poll.round(&mut r.members, evaluator, left, !polishing, swarm.rng_mut())?;
+    let (x, evals, accepted) =
+        poll.round(&mut r.members, evaluator, left, !polishing, swarm.rng_mut())?;
     if evals.n == 0 {
         return Ok(false);
     }
     r.stats.evaluations += evals.n;
     r.stats.rounds += 1;
     if polishing {
-        // only the members' new positions join the archive: an unpolished candidate would
-        // be reported
-        let moved: Vec<bool> = {
-            let n = x.len() / evals.n;
-            let at: HashSet<Vec<u64>> = r.members.iter().map(|m| bits(&m.x)).collect();
-            x.chunks(n).map(|c| at.contains(&bits(c))).collect()
-        };
-        swarm.offer_some(x, evals, &moved)?;
-        return Ok(true);
+        // only the members' moves join the archive: an unpolished candidate would be reported
+        swarm.offer_some(x, evals, accepted)?;
+    } else {
+        swarm.offer(x, evals)?;
     }
-    swarm.offer(x, evals)?;
     Ok(true)
 }
 
@@ -642,8 +636,7 @@ fn closest<'a>(archive: &'a [Solution], t: &[f64]) -> &'a Solution {
 /// their normalised objective space (reference 1.1): the greedy cut, then each forced solution
 /// it left out in place of the least contributor, then single swaps with nearby archive
 /// members ([`improve_by_swaps`]); the forced solutions and the extremes of each objective
-/// stay. A forced
-/// solution that is also an archive member appears once.
+/// stay. A forced solution that is also an archive member appears once.
 pub fn front_of(archive: &[Solution], size: usize, forced: &[Solution]) -> Result<Vec<Solution>> {
     chosen_by_contribution(archive, size, forced, SWAP_PASSES)
 }

@@ -211,6 +211,8 @@ pub struct Poll {
     /// Whether each candidate is a point of its member's stencil (a coordinate or exchange
     /// step), which the quadratic models are fitted to.
     stencil: Vec<bool>,
+    /// Whether a member moved to each candidate of the last round.
+    accepted: Vec<bool>,
     candidates: Vec<f64>,
     evals: Evaluations,
 }
@@ -225,6 +227,7 @@ impl Poll {
             upper: upper.to_vec(),
             owners: Vec::new(),
             stencil: Vec::new(),
+            accepted: Vec::new(),
             candidates: Vec::new(),
             evals: Evaluations::default(),
         })
@@ -265,8 +268,8 @@ impl Poll {
     /// them all in one `evaluator` call, and moves each member to its best acceptable
     /// candidate or halves its step, and fits each member's models for its next round's model
     /// step. Without `explore` no difference moves are made (the planner's polish). Returns the
-    /// candidates and their evaluations (for the archive); empty when no member is active or
-    /// none fits the budget.
+    /// candidates, their evaluations (for the archive) and whether a member moved to each;
+    /// empty when no member is active or none fits the budget.
     pub fn round<E: Evaluator + ?Sized>(
         &mut self,
         members: &mut [Member],
@@ -274,10 +277,11 @@ impl Poll {
         budget: usize,
         explore: bool,
         rng: &mut SwarmRng,
-    ) -> Result<(&[f64], &Evaluations)> {
+    ) -> Result<(&[f64], &Evaluations, &[bool])> {
         let n = self.lower.len();
         self.owners.clear();
         self.stencil.clear();
+        self.accepted.clear();
         self.candidates.clear();
         let per_member = self.candidates_per_member();
         let mut polled = Vec::new();
@@ -293,7 +297,7 @@ impl Poll {
         }
         self.evals.resize(0, evaluator.dims());
         if self.owners.is_empty() {
-            return Ok((&self.candidates, &self.evals));
+            return Ok((&self.candidates, &self.evals, &self.accepted));
         }
         evaluator.evaluate(&self.candidates, &mut self.evals)?;
         let dims = evaluator.dims();
@@ -339,10 +343,12 @@ impl Poll {
             .iter()
             .map(|&m| self.fit(m, &members[m], k))
             .collect();
+        self.accepted.resize(self.owners.len(), false);
         for &m in &polled {
             let member = &mut members[m];
             match best[m] {
                 Some(c) => {
+                    self.accepted[c] = true;
                     member
                         .x
                         .copy_from_slice(&self.candidates[c * n..(c + 1) * n]);
@@ -363,7 +369,7 @@ impl Poll {
                 model_step::sqp_proposals(&model, &members[m].x, &self.lower, &self.upper)
             });
         }
-        Ok((&self.candidates, &self.evals))
+        Ok((&self.candidates, &self.evals, &self.accepted))
     }
 
     /// The quadratic models of member `m` (at its position before the round's move) fitted to
@@ -526,13 +532,19 @@ mod tests {
         let mut evaluations = 0;
         for _ in 0..60 {
             let before: Vec<Vec<f64>> = members.iter().map(|m| m.f.clone()).collect();
-            let (x, ev) = poll
+            let (x, ev, accepted) = poll
                 .round(&mut members, &mut e, usize::MAX, true, &mut rng)
                 .unwrap();
             evaluations += ev.n;
             assert_eq!(x.len(), ev.n * n);
             for (m, b) in members.iter().zip(&before) {
                 assert!(m.f == *b || dominates(&m.f, b), "{:?} vs {b:?}", m.f);
+            }
+            // one accepted candidate per member that moved, each at that member's position
+            let moved = members.iter().zip(&before).filter(|(m, b)| m.f != **b);
+            assert_eq!(accepted.iter().filter(|&&a| a).count(), moved.count());
+            for c in (0..ev.n).filter(|&c| accepted[c]) {
+                assert!(members.iter().any(|m| m.x == x[c * n..(c + 1) * n]));
             }
         }
         assert!(evaluations > 0);
@@ -568,7 +580,7 @@ mod tests {
         // room for two members' worst-case patterns: at x = 0 most steps leave the box, so the
         // third fits too; the budget is kept and every candidate is inside the box
         let budget = 2 * per + 1;
-        let (cands, ev) = poll
+        let (cands, ev, _) = poll
             .round(&mut members, &mut e, budget, true, &mut rng)
             .unwrap();
         assert!(ev.n <= budget && ev.n > 0);
@@ -578,10 +590,10 @@ mod tests {
         fresh
             .iter_mut()
             .for_each(|m| m.step = PollConfig::default().initial_step);
-        let (_, ev) = poll.round(&mut fresh, &mut e, per, true, &mut rng).unwrap();
+        let (_, ev, _) = poll.round(&mut fresh, &mut e, per, true, &mut rng).unwrap();
         assert!(ev.n <= per);
         assert_eq!(fresh[1].step, PollConfig::default().initial_step);
-        let (_, ev) = poll
+        let (_, ev, _) = poll
             .round(&mut members, &mut e, per - 1, true, &mut rng)
             .unwrap();
         assert_eq!(ev.n, 0);

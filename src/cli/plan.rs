@@ -277,14 +277,25 @@ fn output_folder(args: &PlanArgs, default: &Path) -> Result<PathBuf> {
     Ok(dir)
 }
 
-/// The `--log` file, opened before anything is computed: afresh, or for a resumed run with
-/// the records of the generations up to its checkpoint kept ([`RunLog::open`]).
-fn run_log(args: &PlanArgs, continuity: &Continuity) -> Result<Option<RunLog>> {
+/// The main run's `--init`/`--resume`/`--checkpoint` ([`Continuity::new`] for the run
+/// `identity`), and its `--log` file, opened before anything is computed: afresh, or for a
+/// resumed run with the records of the generations up to its checkpoint kept
+/// ([`RunLog::open`]).
+fn continuity_and_log(
+    args: &PlanArgs,
+    identity: Value,
+    config: &PlanConfig,
+    evaluator: &mut dyn Evaluator,
+    (lower, upper): (&[f64], &[f64]),
+) -> Result<(Continuity, Option<RunLog>)> {
+    let continuity = Continuity::new(&args.continuity, identity, config, evaluator, lower, upper)?;
     let kept = continuity.resumed_state().map(|s| s.generation());
-    args.log
+    let log = args
+        .log
         .as_deref()
         .map(|path| RunLog::open(path, kept))
-        .transpose()
+        .transpose()?;
+    Ok((continuity, log))
 }
 
 /// The scenario's (or the default) configuration with the command-line overrides, validated.
@@ -441,15 +452,13 @@ fn trajectory(
     let mut selected = select_backend(args.backend, &problem)?;
     let mut evaluator = Capped::new(selected.evaluator.as_mut(), caps.clone())?;
     let (lower, upper) = (problem.lower_bounds(), problem.upper_bounds());
-    let mut continuity = Continuity::new(
-        &args.continuity,
+    let (mut continuity, mut log) = continuity_and_log(
+        args,
         scenario_identity(&scenario, &caps),
         &config,
         &mut evaluator,
-        lower,
-        upper,
+        (lower, upper),
     )?;
-    let mut log = run_log(args, &continuity)?;
     let (planned, seconds) = optimise(
         &config,
         &mut evaluator,
@@ -761,15 +770,8 @@ fn run_benchmark<P: Problem>(
     let mut evaluator = CpuEvaluator::new(problem);
     let (lower, upper) = (problem.lower_bounds(), problem.upper_bounds());
     let identity = json!({ "name": problem.name() });
-    let mut continuity = Continuity::new(
-        &args.continuity,
-        identity,
-        &config,
-        &mut evaluator,
-        lower,
-        upper,
-    )?;
-    let mut log = run_log(args, &continuity)?;
+    let (mut continuity, mut log) =
+        continuity_and_log(args, identity, &config, &mut evaluator, (lower, upper))?;
     let (planned, seconds) = optimise(
         &config,
         &mut evaluator,

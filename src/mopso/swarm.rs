@@ -3,6 +3,8 @@
 //! iteration and returns its [`HistoryRecord`], [`Mopso::finish`] turns the state into a
 //! [`RunResult`]. [`Mopso::run`] chains them.
 
+use std::borrow::Cow;
+
 use super::archive::{Archive, Truncation};
 use super::config::{MopsoConfig, Variant};
 use super::leader::Leaders;
@@ -171,24 +173,22 @@ impl SwarmState {
         }
         violations(evals, k, nc, &mut viol);
         let nv = x.len().checked_div(evals.n).unwrap_or(0);
-        let rows = |w: usize, v: &[f64]| -> Vec<f64> {
+        // the kept rows of a `w`-wide table (no copy when every row is kept)
+        fn rows<'a>(v: &'a [f64], w: usize, keep: &[bool]) -> Cow<'a, [f64]> {
+            if keep.iter().all(|&k| k) {
+                return Cow::Borrowed(v);
+            }
             v.chunks(w.max(1))
                 .zip(keep)
                 .filter(|(_, k)| **k)
                 .flat_map(|(r, _)| r.iter().copied())
                 .collect()
-        };
-        let kept_viol: Vec<f64> = viol
-            .iter()
-            .zip(keep)
-            .filter(|(_, k)| **k)
-            .map(|(v, _)| *v)
-            .collect();
+        }
         self.archive.update(
-            &rows(nv, x),
-            &rows(k, &evals.objectives),
-            &rows(nc, &evals.constraints),
-            &kept_viol,
+            &rows(x, nv, keep),
+            &rows(&evals.objectives, k, keep),
+            &rows(&evals.constraints, nc, keep),
+            &rows(&viol, 1, keep),
             self.truncation,
             &mut self.rng,
         );

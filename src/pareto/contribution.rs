@@ -124,9 +124,8 @@ pub fn contribution_to(p: &[f64], others: &[f64], reference: &[f64]) -> Result<f
     let mut inside: Vec<f64> = Vec::new();
     for q in others.chunks(k) {
         let corner = q.iter().zip(p).map(|(a, b)| a.max(*b));
-        if corner.clone().zip(&upper).all(|(c, u)| c < *u)
-            && q.iter().zip(p).filter(|(a, b)| a > b).count() >= 2
-        {
+        // (the corner of a `J(q) = {j}` point has `c_j = q_j >= u_j`: never inside)
+        if corner.clone().zip(&upper).all(|(c, u)| c < *u) {
             inside.extend(corner);
         }
     }

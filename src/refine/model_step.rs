@@ -194,14 +194,13 @@ pub fn sqp_proposals(
         return Vec::new();
     }
     let restrict = |v: &DVector<f64>| DVector::from_iterator(nf, free.iter().map(|&d| v[d]));
-    let gt = restrict(&models.gradient(t, x1));
+    let gradients: Vec<DVector<f64>> = (0..k).map(|j| models.gradient(j, x1)).collect();
+    let gt = restrict(&gradients[t]);
     // the caps active at the optimum: all, less those whose multiplier comes out negative
     // (a cap that the descent of f_t does not press against), the most negative first
     let mut active: Vec<usize> = (0..t).collect();
     let (a, lambda) = loop {
-        let a = DMatrix::from_fn(active.len(), nf, |j, c| {
-            models.gradient(active[j], x1)[free[c]]
-        });
+        let a = DMatrix::from_fn(active.len(), nf, |j, c| gradients[active[j]][free[c]]);
         let lambda = if active.is_empty() {
             DVector::zeros(0)
         } else {
