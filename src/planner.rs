@@ -12,12 +12,22 @@
 //!    by hypervolume contribution among those not refined to convergence yet; a member chosen
 //!    again, in the next round or later, resumes its step and pattern move, a new one starts
 //!    afresh. So a region that a round opens (a segment of a disconnected front that a
-//!    difference move found) gets members in the next. The rounds go on until the budget is spent or every archive member has
-//!    converged. Every candidate is offered to the archive, so the archive converges onto the
-//!    front as the budget grows.
-//! 3. **The reported front**: the `archive` members chosen from the archive's feasible ones by
-//!    exact hypervolume contribution (the extremes of each objective kept), in objective space
-//!    normalised by the archive's ideal and nadir points with the reference point 1.1.
+//!    difference move found) gets members in the next. Every candidate is offered to the
+//!    archive, so the archive converges onto the front as the budget grows.
+//! 3. **Polish.** The last [`PlanConfig::polish_share`] of the refinement's evaluations: the
+//!    would-be-reported front (step 4) is chosen once, its converged members at rest, and
+//!    polished ([`Phase::Polish`]): each member moves to the candidate that adds the most
+//!    hypervolume to the front of the others, so the members converge onto the front *and*
+//!    towards the hypervolume-optimal spacing along it, and more budget keeps raising the
+//!    reported front's hypervolume. Each objective's least member and the first member beating
+//!    each `improve_on` target only move to points that dominate them, so they stay what they
+//!    are. Only the members' moves join the archive. The rounds end when the budget is spent or
+//!    every member has converged (before the polish: every archive member).
+//! 4. **The reported front**: `archive` solutions chosen by exact hypervolume contribution
+//!    (the extremes of each objective kept) from the archive's feasible members and the
+//!    polished front, starting from the latter, in objective space normalised by the archive's
+//!    ideal and nadir points with the reference point [`HV_REFERENCE`]. A target of
+//!    `improve_on` that some point found beats is beaten by a member.
 //!
 //! [`Method::Paper`]: the paper's algorithm exactly: `population × (iterations + 1)`
 //! evaluations, the archive capped at `archive` by eq. 53-54 (improved) or random deletion
@@ -36,8 +46,12 @@ use crate::mopso::{
     sorted_members,
 };
 use crate::pareto::contribution::extreme_of;
-use crate::pareto::{contributions, improve_by_swaps, select_by_contribution};
-use crate::refine::{FULL_PATTERN_MAX_VARS, Goal, Member, Poll, PollConfig, achievement};
+use crate::pareto::{
+    Normalisation, contributions, dominates, improve_by_swaps, select_by_contribution,
+};
+use crate::refine::{
+    FULL_PATTERN_MAX_VARS, FrontSpace, Goal, Member, Phase, Poll, PollConfig, achievement,
+};
 
 mod snapshot;
 pub use snapshot::PlanSnapshot;
@@ -54,6 +68,10 @@ pub const DEFAULT_POLISH_SHARE: f64 = 0.5;
 pub const SWAP_NEIGHBOURS: usize = 10;
 /// See [`SWAP_NEIGHBOURS`].
 pub const SWAP_PASSES: usize = 5;
+
+/// The reference point of the reported front's hypervolume, in each objective of the archive's
+/// normalised space ([`Normalisation`]).
+pub const HV_REFERENCE: f64 = 1.1;
 
 /// Default large-archive cap, as a multiple of the reported front's size.
 pub const ARCHIVE_CAP_FACTOR: usize = 20;
@@ -432,19 +450,22 @@ impl PlanState {
 }
 
 /// The refinement's progress: the members being polled (those beating `improve_on` first),
-/// what it did so far, the positions of the members that have converged, and the members not
-/// chosen in some round, by position (chosen again, they resume their step).
+/// what it did so far, the positions of the members that have converged, the members not
+/// chosen in some round, by position (chosen again, they resume their step), and whether the
+/// members are the polished front.
 #[derive(Clone, Debug, Default)]
 struct Refinement {
     members: Vec<Member>,
     stats: RefineStats,
     converged: HashSet<Vec<u64>>,
     resting: HashMap<Vec<u64>, Member>,
+    polished: bool,
 }
 
 /// One round of the refinement, or `false` when it is over (the budget spent, nothing
-/// feasible to refine, every archive member converged). The members are chosen again before
-/// the round (see the module docs).
+/// feasible to refine, every member converged). Until the polish the members are chosen again
+/// before every round; the polish chooses its front once and polishes it until every member
+/// has converged (see the module docs).
 fn refinement_round<E: Evaluator + ?Sized>(
     config: &PlanConfig,
     mopso: &Mopso,
@@ -469,8 +490,6 @@ fn refinement_round<E: Evaluator + ?Sized>(
             let s = closest(&archive, t);
             poll.member(&s.x, &s.objectives, &s.constraints, Goal::Beat(t.clone()))
         }));
-    } else if !r.members[targets..].iter().any(|m| m.active(poll.config())) {
-        r.stats.restarts += 1;
     }
     // a member beating a target moves to the archive's closest point to it when that is
     // closer than its own (the front's members and their candidates pass near the targets
@@ -485,9 +504,66 @@ fn refinement_round<E: Evaluator + ?Sized>(
             };
         }
     }
-    // every round: the front members again, by contribution among the archive members not
-    // refined to convergence; a member chosen again (now or in a later round) keeps its
-    // step and pattern move
+    let n_vars = evaluator.dims().n_vars;
+    let polishing = swarm.evaluations() >= polish_start(config, mopso.config(), n_vars);
+    if !r.polished {
+        if !choose_members(
+            r,
+            poll,
+            mopso.config().archive,
+            &config.improve_on,
+            &archive,
+            polishing,
+        )? {
+            return Ok(false); // every member of the archive has converged
+        }
+        r.polished = polishing;
+    }
+    let space = polishing.then(|| FrontSpace {
+        normalisation: Normalisation::of(
+            archive
+                .iter()
+                .filter(|s| s.feasible())
+                .map(|s| s.objectives.as_slice()),
+            evaluator.dims().n_objectives,
+        ),
+        reference: vec![HV_REFERENCE; evaluator.dims().n_objectives],
+        keep_beating: config.improve_on.clone(),
+    });
+    let phase = space.as_ref().map_or(Phase::Explore, Phase::Polish);
+    let (x, evals, accepted) =
+        poll.round(&mut r.members, evaluator, left, phase, swarm.rng_mut())?;
+    if evals.n == 0 {
+        return Ok(false);
+    }
+    r.stats.evaluations += evals.n;
+    r.stats.rounds += 1;
+    if polishing {
+        // only the members' moves join the archive: an unpolished candidate would be reported
+        swarm.offer_some(x, evals, accepted)?;
+    } else {
+        swarm.offer(x, evals)?;
+    }
+    Ok(true)
+}
+
+/// Chooses the front's members of the next round (after the members beating `improve_on`)
+/// from the sorted `archive`: `size` of them by hypervolume contribution among those not
+/// refined to convergence, or, for the polish, the would-be-reported front (its converged
+/// members at rest, as their neighbours' neighbours). A member chosen again, now or in a later
+/// round, keeps its step and pattern move. `false` when every archive member has converged.
+fn choose_members(
+    r: &mut Refinement,
+    poll: &Poll,
+    size: usize,
+    improve_on: &[Vec<f64>],
+    archive: &[Solution],
+    polish: bool,
+) -> Result<bool> {
+    let targets = improve_on.len();
+    if r.members.len() > targets && !r.members[targets..].iter().any(|m| m.active(poll.config())) {
+        r.stats.restarts += 1;
+    }
     r.converged.extend(
         r.members[targets..]
             .iter()
@@ -500,19 +576,14 @@ fn refinement_round<E: Evaluator + ?Sized>(
         .cloned()
         .collect();
     if fresh.is_empty() {
-        return Ok(false); // every member of the archive has converged
+        return Ok(false);
     }
-    // the polish (see the module docs): the would-be-reported front, no difference moves
-    let n_vars = evaluator.dims().n_vars;
-    let polishing = swarm.evaluations() >= polish_start(config, mopso.config(), n_vars);
-    let front = if polishing {
-        let feasible: Vec<Solution> = archive.into_iter().filter(Solution::feasible).collect();
-        front_of(&feasible, mopso.config().archive, &[])?
-            .into_iter()
-            .filter(|s| !r.converged.contains(&bits(&s.x)))
-            .collect()
+    let front = if polish {
+        let feasible: Vec<Solution> = archive.iter().filter(|s| s.feasible()).cloned().collect();
+        let beaten = beaten_targets(improve_on, &r.members, archive);
+        reported_front(&feasible, size, &beaten, &[])?
     } else {
-        chosen_by_contribution(&fresh, mopso.config().archive, &[], 0)?
+        chosen_by_contribution(&fresh, size, &[], &[], 0)?
     };
     for m in r.members.drain(targets..) {
         r.stats.moves += m.moves;
@@ -524,23 +595,16 @@ fn refinement_round<E: Evaluator + ?Sized>(
     let live: HashSet<Vec<u64>> = fresh.iter().map(|s| bits(&s.x)).collect();
     r.resting.retain(|x, _| live.contains(x));
     r.members.extend(front.iter().map(|s| {
-        r.resting
-            .remove(&bits(&s.x))
-            .unwrap_or_else(|| poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front))
+        let x = bits(&s.x);
+        r.resting.remove(&x).unwrap_or_else(|| {
+            let m = poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front);
+            if r.converged.contains(&x) {
+                Member { step: 0.0, ..m }
+            } else {
+                m
+            }
+        })
     }));
-    let (x, evals, accepted) =
-        poll.round(&mut r.members, evaluator, left, !polishing, swarm.rng_mut())?;
-    if evals.n == 0 {
-        return Ok(false);
-    }
-    r.stats.evaluations += evals.n;
-    r.stats.rounds += 1;
-    if polishing {
-        // only the members' moves join the archive: an unpolished candidate would be reported
-        swarm.offer_some(x, evals, accepted)?;
-    } else {
-        swarm.offer(x, evals)?;
-    }
     Ok(true)
 }
 
@@ -569,45 +633,38 @@ fn refined_result<E: Evaluator + ?Sized>(
     evaluator: &E,
 ) -> Result<Planned> {
     let Refinement {
-        members, mut stats, ..
+        members,
+        mut stats,
+        polished,
+        ..
     } = state.refinement;
     stats.moves += members.iter().map(|m| m.moves).sum::<usize>();
+    let targets = config.improve_on.len();
+    let start: Vec<Solution> = if polished {
+        members[targets..].iter().map(Member::solution).collect()
+    } else {
+        Vec::new()
+    };
     let mut result = mopso.finish(state.swarm, evaluator);
-    // the best point found for each target, when it beats it: the archive's closest, or the
-    // member's own (the archive may have thinned it); forced into the front only when the
-    // front chosen without it has no member that beats the target
-    let mut beaten: Vec<(&Vec<f64>, Solution)> = Vec::new();
-    for (t, m) in config.improve_on.iter().zip(&members) {
-        let own = Solution {
-            x: m.x.clone(),
-            objectives: m.f.clone(),
-            constraints: m.g.clone(),
-            violation: 0.0,
-        };
-        let best = closest(&result.archive, t);
-        let best = if achievement(&own.objectives, t) < achievement(&best.objectives, t) {
-            own
-        } else {
-            best.clone()
-        };
-        if achievement(&best.objectives, t) < 0.0 {
-            beaten.push((t, best));
-        }
-    }
     let swarm = mopso.config().clone();
-    result.front = front_of(&result.archive, swarm.archive, &[])?;
-    let mut forced: Vec<Solution> = Vec::new();
-    for (t, best) in beaten {
-        let covered = result
-            .front
-            .iter()
-            .any(|s| achievement(&s.objectives, t) < 0.0);
-        if !covered && !forced.contains(&best) {
-            forced.push(best);
-        }
-    }
-    if !forced.is_empty() {
-        result.front = front_of(&result.archive, swarm.archive, &forced)?;
+    let beaten = beaten_targets(&config.improve_on, &members, &result.archive);
+    result.front = reported_front(&result.archive, swarm.archive, &beaten, &start)?;
+    // a polished member that the archive thinned (by crowding, past its cap) is still
+    // reported: the archive returned holds the whole front
+    let missing: Vec<Solution> = result
+        .front
+        .iter()
+        .filter(|s| !result.archive.contains(s))
+        .cloned()
+        .collect();
+    if !missing.is_empty() {
+        result.archive.retain(|a| {
+            !missing
+                .iter()
+                .any(|s| dominates(&s.objectives, &a.objectives))
+        });
+        result.archive.extend(missing);
+        sort_by_objectives(&mut result.archive);
     }
     Ok(Planned {
         result,
@@ -615,6 +672,58 @@ fn refined_result<E: Evaluator + ?Sized>(
         swarm,
         interrupted: false,
     })
+}
+
+/// The best point found for each target of `improve_on` that it beats, with the target: the
+/// `archive`'s closest, or the target's member's own position (`members` begin with the
+/// targets'; the archive may have thinned it).
+fn beaten_targets<'t>(
+    improve_on: &'t [Vec<f64>],
+    members: &[Member],
+    archive: &[Solution],
+) -> Vec<(&'t [f64], Solution)> {
+    let mut beaten = Vec::new();
+    for (t, m) in improve_on.iter().zip(members) {
+        let own = m.solution();
+        let best = closest(archive, t);
+        let best = if achievement(&own.objectives, t) < achievement(&best.objectives, t) {
+            own
+        } else {
+            best.clone()
+        };
+        if achievement(&best.objectives, t) < 0.0 {
+            beaten.push((t.as_slice(), best));
+        }
+    }
+    beaten
+}
+
+/// The front to report from `archive` ([`front_of`] from `start`), with a member beating each
+/// target of `beaten`: when the front chosen without them misses one, the front is chosen
+/// again with the best point of each missed target and the first member beating each other
+/// target forced into it.
+fn reported_front(
+    archive: &[Solution],
+    size: usize,
+    beaten: &[(&[f64], Solution)],
+    start: &[Solution],
+) -> Result<Vec<Solution>> {
+    let front = front_of(archive, size, &[], start)?;
+    let mut forced: Vec<Solution> = Vec::new();
+    let mut missed = false;
+    for (t, best) in beaten {
+        let own = front.iter().find(|s| achievement(&s.objectives, t) < 0.0);
+        missed |= own.is_none();
+        let s = own.unwrap_or(best);
+        if !forced.contains(s) {
+            forced.push(s.clone());
+        }
+    }
+    if missed {
+        front_of(archive, size, &forced, start)
+    } else {
+        Ok(front)
+    }
 }
 
 /// The bit patterns of a decision vector (a key for the positions already refined).
@@ -633,12 +742,18 @@ fn closest<'a>(archive: &'a [Solution], t: &[f64]) -> &'a Solution {
 
 /// The reported front of an archive (sorted as [`sorted_members`]): `size` of the archive's
 /// members and the `forced` solutions, all of these, chosen by hypervolume contribution in
-/// their normalised objective space (reference 1.1): the greedy cut, then each forced solution
-/// it left out in place of the least contributor, then single swaps with nearby archive
-/// members ([`improve_by_swaps`]); the forced solutions and the extremes of each objective
-/// stay. A forced solution that is also an archive member appears once.
-pub fn front_of(archive: &[Solution], size: usize, forced: &[Solution]) -> Result<Vec<Solution>> {
-    chosen_by_contribution(archive, size, forced, SWAP_PASSES)
+/// their normalised objective space (reference [`HV_REFERENCE`]): the greedy cut, or the
+/// `start` solutions when given (a polished front, candidates too), then each forced solution
+/// and each objective's extreme left out in place of the least contributor, then single swaps
+/// with nearby candidates ([`improve_by_swaps`]); the forced solutions and the extremes of
+/// each objective stay. A solution given twice appears once.
+pub fn front_of(
+    archive: &[Solution],
+    size: usize,
+    forced: &[Solution],
+    start: &[Solution],
+) -> Result<Vec<Solution>> {
+    chosen_by_contribution(archive, size, forced, start, SWAP_PASSES)
 }
 
 /// [`front_of`] with at most `passes` passes of swaps (0: the greedy cut alone, as each
@@ -647,46 +762,48 @@ fn chosen_by_contribution(
     archive: &[Solution],
     size: usize,
     forced: &[Solution],
+    start: &[Solution],
     passes: usize,
 ) -> Result<Vec<Solution>> {
-    // the candidates: the forced solutions first, then the archive's others
+    // the candidates: the forced solutions first, then the start's others, then the archive's
     let mut all: Vec<Solution> = forced.to_vec();
-    all.extend(archive.iter().filter(|s| !forced.contains(s)).cloned());
+    for s in start.iter().chain(archive) {
+        if !all[..].contains(s) {
+            all.push(s.clone());
+        }
+    }
     if all.len() <= size.max(forced.len()) {
         sort_by_objectives(&mut all);
         return Ok(all);
     }
     let k = all[0].objectives.len();
-    let (mut lo, mut hi) = (vec![f64::INFINITY; k], vec![f64::NEG_INFINITY; k]);
+    let space = Normalisation::of(all.iter().map(|s| s.objectives.as_slice()), k);
+    let mut normalised = Vec::with_capacity(all.len() * k);
     for s in &all {
-        for j in 0..k {
-            lo[j] = lo[j].min(s.objectives[j]);
-            hi[j] = hi[j].max(s.objectives[j]);
-        }
+        space.push(&s.objectives, &mut normalised);
     }
-    let normalised: Vec<f64> = all
-        .iter()
-        .flat_map(|s| {
-            s.objectives
-                .iter()
-                .enumerate()
-                .map(|(j, f)| {
-                    let span = hi[j] - lo[j];
-                    if span > 0.0 { (f - lo[j]) / span } else { 0.0 }
-                })
-                .collect::<Vec<_>>()
-        })
-        .collect();
-    let reference = vec![1.1; k];
+    let reference = vec![HV_REFERENCE; k];
     let mut fixed = vec![false; all.len()];
     for j in 0..k {
         fixed[extreme_of(&normalised, k, j)] = true;
     }
     fixed[..forced.len()].fill(true);
-    let mut chosen = select_by_contribution(&normalised, k, &reference, size.max(forced.len()))?;
-    // each forced solution the greedy cut left out replaces the least contributor that is not
-    // fixed, with the forced ones present
-    for f in 0..forced.len() {
+    let mut chosen = if start.is_empty() {
+        select_by_contribution(&normalised, k, &reference, size.max(forced.len()))?
+    } else {
+        let mut chosen: Vec<usize> = start
+            .iter()
+            .filter_map(|s| all.iter().position(|a| a == s))
+            .collect();
+        chosen.sort_unstable();
+        chosen.dedup();
+        chosen
+    };
+    // each forced solution the cut left out (and, from a start, each extreme) replaces the
+    // least contributor that is not fixed, with the fixed ones present
+    let extremes = (!start.is_empty()).then_some(forced.len()..all.len());
+    let must = (0..forced.len()).chain(extremes.into_iter().flatten().filter(|&i| fixed[i]));
+    for f in must {
         if chosen.contains(&f) {
             continue;
         }

@@ -41,6 +41,20 @@
 //! the step if none was acceptable. A member whose step falls below [`PollConfig::min_step`] has
 //! converged and stops.
 //!
+//! ## The polish
+//! In [`Phase::Polish`] the members searching the front are a front to report, and their
+//! goal is its hypervolume, in a normalised space ([`FrontSpace`]). A candidate is acceptable
+//! for such a member `p` when it is feasible and adds more hypervolume to the front of the
+//! other members than `p` adds (its exclusive contribution); the member moves to the candidate
+//! that adds the most. The members are judged one after the other, each against the others'
+//! positions after their moves, so every move raises the front's hypervolume. A move that
+//! dominates `p` always adds more, so the members still converge onto the true front; a move
+//! along it is accepted too, so they spread towards the hypervolume-optimal spacing (the
+//! ε-constraint search alone leaves them where the swarm placed them). A candidate that `p`
+//! dominates never adds more, so a member never moves to a point its start dominates. Each
+//! objective's least member, and the first member beating each point of
+//! [`FrontSpace::keep_beating`], keeps the ε-constraint rule. No difference moves are made.
+//!
 //! A member may instead search for a solution that beats a given point ([`Goal::Beat`]: a
 //! trajectory the user runs today, or a published one): it lowers the achievement function to
 //! that point, so it ends below it in every objective if the point can be beaten at all.
@@ -61,8 +75,9 @@
 
 use crate::error::{Error, Result};
 use crate::eval::{Evaluations, Evaluator};
-use crate::mopso::SwarmRng;
-use crate::pareto::violation;
+use crate::mopso::{Solution, SwarmRng};
+use crate::pareto::contribution::contribution_to;
+use crate::pareto::{Normalisation, violation};
 
 pub mod model_step;
 use model_step::QuadraticModels;
@@ -147,7 +162,7 @@ impl Goal {
     /// [`Goal::Beat`] a strictly lower achievement. Either way a move never goes to a point that
     /// the member's position dominates.
     fn acceptable(&self, f: &[f64], g: &[f64], p: &[f64]) -> bool {
-        if !(violation(g) == 0.0 && f.iter().all(|v| v.is_finite())) {
+        if !admissible(f, g) {
             return false;
         }
         match self {
@@ -155,6 +170,11 @@ impl Goal {
             Goal::Beat(_) => self.score(f) < self.score(p),
         }
     }
+}
+
+/// Whether a candidate `(f, g)` may be moved to at all: feasible, with finite objectives.
+fn admissible(f: &[f64], g: &[f64]) -> bool {
+    violation(g) == 0.0 && f.iter().all(|v| v.is_finite())
 }
 
 /// The achievement function `max_i (f_i − t_i) / |t_i|` (`|t_i|` replaced by 1 where it is 0):
@@ -194,9 +214,174 @@ pub struct Member {
 }
 
 impl Member {
+    /// The member's position as a solution (a member is always feasible).
+    pub fn solution(&self) -> Solution {
+        Solution {
+            x: self.x.clone(),
+            objectives: self.f.clone(),
+            constraints: self.g.clone(),
+            violation: 0.0,
+        }
+    }
+
     /// Whether the member still searches.
     pub fn active(&self, config: &PollConfig) -> bool {
         self.step >= config.min_step
+    }
+}
+
+/// What a round's members do besides their pattern (see the module docs).
+#[derive(Clone, Copy, Debug)]
+pub enum Phase<'a> {
+    /// Each member also makes a difference move.
+    Explore,
+    /// The members searching the front ([`Goal::Front`]) are the front to report: each moves to
+    /// its candidate that adds the most hypervolume, in `space`, to the front of the others.
+    Polish(&'a FrontSpace),
+}
+
+/// The objective space of a polished front, and the points it keeps beating.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrontSpace {
+    /// The map of objective vectors into the space.
+    pub normalisation: Normalisation,
+    /// The hypervolume's reference point in the space.
+    pub reference: Vec<f64>,
+    /// Points that some member beats (dominates) and keeps beating: the first member beating
+    /// each keeps its [`Goal::Front`] search, as each objective's least member does, so that a
+    /// target beaten and each objective's extreme stay in the front.
+    pub keep_beating: Vec<Vec<f64>>,
+}
+
+/// The front a polishing round's [`Goal::Front`] members form, in its [`FrontSpace`]: member
+/// `m`'s objectives are row `rows[m]` of `points`, kept current as the members move; `held`
+/// marks the members that keep their [`Goal::Front`] search (see [`FrontSpace::keep_beating`]).
+struct PolishedFront<'a> {
+    space: &'a FrontSpace,
+    points: Vec<f64>,
+    rows: Vec<Option<usize>>,
+    held: Vec<bool>,
+    image: Vec<f64>,
+}
+
+impl<'a> PolishedFront<'a> {
+    fn new(space: &'a FrontSpace, members: &[Member]) -> Self {
+        let mut points = Vec::new();
+        let mut count = 0;
+        let rows = members
+            .iter()
+            .map(|m| {
+                (m.goal == Goal::Front).then(|| {
+                    space.normalisation.push(&m.f, &mut points);
+                    count += 1;
+                    count - 1
+                })
+            })
+            .collect();
+        let held = held(members, &space.keep_beating);
+        Self {
+            space,
+            points,
+            rows,
+            held,
+            image: Vec::new(),
+        }
+    }
+
+    /// The rows of every member but `m`.
+    fn others(&self, m: usize) -> Vec<f64> {
+        let k = self.space.reference.len();
+        let skip = self.rows[m];
+        self.points
+            .chunks(k)
+            .enumerate()
+            .filter(|&(r, _)| Some(r) != skip)
+            .flat_map(|(_, p)| p.iter().copied())
+            .collect()
+    }
+
+    /// The hypervolume that objectives `f` add to the front `others`.
+    fn contribution(&mut self, others: &[f64], f: &[f64]) -> Result<f64> {
+        self.image.clear();
+        self.space.normalisation.push(f, &mut self.image);
+        contribution_to(&self.image, others, &self.space.reference)
+    }
+
+    /// Member `m` moved to objectives `f`.
+    fn set(&mut self, m: usize, f: &[f64]) {
+        if let Some(r) = self.rows[m] {
+            let k = self.space.reference.len();
+            self.image.clear();
+            self.space.normalisation.push(f, &mut self.image);
+            self.points[r * k..(r + 1) * k].copy_from_slice(&self.image);
+        }
+    }
+}
+
+/// The members of a polished front (its [`Goal::Front`] members) that keep the ε-constraint
+/// search: each objective's least member (the first on a tie) and the first member beating
+/// each point of `keep_beating` (see [`FrontSpace::keep_beating`]).
+fn held(members: &[Member], keep_beating: &[Vec<f64>]) -> Vec<bool> {
+    let front: Vec<usize> = (0..members.len())
+        .filter(|&m| members[m].goal == Goal::Front)
+        .collect();
+    let mut held = vec![false; members.len()];
+    let k = front.first().map_or(0, |&m| members[m].f.len());
+    for j in 0..k {
+        if let Some(&m) = front
+            .iter()
+            .min_by(|&&a, &&b| members[a].f[j].total_cmp(&members[b].f[j]))
+        {
+            held[m] = true;
+        }
+    }
+    for t in keep_beating {
+        if let Some(&m) = front.iter().find(|&&m| achievement(&members[m].f, t) < 0.0) {
+            held[m] = true;
+        }
+    }
+    held
+}
+
+/// How a round judges one member's candidates: by its goal, or, a member of a polished front
+/// that is not held, by the hypervolume a candidate adds to the front of the others (more than
+/// its own position adds). [`Judge::score`] is lower for a better candidate.
+enum Judge<'f, 'a> {
+    Goal,
+    Front {
+        front: &'f mut PolishedFront<'a>,
+        others: Vec<f64>,
+        own: f64,
+    },
+}
+
+impl<'f, 'a> Judge<'f, 'a> {
+    fn new(front: Option<&'f mut PolishedFront<'a>>, m: usize, member: &Member) -> Result<Self> {
+        Ok(match front.filter(|f| f.rows[m].is_some() && !f.held[m]) {
+            None => Judge::Goal,
+            Some(front) => {
+                let others = front.others(m);
+                let own = front.contribution(&others, &member.f)?;
+                Judge::Front { front, others, own }
+            }
+        })
+    }
+
+    /// The score of candidate `(f, g)` for `member`, `None` when it is not acceptable.
+    fn score(&mut self, f: &[f64], g: &[f64], member: &Member) -> Result<Option<f64>> {
+        Ok(match self {
+            Judge::Goal => member
+                .goal
+                .acceptable(f, g, &member.f)
+                .then(|| member.goal.score(f)),
+            Judge::Front { front, others, own } => {
+                if !admissible(f, g) {
+                    return Ok(None);
+                }
+                let c = front.contribution(others, f)?;
+                (c > *own).then_some(-c)
+            }
+        })
     }
 }
 
@@ -267,7 +452,8 @@ impl Poll {
     /// order until the next one's candidates would not fit): builds every candidate, evaluates
     /// them all in one `evaluator` call, and moves each member to its best acceptable
     /// candidate or halves its step, and fits each member's models for its next round's model
-    /// step. Without `explore` no difference moves are made (the planner's polish). Returns the
+    /// step. In [`Phase::Polish`] no difference moves are made, and the members searching the
+    /// front raise its hypervolume (the planner's polish; see the module docs). Returns the
     /// candidates, their evaluations (for the archive) and whether a member moved to each;
     /// empty when no member is active or none fits the budget.
     pub fn round<E: Evaluator + ?Sized>(
@@ -275,9 +461,10 @@ impl Poll {
         members: &mut [Member],
         evaluator: &mut E,
         budget: usize,
-        explore: bool,
+        phase: Phase,
         rng: &mut SwarmRng,
     ) -> Result<(&[f64], &Evaluations, &[bool])> {
+        let explore = matches!(phase, Phase::Explore);
         let n = self.lower.len();
         self.owners.clear();
         self.stencil.clear();
@@ -312,42 +499,36 @@ impl Poll {
                 ),
             ));
         }
-        // best acceptable candidate per polled member, and the sum of the acceptable steps
-        let mut best: Vec<Option<usize>> = vec![None; members.len()];
+        let mut front = match phase {
+            Phase::Explore => None,
+            Phase::Polish(space) => Some(PolishedFront::new(space, members)),
+        };
+        self.accepted.resize(self.owners.len(), false);
+        // the members one after the other (a polished member sees the moves of those before it):
+        // its best acceptable candidate, the sum of its acceptable steps, its models
+        let mut first = 0;
         for &m in &polled {
-            members[m].momentum.fill(0.0);
-        }
-        for (c, &m) in self.owners.iter().enumerate() {
-            let f = &self.evals.objectives[c * k..(c + 1) * k];
-            let g = &self.evals.constraints[c * nc..(c + 1) * nc];
+            let end = first + self.owners[first..].iter().take_while(|&&o| o == m).count();
+            let model = self.fit(m, &members[m], k);
             let member = &mut members[m];
-            if member.goal.acceptable(f, g, &member.f) {
+            let mut judge = Judge::new(front.as_mut(), m, member)?;
+            member.momentum.fill(0.0);
+            let mut best: Option<(usize, f64)> = None;
+            for c in first..end {
+                let f = &self.evals.objectives[c * k..(c + 1) * k];
+                let g = &self.evals.constraints[c * nc..(c + 1) * nc];
+                let Some(score) = judge.score(f, g, member)? else {
+                    continue;
+                };
                 for d in 0..n {
                     member.momentum[d] += self.candidates[c * n + d] - member.x[d];
                 }
-                let better = match best[m] {
-                    None => true,
-                    Some(b) => {
-                        member.goal.score(f)
-                            < member
-                                .goal
-                                .score(&self.evals.objectives[b * k..(b + 1) * k])
-                    }
-                };
-                if better {
-                    best[m] = Some(c);
+                if best.is_none_or(|(_, b)| score < b) {
+                    best = Some((c, score));
                 }
             }
-        }
-        let models: Vec<Option<QuadraticModels>> = polled
-            .iter()
-            .map(|&m| self.fit(m, &members[m], k))
-            .collect();
-        self.accepted.resize(self.owners.len(), false);
-        for &m in &polled {
-            let member = &mut members[m];
-            match best[m] {
-                Some(c) => {
+            match best {
+                Some((c, _)) => {
                     self.accepted[c] = true;
                     member
                         .x
@@ -360,14 +541,16 @@ impl Poll {
                         .copy_from_slice(&self.evals.constraints[c * nc..(c + 1) * nc]);
                     member.step = (2.0 * member.step).min(self.config.max_step);
                     member.moves += 1;
+                    if let Some(front) = front.as_mut() {
+                        front.set(m, &member.f);
+                    }
                 }
                 None => member.step *= 0.5,
             }
-        }
-        for (&m, model) in polled.iter().zip(models) {
-            members[m].proposals = model.map_or_else(Vec::new, |model| {
-                model_step::sqp_proposals(&model, &members[m].x, &self.lower, &self.upper)
+            member.proposals = model.map_or_else(Vec::new, |model| {
+                model_step::sqp_proposals(&model, &member.x, &self.lower, &self.upper)
             });
+            first = end;
         }
         Ok((&self.candidates, &self.evals, &self.accepted))
     }
@@ -533,7 +716,7 @@ mod tests {
         for _ in 0..60 {
             let before: Vec<Vec<f64>> = members.iter().map(|m| m.f.clone()).collect();
             let (x, ev, accepted) = poll
-                .round(&mut members, &mut e, usize::MAX, true, &mut rng)
+                .round(&mut members, &mut e, usize::MAX, Phase::Explore, &mut rng)
                 .unwrap();
             evaluations += ev.n;
             assert_eq!(x.len(), ev.n * n);
@@ -566,6 +749,74 @@ mod tests {
     }
 
     #[test]
+    fn a_polish_spreads_a_clumped_front_and_raises_its_hypervolume() {
+        // five members on the true front of the 2-objective DTLZ2 with 3 variables (a quarter
+        // circle, x_2 = x_3 = 0.5): the two extremes and three clumped at x_1 = 0.30-0.36.
+        // Each polishing round raises the front's hypervolume, no member moves to a point its
+        // position dominates, the extremes stay, and the clump spreads out
+        use crate::indicators::hypervolume;
+        use crate::problem::dtlz::Dtlz2;
+        let p = Dtlz2::new(2, 3).unwrap();
+        let mut e = CpuEvaluator::new(&p);
+        let mut poll =
+            Poll::new(PollConfig::default(), p.lower_bounds(), p.upper_bounds()).unwrap();
+        let mut rng = SwarmRng::new(2);
+        let mut members: Vec<Member> = [0.0, 0.30, 0.33, 0.36, 1.0]
+            .iter()
+            .map(|&x1| {
+                let x = [x1, 0.5, 0.5];
+                let mut out = Evaluations::default();
+                e.evaluate(&x, &mut out).unwrap();
+                poll.member(&x, &out.objectives, &out.constraints, Goal::Front)
+            })
+            .collect();
+        let space = FrontSpace {
+            normalisation: Normalisation::of(members.iter().map(|m| m.f.as_slice()), 2),
+            reference: vec![1.1, 1.1],
+            keep_beating: Vec::new(),
+        };
+        let hv = |members: &[Member]| {
+            let mut rows = Vec::new();
+            for m in members {
+                space.normalisation.push(&m.f, &mut rows);
+            }
+            hypervolume(&rows, &space.reference).unwrap()
+        };
+        let (start, ends) = (hv(&members), [members[0].f.clone(), members[4].f.clone()]);
+        let mut last = start;
+        for _ in 0..40 {
+            let before: Vec<Vec<f64>> = members.iter().map(|m| m.f.clone()).collect();
+            poll.round(
+                &mut members,
+                &mut e,
+                usize::MAX,
+                Phase::Polish(&space),
+                &mut rng,
+            )
+            .unwrap();
+            for (m, b) in members.iter().zip(&before) {
+                assert!(!dominates(b, &m.f), "{b:?} dominates its move {:?}", m.f);
+            }
+            let now = hv(&members);
+            assert!(now >= last, "{now} < {last}");
+            last = now;
+        }
+        assert_eq!([members[0].f.clone(), members[4].f.clone()], ends);
+        // the members stay on the circle, and the clump's outer members move well apart
+        for m in &members {
+            assert!((m.f[0].hypot(m.f[1]) - 1.0).abs() < 1e-3, "{:?}", m.f);
+        }
+        // (measured: HV 0.2921 -> 0.3515, angles 0, 0.503, 0.786, 1.072, pi/2: the optimal
+        // spacing is symmetric about pi/4)
+        let angle = |m: &Member| m.f[1].atan2(m.f[0]);
+        assert!(last > start + 0.05, "{start} -> {last}");
+        let quarter = std::f64::consts::FRAC_PI_4;
+        assert!((angle(&members[2]) - quarter).abs() < 0.01);
+        assert!((angle(&members[1]) + angle(&members[3]) - 2.0 * quarter).abs() < 0.01);
+        assert!(angle(&members[3]) - angle(&members[1]) > 0.5);
+    }
+
+    #[test]
     fn budget_and_box_are_kept() {
         let p = Zdt::new(ZdtKind::Zdt1);
         let mut e = CpuEvaluator::new(&p);
@@ -581,7 +832,7 @@ mod tests {
         // third fits too; the budget is kept and every candidate is inside the box
         let budget = 2 * per + 1;
         let (cands, ev, _) = poll
-            .round(&mut members, &mut e, budget, true, &mut rng)
+            .round(&mut members, &mut e, budget, Phase::Explore, &mut rng)
             .unwrap();
         assert!(ev.n <= budget && ev.n > 0);
         assert!(cands.iter().all(|v| (0.0..=1.0).contains(v)));
@@ -590,11 +841,13 @@ mod tests {
         fresh
             .iter_mut()
             .for_each(|m| m.step = PollConfig::default().initial_step);
-        let (_, ev, _) = poll.round(&mut fresh, &mut e, per, true, &mut rng).unwrap();
+        let (_, ev, _) = poll
+            .round(&mut fresh, &mut e, per, Phase::Explore, &mut rng)
+            .unwrap();
         assert!(ev.n <= per);
         assert_eq!(fresh[1].step, PollConfig::default().initial_step);
         let (_, ev, _) = poll
-            .round(&mut members, &mut e, per - 1, true, &mut rng)
+            .round(&mut members, &mut e, per - 1, Phase::Explore, &mut rng)
             .unwrap();
         assert_eq!(ev.n, 0);
     }

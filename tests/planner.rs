@@ -136,11 +136,16 @@ fn refinement_improves_the_paper_front_and_beats_the_papers_points() {
     let paper = run(&paper, &problem);
     assert_eq!(paper.result.evaluations, 200 * 201);
     let (hv_refined, hv_paper) = (normalised_hv(&refined), normalised_hv(&paper));
-    // measured: 1.2054 against 1.1931; pymoo's NSGA-II reaches 1.2010, CMOPSO 1.2036 (200 points)
-    assert!(hv_refined > 1.2036, "{hv_refined}");
+    // measured: 1.206103 against 1.193091; pymoo's NSGA-II reaches 1.2010, CMOPSO 1.2036 (200
+    // points); the best 100-point subset of a dense reference front 1.2060
+    assert!(hv_refined > 1.2060, "{hv_refined}");
     assert!(hv_paper < 1.1950, "{hv_paper}");
     assert_eq!(refined.result.front.len(), 100);
     assert!(refined.result.front.iter().all(|s| s.feasible()));
+    // the archive holds the whole front (the polish's members included, 10 of which its
+    // crowding had thinned)
+    let archive = &refined.result.archive;
+    assert!(refined.result.front.iter().all(|s| archive.contains(s)));
     // the scenario asks to improve on Table 4's B and C: some member dominates each
     for t in [[4.876, 1.6688, 3.0157], [9.0883, 0.4932, 0.4656]] {
         assert!(
@@ -159,6 +164,24 @@ fn refinement_improves_the_paper_front_and_beats_the_papers_points() {
                 .any(|s| dominates(&s.objectives, &t))
         );
     }
+}
+
+/// Ten times the budget gives a better front: the polish keeps moving the reported members
+/// towards the hypervolume-optimal spacing (measured, seed 1: 1.206103 at 40,000 evaluations,
+/// 1.206210 at 400,000, using all of them).
+#[test]
+fn a_tenfold_budget_raises_the_hypervolume() {
+    let (mut config, problem) = paper_config();
+    let base = normalised_hv(&run(&config, &problem));
+    config.budget = Some(400_000);
+    let large = run(&config, &problem);
+    assert!(
+        large.result.evaluations > 390_000,
+        "{}",
+        large.result.evaluations
+    );
+    let hv = normalised_hv(&large);
+    assert!(hv > base + 5e-5, "{hv} against {base}");
 }
 
 /// The refined front's objectives (row-major) on a ZDT problem: population 100 at 25,100
@@ -216,12 +239,12 @@ fn refined_zdt3_front_covers_every_segment() {
 
 /// The default plan's reported members are polished: from each of 10 members spread over the
 /// front, 25 more rounds of the ε-constraint search (at the member's own travel time and
-/// acceleration) lower S3 by 0.4 % on average (measured, seed 1; at most 2.4 %), against 1.2 %
+/// acceleration) lower S3 by 0.4 % on average (measured, seed 1; at most 3.0 %), against 1.2 %
 /// (at most 5.3 %) without the polish (`polish_share` 0).
 #[test]
 fn reported_members_are_polished_onto_the_front() {
     use trajswarm::mopso::SwarmRng;
-    use trajswarm::refine::{Goal, Poll, PollConfig};
+    use trajswarm::refine::{Goal, Phase, Poll, PollConfig};
     let (config, problem) = paper_config();
     // the relative S3 that 25 further rounds take off each of 10 members
     let gains = |config: &PlanConfig| -> Vec<f64> {
@@ -239,7 +262,7 @@ fn reported_members_are_polished_onto_the_front() {
                 let s = &front[i * (front.len() - 1) / 9];
                 let mut m = vec![poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front)];
                 for _ in 0..25 {
-                    poll.round(&mut m, &mut e, usize::MAX, false, &mut rng)
+                    poll.round(&mut m, &mut e, usize::MAX, Phase::Explore, &mut rng)
                         .unwrap();
                 }
                 1.0 - m[0].f[2] / s.objectives[2]
@@ -249,7 +272,7 @@ fn reported_members_are_polished_onto_the_front() {
     let mean = |g: &[f64]| g.iter().sum::<f64>() / g.len() as f64;
     let polished = gains(&config);
     assert!(mean(&polished) < 0.006, "{polished:?}");
-    assert!(polished.iter().all(|g| *g < 0.03), "{polished:?}");
+    assert!(polished.iter().all(|g| *g < 0.04), "{polished:?}");
     let mut unpolished = config.clone();
     unpolished.polish_share = Some(0.0);
     let unpolished = gains(&unpolished);

@@ -8,6 +8,7 @@
 //! * [`contribution`]: exact hypervolume contributions (2 and 3 objectives) and the subset chosen
 //!   by removing the least contributor repeatedly.
 //! * [`crowding`]: thinning by crowding distance, one point at a time.
+//! * [`normalise`]: objective vectors mapped onto `[0, 1]` by a set's least and greatest values.
 //! * [`screen`]: a constant-time screen for points strictly dominated by a reference set.
 //! * [`subset_swaps`]: a hypervolume subset improved by single swaps.
 
@@ -15,6 +16,7 @@ pub mod contribution;
 pub mod crowding;
 pub mod dominance;
 pub mod nondominated;
+pub mod normalise;
 mod ranked;
 pub mod screen;
 pub mod subset_swaps;
@@ -23,5 +25,6 @@ pub use contribution::{contributions, select_by_contribution};
 pub use crowding::CrowdingPruner;
 pub use dominance::{constrained_dominates, dominates, violation, weakly_dominates};
 pub use nondominated::NonDominated;
+pub use normalise::Normalisation;
 pub use screen::DominanceScreen;
 pub use subset_swaps::improve_by_swaps;

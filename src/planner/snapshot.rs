@@ -29,6 +29,9 @@ pub struct PlanSnapshot {
     converged: Vec<Vec<u64>>,
     /// The members resting until chosen again, sorted by position (bit patterns).
     resting: Vec<MemberSnapshot>,
+    /// Whether the members are the polished front (chosen once for the polish).
+    #[serde(default)]
+    polished: bool,
 }
 
 /// A refinement [`Member`], `f64` as bit patterns; `target` is the point of a
@@ -123,6 +126,7 @@ impl PlanState {
             stats: r.stats.clone(),
             converged,
             resting: resting.into_iter().map(|(_, m)| m.into()).collect(),
+            polished: r.polished,
         }
     }
 
@@ -191,6 +195,7 @@ impl PlanState {
                 stats: snap.stats,
                 converged: snap.converged.into_iter().collect(),
                 resting,
+                polished: snap.polished,
             },
         })
     }
