@@ -115,7 +115,8 @@ fn interrupt_and_resume(base: &[String], at: usize, reference: &Path, name: &str
     checkpoint
 }
 
-/// Interrupted in the swarm and in the refinement (refined method), and in the paper's method:
+/// Interrupted in the swarm, in the refinement and in its polish (refined method), and in the
+/// paper's method:
 /// each resumed run ends with the uninterrupted run's front, history and archive, bit for bit.
 #[test]
 fn a_resumed_run_equals_the_uninterrupted_one() {
@@ -135,6 +136,17 @@ fn a_resumed_run_equals_the_uninterrupted_one() {
     assert!(
         !refining["state"]["members"].as_array().unwrap().is_empty(),
         "the checkpoint of generation 31 is in the refinement"
+    );
+    let polishing = interrupt_and_resume(
+        &refined,
+        generations as usize - 2,
+        &refined_dir,
+        "resume-refined-polishing",
+    );
+    assert_eq!(
+        polishing["state"]["polished"],
+        Value::Bool(true),
+        "the checkpoint of the last generation but two is in the polish"
     );
     // the paper's method
     let paper_dir = cli_support::temp_dir("resume-paper-whole");
