@@ -770,11 +770,28 @@ mod tests {
                 poll.member(&x, &out.objectives, &out.constraints, Goal::Front)
             })
             .collect();
-        let space = FrontSpace {
+        let mut space = FrontSpace {
             normalisation: Normalisation::of(members.iter().map(|m| m.f.as_slice()), 2),
             reference: vec![1.1, 1.1],
             keep_beating: Vec::new(),
         };
+        // a point just above the middle member, to keep beating: that member stays, the
+        // others move
+        let mut held_members = members.clone();
+        space.keep_beating = vec![members[2].f.iter().map(|v| v * 1.001).collect()];
+        for _ in 0..10 {
+            poll.round(
+                &mut held_members,
+                &mut e,
+                usize::MAX,
+                Phase::Polish(&space),
+                &mut rng,
+            )
+            .unwrap();
+        }
+        assert_eq!(held_members[2].f, members[2].f);
+        assert!(held_members[1].f != members[1].f && held_members[3].f != members[3].f);
+        space.keep_beating.clear();
         let hv = |members: &[Member]| {
             let mut rows = Vec::new();
             for m in members {
