@@ -279,26 +279,42 @@ fn sample_avx2(
     sample_generic::<Avx2>(splines, sampling, model, dynamics, ls, out)
 }
 
-/// The lane operation the compiler does not vectorise by itself (it splits the comparisons
-/// and the packing of their results into scalar pieces), per instruction set.
-trait PeakMask {
+/// The lane operations the compiler does not vectorise by itself (it splits the comparisons
+/// and the packing of their results into scalar pieces), per instruction set: lane masks as
+/// bits, bit `l` for lane `l`.
+trait LaneMasks {
     /// Bit `l` set where lane `l` of three consecutive samples is a sampled peak
     /// ([`is_peak`]`(fa[l], fb[l], fc[l])`).
     ///
     /// # Safety
     /// The CPU must have the instruction set of the implementation.
     unsafe fn peak_mask(fa: &Lanes, fb: &Lanes, fc: &Lanes) -> u32;
+
+    /// Bit `l` set where `a[l] > b[l]` (false where either is NaN).
+    ///
+    /// # Safety
+    /// As [`LaneMasks::peak_mask`].
+    unsafe fn gt_mask(a: &Lanes, b: &Lanes) -> u32;
 }
 
 /// Any CPU: one lane at a time.
 struct Portable;
 
-impl PeakMask for Portable {
+impl LaneMasks for Portable {
     #[inline(always)]
     unsafe fn peak_mask(fa: &Lanes, fb: &Lanes, fc: &Lanes) -> u32 {
         let mut bits = 0;
         for l in 0..LANES {
             bits |= u32::from(is_peak(fa[l], fb[l], fc[l])) << l;
+        }
+        bits
+    }
+
+    #[inline(always)]
+    unsafe fn gt_mask(a: &Lanes, b: &Lanes) -> u32 {
+        let mut bits = 0;
+        for l in 0..LANES {
+            bits |= u32::from(a[l] > b[l]) << l;
         }
         bits
     }
@@ -310,7 +326,7 @@ impl PeakMask for Portable {
 struct Avx2;
 
 #[cfg(target_arch = "x86_64")]
-impl PeakMask for Avx2 {
+impl LaneMasks for Avx2 {
     #[inline(always)]
     unsafe fn peak_mask(fa: &Lanes, fb: &Lanes, fc: &Lanes) -> u32 {
         use std::arch::x86_64::*;
@@ -336,10 +352,30 @@ impl PeakMask for Avx2 {
         }
         bits
     }
+
+    #[inline(always)]
+    unsafe fn gt_mask(a: &Lanes, b: &Lanes) -> u32 {
+        use std::arch::x86_64::*;
+        let mut bits = 0;
+        for o in [0, 4] {
+            // SAFETY: as in peak_mask.
+            unsafe {
+                let (x, y) = (
+                    _mm256_loadu_pd(a[o..].as_ptr()),
+                    _mm256_loadu_pd(b[o..].as_ptr()),
+                );
+                bits |= (_mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(x, y)) as u32) << o;
+            }
+        }
+        bits
+    }
 }
 
+/// Every lane's bit of a [`LaneMasks`] mask.
+const ALL_LANES: u32 = (1 << LANES) - 1;
+
 #[inline(always)]
-fn sample_generic<I: PeakMask>(
+fn sample_generic<I: LaneMasks>(
     splines: [&QuinticBSpline; LANES],
     sampling: TorqueSampling,
     model: &DynamicsModel,
@@ -410,44 +446,44 @@ fn sample_generic<I: PeakMask>(
         });
         ls.k_span.push(k);
     }
-    // Samples taken per lane (lanes with fewer samples in a span ride along, unused).
-    let mut count = [0usize; LANES];
+    // Samples taken per lane (lanes with fewer samples in a span ride along, unused), as
+    // f64 (exact) for vector compares.
+    let mut count: Lanes = splat(0.0);
     for step in 0..=m {
-        // Span `step` at `h · i / K_span`, then (step = m) the end point t_m.
-        let (span, rounds) = if step < m {
-            (step, ls.k_span[step].iter().copied().max().unwrap_or(0))
+        // Span `step` at `h · i / K_span`, then (step = m) the end point t_m: one round with
+        // K = 1 and i = 0 at s = h.
+        let (span, k) = if step < m {
+            (step, ls.k_span[step])
         } else {
-            (m - 1, 1)
+            (m - 1, [1; LANES])
         };
+        let rounds = k.iter().copied().max().unwrap_or(0);
+        let kf: Lanes = k.map(|k| k as f64);
+        let h = ls.h[span];
         for i in 0..rounds {
-            let active: [bool; LANES] =
-                std::array::from_fn(|l| step == m || i < ls.k_span[step][l]);
+            let fi = i as f64;
+            // SAFETY: `I` is the instruction set this copy of the function was compiled
+            // for, detected at run time by sample_torques_lanes.
+            let active = unsafe { I::gt_mask(&kf, &splat(fi)) };
             let s: Lanes = if step == m {
-                ls.h[m - 1]
+                h
             } else {
-                std::array::from_fn(|l| {
-                    let k = ls.k_span[step][l];
-                    if active[l] {
-                        ls.h[span][l] * i as f64 / k as f64
-                    } else {
-                        0.0
-                    }
-                })
+                std::array::from_fn(|l| if fi < kf[l] { h[l] * fi / kf[l] } else { 0.0 })
             };
-            sample_step::<I>(
+            let at = SampleAt {
                 span,
                 s,
-                active,
-                &count,
-                &mut last_t,
-                tol,
-                model,
-                dynamics,
-                ls,
-            );
-            for l in 0..LANES {
-                count[l] += usize::from(active[l]);
+                i: fi,
+                k: kf,
+                count,
+            };
+            // Every lane samples and has two samples before: no masks (most samples).
+            if active == ALL_LANES && count.iter().all(|&c| c >= 3.0) {
+                sample_step::<I, true>(&at, &mut last_t, tol, model, dynamics, ls);
+            } else {
+                sample_step::<I, false>(&at, &mut last_t, tol, model, dynamics, ls);
             }
+            count = std::array::from_fn(|l| if fi < kf[l] { count[l] + 1.0 } else { count[l] });
         }
     }
     // The last interval, as TorqueScratch::finish_samples.
@@ -473,24 +509,31 @@ fn sample_generic<I: PeakMask>(
     refine_lanes(splines, sampling, model, dynamics, ls, out);
 }
 
-/// One sample of every active lane at local time `s` \[s\] of `span`: the torques, then as
-/// `TorqueScratch::push_sample`, lane-wise: running maximum (strictly larger values replace
-/// it), the triple ending here offered to the peak choice when it is a peak, and the interval
-/// before the last sample offered to the error bound. `count[l]`: samples lane `l` took
-/// before; inactive lanes are left as they were.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn sample_step<I: PeakMask>(
+/// Where the lanes sample: local time `s` \[s\] of `span`, sample `i` of each lane's `k`
+/// in the span (as f64; a lane samples where `i < k`), after `count` samples (as f64).
+struct SampleAt {
     span: usize,
     s: Lanes,
-    active: [bool; LANES],
-    count: &[usize; LANES],
+    i: f64,
+    k: Lanes,
+    count: Lanes,
+}
+
+/// One sample of every active lane at `at`: the torques, then as
+/// `TorqueScratch::push_sample`, lane-wise: running maximum (strictly larger values replace
+/// it), the triple ending here offered to the peak choice when it is a peak, and the interval
+/// before the last sample offered to the error bound; inactive lanes are left as they were.
+/// `FULL`: every lane is active and took at least three samples before (no masks).
+#[inline(always)]
+fn sample_step<I: LaneMasks, const FULL: bool>(
+    at: &SampleAt,
     last_t: &mut [Lanes; 2],
     tol: f64,
     model: &DynamicsModel,
     dynamics: &mut LaneDynamics,
     ls: &mut LaneScratch,
 ) {
+    let (span, s) = (at.span, at.s);
     let n = ls.q.len();
     for j in 0..n {
         let c = &ls.coef[(span * n + j) * STRIDE..][..STRIDE];
@@ -507,26 +550,41 @@ fn sample_step<I: PeakMask>(
     }
     dynamics.torques(model, &ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
     let t = add(ls.times[span], s);
+    // Lane conditions as compares of f64 lanes (vector compares and selects).
+    let on = |l: usize| FULL || at.i < at.k[l];
     let sel = |new: Lanes, old: Lanes| -> Lanes {
-        std::array::from_fn(|l| if active[l] { new[l] } else { old[l] })
+        if FULL {
+            new
+        } else {
+            std::array::from_fn(|l| if on(l) { new[l] } else { old[l] })
+        }
     };
-    let mut ready = 0u32;
-    for l in 0..LANES {
-        ready |= u32::from(active[l] && count[l] >= 2) << l;
-    }
-    let r: [Lanes; 3] = {
-        let w: [[f64; 3]; LANES] =
-            std::array::from_fn(|l| difference_weights([last_t[0][l], last_t[1][l], t[l]]));
-        std::array::from_fn(|i| std::array::from_fn(|l| w[l][i]))
+    let ready = if FULL {
+        ALL_LANES
+    } else {
+        let mut bits = 0;
+        for l in 0..LANES {
+            bits |= u32::from(on(l) && at.count[l] >= 2.0) << l;
+        }
+        bits
     };
-    let w = zip(last_t[1], last_t[0], |b, a| b - a);
+    let [t0, t1] = *last_t;
+    let r: [Lanes; 3] = std::array::from_fn(|i| {
+        std::array::from_fn(|l| difference_weights([t0[l], t1[l], t[l]])[i])
+    });
+    let w = zip(t1, t0, |b, a| b - a);
     for j in 0..n {
         let fc = ls.tau[j];
         let ac = fc.map(f64::abs);
-        let (mx, at) = (ls.max_abs[j], ls.t_at[j]);
-        let up: [bool; LANES] = std::array::from_fn(|l| active[l] && ac[l] > mx[l]);
-        ls.max_abs[j] = std::array::from_fn(|l| if up[l] { ac[l] } else { mx[l] });
-        ls.t_at[j] = std::array::from_fn(|l| if up[l] { t[l] } else { at[l] });
+        let (mx, at_max) = (ls.max_abs[j], ls.t_at[j]);
+        ls.max_abs[j] = std::array::from_fn(|l| if on(l) && ac[l] > mx[l] { ac[l] } else { mx[l] });
+        ls.t_at[j] = std::array::from_fn(|l| {
+            if on(l) && ac[l] > mx[l] {
+                t[l]
+            } else {
+                at_max[l]
+            }
+        });
         let [fa, fb] = ls.last_f[j];
         if ready != 0 {
             let (aa, ab) = (fa.map(f64::abs), fb.map(f64::abs));
@@ -535,45 +593,53 @@ fn sample_step<I: PeakMask>(
             let mut peaks = unsafe { I::peak_mask(&aa, &ab, &ac) } & ready;
             while peaks != 0 {
                 let l = peaks.trailing_zeros() as usize;
-                ls.peaks[j * LANES + l]
-                    .offer([last_t[0][l], last_t[1][l], t[l]], [aa[l], ab[l], ac[l]]);
+                ls.peaks[j * LANES + l].offer([t0[l], t1[l], t[l]], [aa[l], ab[l], ac[l]]);
                 peaks &= peaks - 1;
             }
             let d2: Lanes = std::array::from_fn(|l| {
                 second_difference([r[0][l], r[1][l], r[2][l]], [fa[l], fb[l], fc[l]])
             });
+            let last_d2 = ls.last_d2[j];
             // The first interval has no sample before it: its left end takes d2 too.
-            let left: Lanes = std::array::from_fn(|l| {
-                if count[l] == 2 {
-                    d2[l]
-                } else {
-                    ls.last_d2[j][l]
-                }
-            });
+            let left: Lanes = if FULL {
+                last_d2
+            } else {
+                std::array::from_fn(|l| {
+                    if at.count[l] == 2.0 {
+                        d2[l]
+                    } else {
+                        last_d2[l]
+                    }
+                })
+            };
             let curv: Lanes = std::array::from_fn(|l| interval_curvature(left[l], d2[l]));
             let quick: Lanes = std::array::from_fn(|l| quick_bound(w[l], fa[l], fb[l], curv[l]));
-            let mx = ls.max_abs[j];
-            for l in 0..LANES {
-                let threshold = mx[l] * (1.0 + tol);
-                if ready >> l & 1 == 1
-                    && quick[l] > threshold
-                    && interval_bound(w[l], fa[l], fb[l], curv[l]) > threshold
-                {
-                    let c = Candidate::new([last_t[0][l], last_t[1][l]], [fa[l], fb[l]], curv[l]);
-                    ls.searches[j * LANES + l].offer(c, threshold);
+            let threshold = ls.max_abs[j].map(|x| x * (1.0 + tol));
+            // SAFETY: as above.
+            let mut above = unsafe { I::gt_mask(&quick, &threshold) } & ready;
+            while above != 0 {
+                let l = above.trailing_zeros() as usize;
+                if interval_bound(w[l], fa[l], fb[l], curv[l]) > threshold[l] {
+                    let c = Candidate::new([t0[l], t1[l]], [fa[l], fb[l]], curv[l]);
+                    ls.searches[j * LANES + l].offer(c, threshold[l]);
                 }
+                above &= above - 1;
             }
-            ls.last_d2[j] = std::array::from_fn(|l| {
-                if ready >> l & 1 == 1 {
-                    d2[l]
-                } else {
-                    ls.last_d2[j][l]
-                }
-            });
+            ls.last_d2[j] = if FULL {
+                d2
+            } else {
+                std::array::from_fn(|l| {
+                    if ready >> l & 1 == 1 {
+                        d2[l]
+                    } else {
+                        last_d2[l]
+                    }
+                })
+            };
         }
         ls.last_f[j] = [sel(fb, fa), sel(fc, fb)];
     }
-    *last_t = [sel(last_t[1], last_t[0]), sel(t, last_t[1])];
+    *last_t = [sel(t1, t0), sel(t, t1)];
 }
 
 /// The refinement of [`crate::trajectory::torque_maxima`] (same brackets, same steps) with one
