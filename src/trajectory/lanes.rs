@@ -748,24 +748,32 @@ mod tests {
     use rand::{RngExt, SeedableRng};
     use rand_pcg::Pcg64;
 
-    /// Every implementation of the peak mask against `is_peak` lane by lane, on values with
-    /// many ties (and NaN, which is never a peak).
+    /// Every implementation of the lane masks against the scalar comparisons lane by lane
+    /// (`is_peak`, `>`), on values with many ties (and NaN, which is never a peak and never
+    /// compares greater).
     #[test]
-    fn peak_masks_match_is_peak() {
+    fn lane_masks_match_the_scalar_comparisons() {
         let mut rng = Pcg64::seed_from_u64(9);
         let values = [0.0, 1.0, 2.0, f64::NAN];
         for _ in 0..sweep() {
             let mut draw = || -> Lanes { std::array::from_fn(|_| values[rng.random_range(0..4)]) };
             let (fa, fb, fc) = (draw(), draw(), draw());
-            let want = (0..LANES)
-                .filter(|&l| is_peak(fa[l], fb[l], fc[l]))
-                .fold(0u32, |bits, l| bits | 1 << l);
+            let bits =
+                |f: &dyn Fn(usize) -> bool| (0..LANES).fold(0u32, |b, l| b | u32::from(f(l)) << l);
+            let peaks = bits(&|l| is_peak(fa[l], fb[l], fc[l]));
+            let greater = bits(&|l| fa[l] > fb[l]);
             // SAFETY: the portable version needs nothing.
-            assert_eq!(unsafe { Portable::peak_mask(&fa, &fb, &fc) }, want);
+            unsafe {
+                assert_eq!(Portable::peak_mask(&fa, &fb, &fc), peaks);
+                assert_eq!(Portable::gt_mask(&fa, &fb), greater);
+            }
             #[cfg(target_arch = "x86_64")]
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2 (just detected).
-                assert_eq!(unsafe { Avx2::peak_mask(&fa, &fb, &fc) }, want);
+                unsafe {
+                    assert_eq!(Avx2::peak_mask(&fa, &fb, &fc), peaks);
+                    assert_eq!(Avx2::gt_mask(&fa, &fb), greater);
+                }
             }
         }
     }
