@@ -6,16 +6,14 @@
 //!    [`DominanceScreen`] over the feasible members and the front of a strided sample of
 //!    16,384 offers discards every offer that it proves strictly dominated, and every
 //!    infeasible offer once a feasible solution is known, in `O(1)` each. A discarded offer
-//!    could not have survived steps 2-3 and dominates nothing that a survivor does not, so the
+//!    could not have survived step 2 and dominates nothing that a survivor does not, so the
 //!    result is exactly that of filtering every offer;
-//! 2. filters the remaining offers' own constraint-non-dominated set ([`NonDominated`],
-//!    `O(N log N)` for 2 or 3 objectives with `N` offers);
-//! 3. merges it with the current members and filters the union again (`O((A + F) log(A + F))`
-//!    for `A` members and an offered front of `F`); an offer equal in every objective to a
-//!    member, or to another offer, is a duplicate and dropped (the member is kept). Only the
-//!    objectives take part; decision vectors and constraint values are copied once, for the
-//!    survivors;
-//! 4. if more than `cap` remain, deletes the excess ([`Truncation`]): by eq. 53-54 roulette
+//! 2. filters the constraint-non-dominated set of the current members and the remaining
+//!    offers, in one pass ([`NonDominated`], `O((A + N) log(A + N))` for 2 or 3 objectives
+//!    with `A` members and `N` offers); an offer equal in every objective to a member, or to
+//!    an earlier offer, is a duplicate and dropped (the member is kept). Only the objectives
+//!    take part; decision vectors and constraint values are copied once, for the survivors;
+//! 3. if more than `cap` remain, deletes the excess ([`Truncation`]): by eq. 53-54 roulette
 //!    over the adaptive grid of the merged set (a crowded cell first, then a uniform member of
 //!    it; `O(excess · cells)`, the paper's improved variant), uniformly at random (traditional),
 //!    or one at a time by least crowding distance ([`CrowdingPruner`], deterministic,
@@ -104,12 +102,12 @@ pub struct Archive {
     screen: DominanceScreen,
     /// Offers that passed the screen (indices into the batch).
     open: Vec<usize>,
-    /// Objectives and violations of the open offers, then of the screen's reference set.
-    open_f: Vec<f64>,
-    open_v: Vec<f64>,
-    /// The open offers' own front (indices into `open`, or into the batch when unscreened).
+    /// Objectives and violations of the screen's sample of the offers.
+    sample_f: Vec<f64>,
+    sample_v: Vec<f64>,
+    /// The sample's front (indices into it).
     front: Vec<usize>,
-    /// Objectives and violations of the members, then of the offered front.
+    /// Objectives and violations of the members, then of the open offers.
     pool_f: Vec<f64>,
     pool_v: Vec<f64>,
     /// Batch index of every pool entry after the members.
@@ -137,8 +135,8 @@ impl Archive {
             nd: NonDominated::default(),
             screen: DominanceScreen::default(),
             open: Vec::new(),
-            open_f: Vec::new(),
-            open_v: Vec::new(),
+            sample_f: Vec::new(),
+            sample_v: Vec::new(),
             front: Vec::new(),
             pool_f: Vec::new(),
             pool_v: Vec::new(),
@@ -232,23 +230,14 @@ impl Archive {
         rng: &mut SwarmRng,
     ) {
         let k = self.k;
+        // the pool: the members, then the offers left by the screen (all, when unscreened),
+        // filtered once; the offers' batch indices in `pool_source`
         let screened = self.screen(f, v);
-        // the offered front, as batch indices in `pool_source`
         self.pool_source.clear();
         if screened {
-            self.open_f.clear();
-            self.open_v.clear();
-            for &i in &self.open {
-                self.open_f.extend_from_slice(&f[i * k..(i + 1) * k]);
-                self.open_v.push(v[i]);
-            }
-            self.nd
-                .filter(&self.open_f, &self.open_v, k, &mut self.front);
-            self.pool_source
-                .extend(self.front.iter().map(|&j| self.open[j]));
+            self.pool_source.extend_from_slice(&self.open);
         } else {
-            self.nd.filter(f, v, k, &mut self.front);
-            self.pool_source.extend_from_slice(&self.front);
+            self.pool_source.extend(0..v.len());
         }
         self.pool_f.clear();
         self.pool_f.extend_from_slice(&self.members.f);
@@ -286,21 +275,21 @@ impl Archive {
             return false;
         }
         // reference set: the feasible members and the feasible front of a strided sample
-        self.open_f.clear();
-        self.open_v.clear();
+        self.sample_f.clear();
+        self.sample_v.clear();
         let stride = n.div_ceil(SCREEN_SAMPLE);
         for i in (0..n).step_by(stride) {
             if v[i] == 0.0 {
-                self.open_f.extend_from_slice(&f[i * k..(i + 1) * k]);
-                self.open_v.push(0.0);
+                self.sample_f.extend_from_slice(&f[i * k..(i + 1) * k]);
+                self.sample_v.push(0.0);
             }
         }
         self.nd
-            .filter(&self.open_f, &self.open_v, k, &mut self.front);
+            .filter(&self.sample_f, &self.sample_v, k, &mut self.front);
         self.selected_f.clear();
         for &j in &self.front {
             self.selected_f
-                .extend_from_slice(&self.open_f[j * k..(j + 1) * k]);
+                .extend_from_slice(&self.sample_f[j * k..(j + 1) * k]);
         }
         let m = &self.members;
         for i in (0..m.v.len()).filter(|&i| m.v[i] == 0.0) {
