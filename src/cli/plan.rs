@@ -88,8 +88,9 @@ pub struct PlanArgs {
     /// Share of the budget the swarm gets before the refinement, in (0, 1] [default: 0.3].
     #[arg(long, conflicts_with = "paper")]
     swarm_share: Option<f64>,
-    /// Share of the refinement's evaluations, at its end, that polish the front to be reported,
-    /// in [0, 1] [default: 0.5 up to 8 variables, else 0].
+    /// Share of the refinement's evaluations, at its end, that polish the front to be reported
+    /// (its members move to raise its hypervolume), in [0, 1] [default: 0.5 up to 8
+    /// variables, else 0].
     #[arg(long, conflicts_with = "paper")]
     polish_share: Option<f64>,
     /// Cap of the large archive the front is chosen from [default: 20 × --archive].
