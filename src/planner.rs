@@ -766,12 +766,19 @@ fn chosen_by_contribution(
     passes: usize,
 ) -> Result<Vec<Solution>> {
     // the candidates: the forced solutions first, then the start's others, then the archive's
+    // (its members are distinct: only the few given before them are compared)
     let mut all: Vec<Solution> = forced.to_vec();
-    for s in start.iter().chain(archive) {
-        if !all[..].contains(s) {
+    for s in start {
+        if !all.contains(s) {
             all.push(s.clone());
         }
     }
+    let others: Vec<Solution> = archive
+        .iter()
+        .filter(|s| !all.contains(s))
+        .cloned()
+        .collect();
+    all.extend(others);
     if all.len() <= size.max(forced.len()) {
         sort_by_objectives(&mut all);
         return Ok(all);
@@ -783,9 +790,12 @@ fn chosen_by_contribution(
         space.push(&s.objectives, &mut normalised);
     }
     let reference = vec![HV_REFERENCE; k];
+    let mut extremes: Vec<usize> = (0..k).map(|j| extreme_of(&normalised, k, j)).collect();
+    extremes.sort_unstable();
+    extremes.dedup();
     let mut fixed = vec![false; all.len()];
-    for j in 0..k {
-        fixed[extreme_of(&normalised, k, j)] = true;
+    for &e in &extremes {
+        fixed[e] = true;
     }
     fixed[..forced.len()].fill(true);
     let mut chosen = if start.is_empty() {
@@ -801,9 +811,8 @@ fn chosen_by_contribution(
     };
     // each forced solution the cut left out (and, from a start, each extreme) replaces the
     // least contributor that is not fixed, with the fixed ones present
-    let extremes = (!start.is_empty()).then_some(forced.len()..all.len());
-    let must = (0..forced.len()).chain(extremes.into_iter().flatten().filter(|&i| fixed[i]));
-    for f in must {
+    let extremes = if start.is_empty() { &[][..] } else { &extremes };
+    for f in (0..forced.len()).chain(extremes.iter().copied()) {
         if chosen.contains(&f) {
             continue;
         }

@@ -100,14 +100,12 @@ pub struct Archive {
     next: Rows,
     nd: NonDominated,
     screen: DominanceScreen,
-    /// Offers that passed the screen (indices into the batch).
-    open: Vec<usize>,
     /// Objectives and violations of the screen's sample of the offers.
     sample_f: Vec<f64>,
     sample_v: Vec<f64>,
     /// The sample's front (indices into it).
     front: Vec<usize>,
-    /// Objectives and violations of the members, then of the open offers.
+    /// Objectives and violations of the members, then of the offers the screen left.
     pool_f: Vec<f64>,
     pool_v: Vec<f64>,
     /// Batch index of every pool entry after the members.
@@ -134,7 +132,6 @@ impl Archive {
             next: Rows::default(),
             nd: NonDominated::default(),
             screen: DominanceScreen::default(),
-            open: Vec::new(),
             sample_f: Vec::new(),
             sample_v: Vec::new(),
             front: Vec::new(),
@@ -232,11 +229,8 @@ impl Archive {
         let k = self.k;
         // the pool: the members, then the offers left by the screen (all, when unscreened),
         // filtered once; the offers' batch indices in `pool_source`
-        let screened = self.screen(f, v);
-        self.pool_source.clear();
-        if screened {
-            self.pool_source.extend_from_slice(&self.open);
-        } else {
+        if !self.screen(f, v) {
+            self.pool_source.clear();
             self.pool_source.extend(0..v.len());
         }
         self.pool_f.clear();
@@ -267,8 +261,9 @@ impl Archive {
         std::mem::swap(&mut self.members, &mut self.next);
     }
 
-    /// Step 1 of the update: fills `open` with the offers that pass the screen; `false` when
-    /// the batch is not screened (small, or more than 3 objectives, or nothing feasible known).
+    /// Step 1 of the update: fills `pool_source` with the offers that pass the screen; `false`
+    /// when the batch is not screened (small, or more than 3 objectives, or nothing feasible
+    /// known).
     fn screen(&mut self, f: &[f64], v: &[f64]) -> bool {
         let (k, n) = (self.k, v.len());
         if n < SCREEN_MIN || !(2..=3).contains(&k) {
@@ -299,8 +294,8 @@ impl Archive {
             return false;
         }
         self.screen.build(&self.selected_f, k);
-        self.open.clear();
-        self.open.extend(
+        self.pool_source.clear();
+        self.pool_source.extend(
             (0..n).filter(|&i| v[i] == 0.0 && !self.screen.dominated(&f[i * k..(i + 1) * k])),
         );
         true
