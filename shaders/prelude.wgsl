@@ -6,15 +6,21 @@
 // naga reflection.
 //
 // Pipeline per generation (one kernel per file, in this order):
-//   spline_solve.wgsl  per particle:           knots from dt, collocation solve, per-span Taylor
-//                                              coefficients, objectives S1..S3 (eq. 46-47)
+//   spline_factor.wgsl one invocation per particle: knots from dt, the collocation matrix of
+//                                              the clamped quintic B-spline and its banded LU
+//                                              factors, each span's B-spline derivative table,
+//                                              into the particle's rows of the fit buffer
+//   spline_solve.wgsl  per (particle, joint):  the joint's collocation solve from those factors,
+//                                              per-span Taylor coefficients (packed as vec4),
+//                                              exact kinematic maxima, objectives S1..S3
+//                                              (eq. 46-47) summed over the particle's joints
 //   sample_rne.wgsl    one workgroup per particle, one invocation per torque sample: Newton-Euler
 //                                              torques, per-joint max |tau|, the bracket of
 //                                              the best sampled peak by workgroup reductions,
 //                                              the error bound's candidate intervals
 //   refine.wgsl        per (particle, joint):  two parabolic steps on that bracket, the error
-//                                              bound's branch and bound, exact kinematic
-//                                              maxima, g = max/limit - 1 (eq. 48)
+//                                              bound's branch and bound, g = max/limit - 1 for
+//                                              the torques (eq. 48)
 //
 // The problem's sizes are pipeline-overridable constants (set by the host through
 // PipelineCompilationOptions::constants, one pipeline per problem shape), so every loop over
@@ -26,8 +32,6 @@ const MAX_JOINTS: u32 = 8u;
 const MAX_VIA: u32 = 32u;
 /// Most spline control points: m + 5.
 const MAX_CTRL: u32 = 36u;
-/// Most unknowns of the collocation system: m - 1.
-const MAX_UNKNOWNS: u32 = 30u;
 /// Invocations per workgroup of every stage.
 const LANES: u32 = 32u;
 /// Most candidate intervals of the torque error bound per (particle, joint). Twin:
@@ -72,10 +76,33 @@ struct Link {
     inertia_off: vec4<f32>,
 }
 
-/// Floats per (particle, span) in the coefficient buffer: h, then 6 Taylor coefficients per
-/// joint.
-fn coeff_stride() -> u32 {
-    return 1u + 6u * N_JOINTS;
+/// Taylor coefficients a0..a2 (`lo`) and a3..a5 (`hi`) of one joint on one span: q(tau) =
+/// sum a_k tau^k in the local time tau = (t - t_s) / h in [0, 1].
+struct Quintic {
+    lo: vec3<f32>,
+    hi: vec3<f32>,
+}
+
+/// vec4s per particle in the coefficient buffer (spline_solve.wgsl): per (span, joint) two,
+/// (a0, a1, a2, h) and (a3, a4, a5, 0). Twin: `Shape::coeff_floats`.
+fn coeff_vecs() -> u32 {
+    return 2u * N_SPANS * N_JOINTS;
+}
+
+/// Floats per particle in the fit buffer (spline_factor.wgsl): the knot times t_0..t_m, then
+/// fit_rows(), then fit_ders(). Twin: `Shape::fit_floats`.
+fn fit_stride() -> u32 {
+    return fit_ders() + 36u * N_SPANS;
+}
+
+/// Offset in a particle's fit rows of the collocation rows: 5 floats per row.
+fn fit_rows() -> u32 {
+    return N_SPANS + 1u;
+}
+
+/// Offset in a particle's fit rows of the span derivative tables: 36 floats per span.
+fn fit_ders() -> u32 {
+    return fit_rows() + 5u * (N_SPANS - 1u);
 }
 
 /// Floats per particle in the output: 3 objectives then 4 n constraint values.

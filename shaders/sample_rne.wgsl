@@ -13,11 +13,12 @@
 //     those with the smallest bounds are dropped and the largest bound dropped is kept (the
 //     overflow bound), which refine.wgsl reports where it stays unresolved.
 //
-// The particle's span coefficients are staged in workgroup memory first, then the sample
-// intervals of each span (off). The samples are taken LANES at a time in chunks that overlap
-// by three samples: chunk c holds samples c STRIDE .. c STRIDE + LANES - 1, scores the peaks
-// of its lanes 1..STRIDE and bounds the intervals [k, k + 1] starting there (and the first
-// interval, in chunk 0), whose second differences at both ends lie inside the chunk.
+// The particle's span coefficients (vec4s from spline_solve.wgsl) are staged in workgroup
+// memory first, packed (wco), then the sample intervals of each span (off). The samples are
+// taken LANES at a time in chunks that overlap by three samples: chunk c holds samples
+// c STRIDE .. c STRIDE + LANES - 1, scores the peaks of its lanes 1..STRIDE and bounds the
+// intervals [k, k + 1] starting there (and the first interval, in chunk 0), whose second
+// differences at both ends lie inside the chunk.
 //
 // Peak buffer, peak_vecs() vec4 per (particle, joint):
 //   0: sampled max |tau_j| [N m], best peak's score [N m] (-1: none), overflow bound [N m]
@@ -29,14 +30,16 @@
 //   4 + 2 i, 5 + 2 i: candidate i, in order of decreasing bound: (span, tau_a, tau_b, curvature
 //      bound M [N m/s^2]) and (signed tau_j at tau_a and tau_b [N m], its bound [N m], 0)
 //
-// f64 reference: crate::trajectory::torque_maxima::torque_maxima_into (the sampling pass).
+// CPU twin: crate::eval::gpu::twin::TwinProblem::sample_rne. f64 reference:
+// crate::trajectory::torque_maxima::torque_maxima_into (the sampling pass).
 
-/// Per (particle, span), written by spline_solve.wgsl.
-@group(0) @binding(2) var<storage, read> coeffs: array<f32>;
+/// Per (particle, span, joint), written by spline_solve.wgsl (its layout is described there).
+@group(0) @binding(2) var<storage, read> coeffs: array<vec4<f32>>;
 /// Per (particle, joint), the layout above.
 @group(0) @binding(3) var<storage, read_write> peaks: array<vec4<f32>>;
 
-/// The particle's coefficient rows (the layout of `coeffs`).
+/// The particle's coefficients, packed: per span its length h [s], then per joint a0..a5
+/// (coeff_stride() floats per span).
 var<workgroup> wco: array<f32, (MAX_VIA - 1u) * (1u + 6u * MAX_JOINTS)>;
 /// Index of the first sample of each span, then of the end point t_m: span s has
 /// off[s + 1] - off[s] sample intervals.
@@ -49,6 +52,11 @@ var<workgroup> gap: array<f32, MAX_VIA - 1u>;
 var<workgroup> best_score: array<f32, MAX_JOINTS>;
 var<workgroup> best_k: array<f32, MAX_JOINTS>;
 var<workgroup> best_f: array<vec4<f32>, MAX_JOINTS>;
+
+/// Floats per span in `wco`: h, then 6 Taylor coefficients per joint.
+fn coeff_stride() -> u32 {
+    return 1u + 6u * N_JOINTS;
+}
 
 /// New samples per chunk.
 const STRIDE: u32 = LANES - 3u;
@@ -254,9 +262,19 @@ fn main(
     if (p >= arrayLength(&peaks) / (peak_vecs() * N_JOINTS)) {
         return;
     }
-    let per = N_SPANS * coeff_stride();
+    // Staging: vec4 i of the particle is half i % 2 of joint j's coefficients on span s.
+    let per = coeff_vecs();
     for (var i = lane; i < per; i += LANES) {
-        wco[i] = coeffs[p * per + i];
+        let v = coeffs[p * per + i];
+        let sj = i / 2u;
+        let s = sj / N_JOINTS;
+        let c = s * coeff_stride() + 1u + 6u * (sj - s * N_JOINTS) + 3u * (i % 2u);
+        wco[c] = v.x;
+        wco[c + 1u] = v.y;
+        wco[c + 2u] = v.z;
+        if (i == 2u * N_JOINTS * s) {
+            wco[s * coeff_stride()] = v.w;
+        }
     }
     if (lane < N_JOINTS) {
         best_score[lane] = -1.0;

@@ -212,10 +212,6 @@ fn struct_layouts_match_rust() {
         assert_eq!(wgsl_const_u32(&module, "MAX_JOINTS") as usize, MAX_JOINTS);
         assert_eq!(wgsl_const_u32(&module, "MAX_VIA") as usize, MAX_VIA);
         assert_eq!(wgsl_const_u32(&module, "MAX_CTRL") as usize, MAX_VIA + 4);
-        assert_eq!(
-            wgsl_const_u32(&module, "MAX_UNKNOWNS") as usize,
-            MAX_VIA - 2
-        );
         assert_eq!(wgsl_const_u32(&module, "LANES"), shaders::LANES);
         assert_eq!(
             wgsl_const_u32(&module, "MAX_CANDIDATES") as usize,

@@ -1,12 +1,13 @@
 //! Each GPU stage against its float32 CPU twin (`trajswarm::eval::gpu::twin`), on the buffers
-//! the previous GPU stage wrote: stage 1's coefficients and objectives, stage 2's peak buffer
-//! (max |τ|, the chosen peak's score and bracket, the error bound's candidate intervals and
-//! overflow bound) and stage 3's constraint values (after the polish and the branch and
-//! bound), tightly (f32 against f32: 2e-5
-//! relative, the room left for FMA contraction and `sin`/`cos` in the driver), on robots of
-//! 1, 3, 6 and 8 joints, 2 to 32 via points, more than 256 samples per particle, a density
-//! low enough that the error bound adds samples and its candidate lists overflow, the paper's
-//! motor armature off and on.
+//! the previous GPU stage wrote: stage 1a's fit rows (knot times, collocation LU factors,
+//! span derivative tables), stage 1b's coefficients, objectives and kinematic constraint
+//! values, stage 2's peak buffer (max |τ|, the chosen peak's score and bracket, the error
+//! bound's candidate intervals and overflow bound) and stage 3's torque constraint values
+//! (after the polish and the branch and bound), tightly (f32 against f32: 2e-5 relative, the
+//! room left for FMA contraction and `sin`/`cos` in the driver), on robots of 1, 3, 6 and 8
+//! joints, 2 to 32 via points, more than 256 samples per particle, a density low enough that
+//! the error bound adds samples and its candidate lists overflow, the paper's motor armature
+//! off and on.
 
 #[macro_use]
 mod gpu_support;
@@ -34,8 +35,13 @@ fn close(a: f32, b: f32, floor: f32) -> bool {
     (a - b).abs() <= TWIN_TOL * b.abs().max(floor)
 }
 
-/// Runs stages 1-3 on the GPU for `count` random particles of `problem` and checks stages 2
-/// and 3 against their twins on the GPU's own inputs.
+/// Constraint values `g = ratio − 1` compared relative to `max(1, ratio)`.
+fn ratio_close(g: f32, t: f32) -> bool {
+    (g - t).abs() <= TWIN_TOL * (t + 1.0).abs().max(1.0)
+}
+
+/// Runs stages 1a, 1b, 2 and 3 on the GPU for `count` random particles of `problem` and
+/// checks each against its twin on the GPU's own inputs (stage 1a on the same intervals).
 fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem, count: usize) {
     let data = GpuProblemData::from_problem(problem).expect("data");
     let mut gpu = GpuEvaluator::new(ctx.clone(), data.clone()).expect("evaluator");
@@ -54,48 +60,76 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
     };
     let n = data.n_joints();
 
-    // Stage 1: the twin's coefficients and objectives from the same f32 intervals.
+    let (m, os) = (data.n_spans(), data.out_stride());
+
+    // Stage 1a: the twin's fit rows from the same f32 intervals: knot times relative to T,
+    // collocation rows and LU factors relative to 1, each derivative order of a span's table
+    // relative to its largest entry.
     let x32: Vec<f32> = x.iter().map(|&v| v as f32).collect();
-    let (coeffs, objectives) = twin::spline_solve(data.shape, &data.via, &x32);
+    let fit = twin::spline_factor(data.shape, &x32);
+    assert_eq!(fit.len(), stages.fit.len(), "{label}: fit floats");
+    let fs = data.fit_floats();
+    for (p, (g, t)) in stages.fit.chunks(fs).zip(fit.chunks(fs)).enumerate() {
+        let rows = m + 1 + 5 * (m - 1);
+        for i in 0..rows {
+            let floor = if i <= m { t[m] } else { 1.0 };
+            assert!(
+                close(g[i], t[i], floor),
+                "{label} particle {p} fit float {i}: gpu {} twin {}",
+                g[i],
+                t[i]
+            );
+        }
+        for (s, (gd, td)) in g[rows..].chunks(36).zip(t[rows..].chunks(36)).enumerate() {
+            for (k, (gk, tk)) in gd.chunks(6).zip(td.chunks(6)).enumerate() {
+                let floor = tk.iter().fold(0.0f32, |a, v| a.max(v.abs()));
+                for r in 0..6 {
+                    assert!(
+                        close(gk[r], tk[r], floor),
+                        "{label} particle {p} span {s} derivative {k}: gpu {gk:?} twin {tk:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    // Stage 1b: the twin's coefficients, objectives and kinematic constraint values from the
+    // GPU's fit rows.
+    let (coeffs, rows) = twin::spline_solve(data.shape, &data.via, &data.limits, &stages.fit);
     assert_eq!(
         coeffs.len(),
         stages.coeffs.len(),
         "{label}: coefficient floats"
     );
-    let row = 1 + 6 * n;
-    for (r, (g, t)) in stages
-        .coeffs
-        .chunks(row)
-        .zip(coeffs.chunks(row))
-        .enumerate()
-    {
+    for (r, (g, t)) in stages.coeffs.chunks(8).zip(coeffs.chunks(8)).enumerate() {
+        // (a0, a1, a2, h), (a3, a4, a5, 0): relative to the joint's largest coefficient.
+        let (ga, ta) = ([&g[..3], &g[4..7]].concat(), [&t[..3], &t[4..7]].concat());
+        let floor = ta.iter().fold(0.0f32, |a, v| a.max(v.abs())).max(1e-6);
         assert!(
-            close(g[0], t[0], 0.0),
-            "{label} row {r}: h gpu {} twin {}",
-            g[0],
-            t[0]
+            close(g[3], t[3], 0.0) && g[7] == 0.0,
+            "{label} (span, joint) {r}: gpu {g:?} twin {t:?}"
         );
-        for (j, (gj, tj)) in g[1..].chunks(6).zip(t[1..].chunks(6)).enumerate() {
-            // Relative to the joint's largest coefficient on the span.
-            let floor = tj.iter().fold(0.0f32, |a, v| a.max(v.abs())).max(1e-6);
-            for k in 0..6 {
-                assert!(
-                    close(gj[k], tj[k], floor),
-                    "{label} row {r} joint {j}: gpu {gj:?} twin {tj:?}"
-                );
-            }
+        for k in 0..6 {
+            assert!(
+                close(ga[k], ta[k], floor),
+                "{label} (span, joint) {r}: gpu {g:?} twin {t:?}"
+            );
         }
     }
-    for (p, (t, g)) in objectives
-        .iter()
-        .zip(out.objectives.chunks_exact(3))
-        .enumerate()
-    {
-        for (o, (&t, &g)) in t.iter().zip(g).enumerate() {
-            let g = g as f32;
+    let c = 4 * n;
+    for p in 0..count {
+        for o in 0..3 {
+            let (g, t) = (out.objectives[3 * p + o] as f32, rows[p * os + o]);
             assert!(
                 close(g, t, 1e-6),
                 "{label} particle {p} objective {o}: gpu {g} twin {t}"
+            );
+        }
+        for q in 0..3 * n {
+            let (g, t) = (out.constraints[p * c + q] as f32, rows[p * os + 3 + q]);
+            assert!(
+                ratio_close(g, t),
+                "{label} particle {p} constraint {q}: gpu {g} twin {t}"
             );
         }
     }
@@ -171,17 +205,14 @@ fn check_stages(ctx: &Arc<GpuContext>, label: &str, problem: &TrajectoryProblem,
         "{label}: {same_candidates} of {joints} candidate lists the same"
     );
 
-    // Stage 3: the twin's constraint values from the GPU's coefficients and peaks.
-    let os = 3 + 4 * n;
+    // Stage 3: the twin's torque constraint values from the GPU's coefficients and peaks.
     let mut rows = vec![0.0f32; count * os];
     twin.refine(&stages.coeffs, &gpu_peaks, &mut rows);
-    let c = 4 * n;
     for p in 0..count {
-        for q in 0..c {
+        for q in 3 * n..c {
             let (g, t) = (out.constraints[p * c + q] as f32, rows[p * os + 3 + q]);
-            // Ratios g + 1 compared relative to max(1, ratio).
             assert!(
-                (g - t).abs() <= TWIN_TOL * (t + 1.0).abs().max(1.0),
+                ratio_close(g, t),
                 "{label} particle {p} constraint {q}: gpu {g} twin {t}"
             );
         }

@@ -9,6 +9,7 @@ use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
 use super::layout::Shape;
+use super::shaders::STAGES;
 
 use crate::error::{Error, Result};
 
@@ -32,10 +33,10 @@ pub struct GpuContext {
     limits: wgpu::Limits,
     fault: Arc<Mutex<Option<String>>>,
     /// The stages' shader modules, made on first use.
-    modules: Mutex<Option<[wgpu::ShaderModule; 3]>>,
+    modules: Mutex<Option<[wgpu::ShaderModule; STAGES]>>,
     /// The pipelines of every problem shape used so far (compilation is the slow part on
     /// lavapipe).
-    pipelines: Mutex<HashMap<Shape, [wgpu::ComputePipeline; 3]>>,
+    pipelines: Mutex<HashMap<Shape, [wgpu::ComputePipeline; STAGES]>>,
     submits: AtomicU64,
     waits: AtomicU64,
 }
@@ -155,10 +156,10 @@ impl GpuContext {
         describe(&self.info)
     }
 
-    /// The three stages of `shaders::ALL` specialised to `shape` (its values of the
+    /// The stages of `shaders::ALL` specialised to `shape` (its values of the
     /// `override` constants), made on the first call for that shape and shared by every
     /// evaluator on this context.
-    pub fn pipelines(&self, shape: Shape) -> Result<[wgpu::ComputePipeline; 3]> {
+    pub fn pipelines(&self, shape: Shape) -> Result<[wgpu::ComputePipeline; STAGES]> {
         let poisoned = |_| Error::Gpu {
             reason: "pipeline cache poisoned".into(),
         };
@@ -190,7 +191,7 @@ impl GpuContext {
     }
 
     /// The shader modules of `shaders::ALL`, made once.
-    fn modules(&self) -> Result<[wgpu::ShaderModule; 3]> {
+    fn modules(&self) -> Result<[wgpu::ShaderModule; STAGES]> {
         let mut slot = self.modules.lock().map_err(|_| Error::Gpu {
             reason: "shader module cache poisoned".into(),
         })?;
@@ -210,8 +211,9 @@ impl GpuContext {
                 };
                 // SAFETY: the only check turned off is naga's forced loop bounding. Every loop
                 // of the shaders ends: each runs a counter up to a bound fixed by the override
-                // constants or a constant (`for (var i = a; i < b; i += c)` with c > 0, or
-                // halving a power of two down to 0), or, for the sample chunks of
+                // constants or a constant (`for (var i = a; i < b; i += c)` with c > 0, the
+                // back substitution's `for (var r = m - 2; r >= 0; r--)`, or halving a power
+                // of two down to 0), or, for the sample chunks of
                 // sample_rne.wgsl, a count of samples capped by MAX_RESOLVED_PER_SPAN per span;
                 // none waits on memory. Bounds checks stay.
                 unsafe { device.create_shader_module_trusted(desc, checks) }

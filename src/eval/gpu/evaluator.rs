@@ -1,6 +1,7 @@
 //! [`GpuEvaluator`]: pipelines and buffers of one trajectory problem, and the per-generation
-//! upload → three dispatches → readback, one submission and one wait per chunk of the swarm,
-//! the chunks pipelined so that the host converts one while the device runs the next.
+//! upload → four dispatches (three stages, the first in two kernels) → readback, one
+//! submission and one wait per chunk of the swarm, the chunks pipelined so that the host
+//! converts one while the device runs the next.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -9,7 +10,7 @@ use rayon::prelude::*;
 
 use super::context::{GpuContext, PendingMap};
 use super::layout::GpuProblemData;
-use super::shaders::LANES;
+use super::shaders::{LANES, STAGES};
 use crate::error::{Error, Result};
 use crate::eval::{Dims, Evaluations, Evaluator};
 use crate::problem::trajectory::TrajectoryProblem;
@@ -56,7 +57,7 @@ impl Default for Chunking {
 /// cached on the context) and the problem buffers (links, limits, via points) are made in
 /// [`GpuEvaluator::new`]; the swarm buffers are made on the first [`Evaluator::evaluate`] and
 /// kept, grown only when the chunks grow. Each chunk ([`Chunking`]) uploads its decision
-/// vectors as f32, submits the three stages, maps its readback buffer right after the
+/// vectors as f32, submits the four kernels, maps its readback buffer right after the
 /// submission and waits once; only the objectives and constraint values come back.
 ///
 /// A particle whose intervals are not all positive and finite (in f32) is not a trajectory:
@@ -71,7 +72,7 @@ impl Default for Chunking {
 pub struct GpuEvaluator {
     ctx: Arc<GpuContext>,
     data: GpuProblemData,
-    pipelines: [wgpu::ComputePipeline; 3],
+    pipelines: [wgpu::ComputePipeline; STAGES],
     params: wgpu::Buffer,
     links: wgpu::Buffer,
     via: wgpu::Buffer,
@@ -111,7 +112,8 @@ struct SwarmBuffers {
     chunk_capacity: usize,
     /// Particles per batch the scratch buffers hold.
     batch_capacity: usize,
-    /// Scratch of stages 1 → 2 → 3, one batch; reused by every batch, in queue order.
+    /// Scratch of stages 1a → 1b → 2 → 3, one batch; reused by every batch, in queue order.
+    fit: wgpu::Buffer,
     coeffs: wgpu::Buffer,
     peaks: wgpu::Buffer,
     slots: Vec<Slot>,
@@ -143,7 +145,7 @@ struct Timer {
 /// One batch of a chunk: `count` particles.
 struct Batch {
     count: usize,
-    binds: [wgpu::BindGroup; 3],
+    binds: [wgpu::BindGroup; STAGES],
 }
 
 impl GpuEvaluator {
@@ -339,6 +341,11 @@ impl GpuEvaluator {
             chunk_capacity: chunk,
             batch_capacity: batch,
             // COPY_SRC: `stage_buffers` reads them back for the stage tests.
+            fit: make(
+                "fit",
+                bytes(batch, d.fit_floats()),
+                storage | wgpu::BufferUsages::COPY_SRC,
+            ),
             coeffs: make(
                 "coeffs",
                 bytes(batch, d.coeff_floats()),
@@ -422,29 +429,33 @@ impl GpuEvaluator {
                 .step_by(self.batch_cap)
                 .map(|start| {
                     let count = self.batch_cap.min(g - start);
-                    let (m, co, pk, os) = (
+                    let (m, fs, co, pk, os) = (
                         d.n_spans(),
+                        d.fit_floats(),
                         d.coeff_floats(),
                         d.peak_floats(),
                         d.out_stride(),
                     );
+                    let fit = || range(&swarm.fit, 0, count, fs);
                     let coeffs = || range(&swarm.coeffs, 0, count, co);
                     let peaks = || range(&swarm.peaks, 0, count, pk);
                     let out = || range(&slot.out, start, count, os);
                     Batch {
                         count,
                         binds: [
+                            bind(0, vec![range(&slot.x, start, count, m), fit()]),
                             bind(
-                                0,
+                                1,
                                 vec![
                                     self.via.as_entire_binding(),
-                                    range(&slot.x, start, count, m),
+                                    fit(),
                                     coeffs(),
+                                    self.limits.as_entire_binding(),
                                     out(),
                                 ],
                             ),
                             bind(
-                                1,
+                                2,
                                 vec![
                                     self.params.as_entire_binding(),
                                     self.links.as_entire_binding(),
@@ -453,7 +464,7 @@ impl GpuEvaluator {
                                 ],
                             ),
                             bind(
-                                2,
+                                3,
                                 vec![
                                     self.params.as_entire_binding(),
                                     self.links.as_entire_binding(),
@@ -470,12 +481,18 @@ impl GpuEvaluator {
         })
     }
 
-    /// Workgroups of each stage for `count` particles: stages 1 and 2 one workgroup per
-    /// particle, stage 3 one invocation per (particle, joint) with whole particles per
-    /// workgroup.
-    fn workgroups(&self, count: usize) -> [usize; 3] {
-        let per_group = LANES as usize / self.data.n_joints();
-        [count, count, count.div_ceil(per_group)]
+    /// Workgroups of each stage for `count` particles: stage 1a one invocation per particle,
+    /// stages 1b and 3 one invocation per (particle, joint) with whole particles per
+    /// workgroup, stage 2 one workgroup per particle.
+    fn workgroups(&self, count: usize) -> [usize; STAGES] {
+        let lanes = LANES as usize;
+        let per_group = lanes / self.data.n_joints();
+        [
+            count.div_ceil(lanes),
+            count.div_ceil(per_group),
+            count,
+            count.div_ceil(per_group),
+        ]
     }
 
     /// Bytes read back for a chunk of `g` particles: its output rows, then the timestamps
@@ -667,10 +684,13 @@ impl GpuEvaluator {
     }
 }
 
-/// What stages 1 and 2 left in their buffers for one swarm ([`GpuEvaluator::stage_buffers`]).
+/// What stages 1a, 1b and 2 left in their buffers for one swarm
+/// ([`GpuEvaluator::stage_buffers`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StageBuffers {
-    /// Stage 1's coefficient rows, [`GpuProblemData::coeff_floats`] per particle.
+    /// Stage 1a's fit rows, [`GpuProblemData::fit_floats`] per particle.
+    pub fit: Vec<f32>,
+    /// Stage 1b's coefficients, [`GpuProblemData::coeff_floats`] per particle.
     pub coeffs: Vec<f32>,
     /// Stage 2's peak buffer, [`GpuProblemData::peak_floats`] per particle.
     pub peaks: Vec<f32>,
@@ -678,7 +698,7 @@ pub struct StageBuffers {
 
 impl GpuEvaluator {
     /// Evaluates `x` (a swarm that fits one batch) into `out`, then reads back the buffers
-    /// stages 1 and 2 wrote, so that each stage can be checked against its CPU twin
+    /// stages 1a, 1b and 2 wrote, so that each stage can be checked against its CPU twin
     /// ([`super::twin`]). A second submission and wait: for tests, not for the optimiser.
     pub fn stage_buffers(&mut self, x: &[f64], out: &mut Evaluations) -> Result<StageBuffers> {
         self.evaluate(x, out)?;
@@ -696,20 +716,25 @@ impl GpuEvaluator {
             .as_ref()
             .expect("evaluate() prepared the buffers");
         let sizes = [
-            (out.n * self.data.coeff_floats() * F32) as u64,
-            (out.n * self.data.peak_floats() * F32) as u64,
-        ];
+            self.data.fit_floats(),
+            self.data.coeff_floats(),
+            self.data.peak_floats(),
+        ]
+        .map(|floats| (out.n * floats * F32) as u64);
         let device = &self.ctx.device;
         let (staging, pending) = self.ctx.scoped("stage readback", || {
             let staging = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("stage readback"),
-                size: sizes[0] + sizes[1],
+                size: sizes.iter().sum(),
                 usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
             let mut enc = device.create_command_encoder(&Default::default());
-            enc.copy_buffer_to_buffer(&swarm.coeffs, 0, &staging, 0, sizes[0]);
-            enc.copy_buffer_to_buffer(&swarm.peaks, 0, &staging, sizes[0], sizes[1]);
+            let mut at = 0;
+            for (buffer, size) in [&swarm.fit, &swarm.coeffs, &swarm.peaks].iter().zip(sizes) {
+                enc.copy_buffer_to_buffer(buffer, 0, &staging, at, size);
+                at += size;
+            }
             let submission = self.ctx.submit(enc.finish());
             let pending = self.ctx.map_after(staging.slice(..), submission);
             (staging, pending)
@@ -722,8 +747,10 @@ impl GpuEvaluator {
                 reason: format!("stage readback: {e}"),
             })?;
         let floats: &[f32] = bytemuck::cast_slice(&view);
-        let (coeffs, peaks) = floats.split_at(sizes[0] as usize / F32);
+        let (fit, rest) = floats.split_at(sizes[0] as usize / F32);
+        let (coeffs, peaks) = rest.split_at(sizes[1] as usize / F32);
         Ok(StageBuffers {
+            fit: fit.to_vec(),
             coeffs: coeffs.to_vec(),
             peaks: peaks.to_vec(),
         })
@@ -786,6 +813,7 @@ impl Evaluator for GpuEvaluator {
 fn split_caps(data: &GpuProblemData, limits: &wgpu::Limits) -> Result<(usize, usize)> {
     let per_particle = [
         data.n_spans(),
+        data.fit_floats(),
         data.coeff_floats(),
         data.peak_floats(),
         data.out_stride(),

@@ -69,6 +69,22 @@ pub struct Shape {
 }
 
 impl Shape {
+    /// Floats per particle in the coefficient buffer (`shaders/spline_solve.wgsl`): per (span,
+    /// joint) two `vec4`s, `(a0, a1, a2, h)` and `(a3, a4, a5, 0)`, the Taylor coefficients
+    /// of `q` \[rad\] in `τ = (t − t_s)/h` and the span's length `h` \[s\] (WGSL
+    /// `coeff_vecs()`).
+    pub fn coeff_floats(&self) -> usize {
+        8 * self.n_spans as usize * self.n_joints as usize
+    }
+
+    /// Floats per particle in the fit buffer (`shaders/spline_factor.wgsl`): the `m + 1` knot
+    /// times \[s\], 5 per collocation row (`m − 1` rows) and 36 per span's derivative table
+    /// (WGSL `fit_stride()`).
+    pub fn fit_floats(&self) -> usize {
+        let m = self.n_spans as usize;
+        (m + 1) + 5 * (m - 1) + 36 * m
+    }
+
     /// `(name, value)` of every override constant, for `PipelineCompilationOptions::constants`.
     pub fn constants(&self) -> [(&'static str, f64); 4] {
         [
@@ -355,10 +371,14 @@ impl GpuProblemData {
         3 + 4 * self.n_joints()
     }
 
-    /// Floats per particle in the coefficient buffer: `m (1 + 6n)` (per span its length `h`
-    /// \[s\] and the Taylor coefficients of each joint in `τ = (t − t_s)/h`).
+    /// Floats per particle in the coefficient buffer ([`Shape::coeff_floats`]).
     pub fn coeff_floats(&self) -> usize {
-        self.n_spans() * (1 + 6 * self.n_joints())
+        self.shape.coeff_floats()
+    }
+
+    /// Floats per particle in the fit buffer ([`Shape::fit_floats`]).
+    pub fn fit_floats(&self) -> usize {
+        self.shape.fit_floats()
     }
 
     /// Floats per particle in the peak buffer: [`PEAK_VECS`] `vec4` per joint.

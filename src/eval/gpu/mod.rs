@@ -3,15 +3,21 @@
 //! Per generation only the decision vectors (time intervals, f32) go up and only the
 //! objectives and constraint values come back: one submission and one wait, per chunk of a
 //! large swarm ([`Chunking`]: the chunks are pipelined, so the host converts one while the
-//! device runs the next; below 32,768 particles a generation is one chunk). Three stages, one
-//! kernel per file in `shaders/` (with `shaders/prelude.wgsl` prepended, and `rne.wgsl` and
-//! `peaks.wgsl` for the two that call Newton–Euler), run back to back in one compute pass:
+//! device runs the next; below 32,768 particles a generation is one chunk). Three stages in four
+//! kernels, one per file in `shaders/` (with `shaders/prelude.wgsl` prepended, `rne.wgsl` and
+//! `peaks.wgsl` for the two that call Newton–Euler, `kinematic_maxima.wgsl` for the fit's
+//! solve), run back to back in one compute pass:
 //!
-//! 1. `spline_solve.wgsl`, one workgroup per particle, its tables in workgroup memory: knots
-//!    (eq. 36-38), collocation solve of the clamped quintic B-spline (one banded factorisation
-//!    shared by the joints, one lane per joint for the solve), per-span Taylor coefficients and
-//!    Gauss–Legendre quadrature (exact) one lane per (span, joint), objectives `S1 = T`, `S2`,
-//!    `S3` (eq. 46-47).
+//! 1. The fit of the clamped quintic B-spline, in two kernels:
+//!    - 1a `spline_factor.wgsl`, one invocation per particle: knots (eq. 36-38), the banded
+//!      collocation matrix and its LU factors (made row by row, three rows held at a time),
+//!      and each span's B-spline derivative table, into a per-particle fit buffer;
+//!    - 1b `spline_solve.wgsl`, one invocation per (particle, joint), the joints of a
+//!      particle in adjacent lanes: the joint's solve from those factors, per-span Taylor
+//!      coefficients (packed as `vec4`), Gauss–Legendre quadrature (exact), the exact
+//!      kinematic maxima by the CPU's root method and their `g = max/limit − 1` (eq. 48),
+//!      and the objectives `S1 = T`, `S2`, `S3` (eq. 46-47) summed over the joints through
+//!      workgroup memory, in joint order.
 //! 2. `sample_rne.wgsl`, one workgroup per particle and one invocation per torque sample, the
 //!    CPU's sample layout ([`crate::trajectory::TorqueSampling`], with the extra samples of
 //!    the error bound where the joints sweep fast): Newton–Euler torques (eq. 24-32), and per
@@ -20,8 +26,8 @@
 //!    [`MAX_CANDIDATES`]).
 //! 3. `refine.wgsl`, per (particle, joint): the CPU's refinement (parabolic steps on the bracket
 //!    of the best peak, then the error bound's branch and bound on the candidates, at most
-//!    [`GPU_EVALUATION_BUDGET`] Newton–Euler calls and [`STACK_DEPTH`] open pieces), the exact
-//!    kinematic maxima by the CPU's root method, and `g = max/limit − 1` (eq. 48).
+//!    [`GPU_EVALUATION_BUDGET`] Newton–Euler calls and [`STACK_DEPTH`] open pieces), and the
+//!    torque's `g = max/limit − 1` (eq. 48).
 //!
 //! The problem's sizes ([`Shape`]) are WGSL `override` constants: the pipelines are
 //! specialised per shape and cached on the [`GpuContext`]. Links and gravity are uniforms,

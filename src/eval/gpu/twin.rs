@@ -1,9 +1,10 @@
-//! CPU twins of the three GPU stages (as vello's `vello_shaders/src/cpu/*.rs` beside its
-//! shaders): float32 ports of `shaders/spline_solve.wgsl`, `sample_rne.wgsl` and `refine.wgsl` that read
-//! and write the same buffers in the same layouts, operation for operation, so that a stage's
-//! GPU output can be checked against them tightly and a GPU error traced to its stage
-//! (`tests/gpu_twins.rs`). Slow (one thread, no reductions): for tests only. The float64
-//! reference stays [`crate::eval::CpuEvaluator`].
+//! CPU twins of the GPU kernels (as vello's `vello_shaders/src/cpu/*.rs` beside its shaders):
+//! float32 ports of `shaders/spline_factor.wgsl` ([`spline_factor`]), `spline_solve.wgsl` with
+//! `kinematic_maxima.wgsl` ([`spline_solve`]), `sample_rne.wgsl` ([`TwinProblem::sample_rne`])
+//! and `refine.wgsl` ([`TwinProblem::refine`]) that read and write the same buffers in the
+//! same layouts, operation for operation, so that a kernel's GPU output can be checked against
+//! them tightly and a GPU error traced to its stage (`tests/gpu_twins.rs`). Slow (one thread,
+//! no reductions): for tests only. The float64 reference stays [`crate::eval::CpuEvaluator`].
 
 // Index loops as in the WGSL they port, so that the two read side by side.
 #![allow(clippy::needless_range_loop)]
@@ -256,13 +257,14 @@ impl TwinProblem<'_> {
         need.min(self.params.torque[3].max(k)) as usize
     }
 
-    /// Stage 2 (`sample_rne.wgsl`) on the coefficient buffer `coeffs` (`m (1 + 6n)` floats per
-    /// particle): the peak buffer, [`super::PEAK_VECS`] `vec4` per (particle, joint).
+    /// Stage 2 (`sample_rne.wgsl`) on the coefficient buffer `coeffs`
+    /// ([`super::GpuProblemData::coeff_floats`] per particle): the peak buffer,
+    /// [`super::PEAK_VECS`] `vec4` per (particle, joint).
     pub fn sample_rne(&self, coeffs: &[f32]) -> Vec<[f32; 4]> {
         let (n, m, stride) = (self.n(), self.shape.n_spans as usize, self.stride());
         let tol1 = 1.0 + self.params.torque[0];
         let mut peaks = Vec::new();
-        for co in coeffs.chunks_exact(m * stride) {
+        for co in packed(self.shape, coeffs).chunks_exact(m * stride) {
             let mut off = vec![0usize; m + 1];
             for s in 0..m {
                 off[s + 1] = off[s] + self.resolved_per_span(co, s);
@@ -475,13 +477,17 @@ impl TwinProblem<'_> {
         }
     }
 
-    /// Stage 3 (`refine.wgsl`) on the coefficient and peak buffers: writes the constraint
-    /// values of each particle's output row (`3 + 4n` floats, the first 3 left alone).
+    /// Stage 3 (`refine.wgsl`) on the coefficient and peak buffers: writes the torque
+    /// constraint values of each particle's output row (its last `n` of `3 + 4n` floats; the
+    /// others left alone).
     pub fn refine(&self, coeffs: &[f32], peaks: &[[f32; 4]], out: &mut [f32]) {
         let (n, m) = (self.n(), self.shape.n_spans as usize);
         let stride = self.stride();
         let pv = super::PEAK_VECS;
-        for (p, co) in coeffs.chunks_exact(m * stride).enumerate() {
+        for (p, co) in packed(self.shape, coeffs)
+            .chunks_exact(m * stride)
+            .enumerate()
+        {
             let mut tmax: Vec<f32> = (0..n).map(|j| peaks[(p * n + j) * pv][0]).collect();
             for j in 0..n {
                 let rows = &peaks[(p * n + j) * pv..(p * n + j + 1) * pv];
@@ -497,12 +503,7 @@ impl TwinProblem<'_> {
             }
             let row = &mut out[p * (3 + 4 * n)..(p + 1) * (3 + 4 * n)];
             for j in 0..n {
-                let km = kinematic_maxima(co, m, stride, j);
-                let lim = self.limits[j];
-                for kind in 0..3 {
-                    row[3 + kind * n + j] = km[kind] / lim[kind] - 1.0;
-                }
-                row[3 + 3 * n + j] = tmax[j] / lim[3] - 1.0;
+                row[3 + 3 * n + j] = tmax[j] / self.limits[j][3] - 1.0;
             }
         }
     }
@@ -516,7 +517,7 @@ fn deriv(a: &[f32], order: u32, t: f32) -> (f32, f32) {
     if order == 1 { (d1, d2) } else { (d2, d3) }
 }
 
-/// `quadratic_roots_in` of `refine.wgsl`: roots in (0, 1), ascending.
+/// `quadratic_roots_in` of `kinematic_maxima.wgsl`: roots in (0, 1), ascending.
 fn quadratic_roots_in(a: f32, b: f32, c: f32) -> Vec<f32> {
     let mut cand = [-1.0f32, -1.0];
     if a == 0.0 {
@@ -539,7 +540,7 @@ fn quadratic_roots_in(a: f32, b: f32, c: f32) -> Vec<f32> {
     cand.into_iter().filter(|&r| r > 0.0 && r < 1.0).collect()
 }
 
-/// `bracketed_root` of `refine.wgsl`.
+/// `bracketed_root` of `kinematic_maxima.wgsl`.
 fn bracketed_root(a: &[f32], order: u32, lo: f32, hi: f32, fa: f32, fb: f32) -> f32 {
     let (mut l, mut r) = (lo, hi);
     let tol = 1e-6 * (hi - lo);
@@ -571,7 +572,7 @@ fn bracketed_root(a: &[f32], order: u32, lo: f32, hi: f32, fa: f32, fb: f32) -> 
     x
 }
 
-/// `monotone_roots` of `refine.wgsl`.
+/// `monotone_roots` of `kinematic_maxima.wgsl`.
 fn monotone_roots(a: &[f32], order: u32, breaks: &[f32], cap: usize) -> Vec<f32> {
     let s = if order == 1 {
         a[1].abs() + 2.0 * a[2].abs() + 3.0 * a[3].abs() + 4.0 * a[4].abs() + 5.0 * a[5].abs()
@@ -598,72 +599,104 @@ fn monotone_roots(a: &[f32], order: u32, breaks: &[f32], cap: usize) -> Vec<f32>
     out
 }
 
-/// `kinematic_maxima` of `refine.wgsl`: `max |q|`, `max |q̇|`, `max |q̈|` of joint `j`.
-fn kinematic_maxima(co: &[f32], m: usize, stride: usize, j: usize) -> [f32; 3] {
-    let mut mx = [0.0f32; 3];
-    for span in 0..m {
-        let base = span * stride;
-        let ih = 1.0 / co[base];
-        let a = &co[base + 1 + 6 * j..base + 7 + 6 * j];
-        let r3 = quadratic_roots_in(60.0 * a[5], 24.0 * a[4], 6.0 * a[3]);
-        let breaks: Vec<f32> = [0.0].into_iter().chain(r3.clone()).chain([1.0]).collect();
-        let r2 = monotone_roots(a, 2, &breaks, 3);
-        let breaks: Vec<f32> = [0.0].into_iter().chain(r2.clone()).chain([1.0]).collect();
-        let r1 = monotone_roots(a, 1, &breaks, 4);
-        for t in [0.0, 1.0].into_iter().chain(r3).chain(r2).chain(r1) {
-            let q = a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * (a[4] + t * a[5]))));
-            let (d1, d2) = deriv(a, 1, t);
-            for (m, v) in mx.iter_mut().zip([q, d1 * ih, d2 * ih * ih]) {
-                *m = m.max(v.abs());
-            }
+/// `span_maxima` of `kinematic_maxima.wgsl`: raises the maxima `mx` of `|q|`, `|q̇|`, `|q̈|`
+/// by those on the span of length `1 / ih` whose Taylor coefficients are `a`.
+fn span_maxima(a: &[f32], ih: f32, mx: &mut [f32; 3]) {
+    let r3 = quadratic_roots_in(60.0 * a[5], 24.0 * a[4], 6.0 * a[3]);
+    let breaks: Vec<f32> = [0.0].into_iter().chain(r3.clone()).chain([1.0]).collect();
+    let r2 = monotone_roots(a, 2, &breaks, 3);
+    let breaks: Vec<f32> = [0.0].into_iter().chain(r2.clone()).chain([1.0]).collect();
+    let r1 = monotone_roots(a, 1, &breaks, 4);
+    for t in [0.0, 1.0].into_iter().chain(r3).chain(r2).chain(r1) {
+        let q = a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * (a[4] + t * a[5]))));
+        let (d1, d2) = deriv(a, 1, t);
+        for (m, v) in mx.iter_mut().zip([q, d1 * ih, d2 * ih * ih]) {
+            *m = m.max(v.abs());
         }
     }
-    mx
 }
 
-/// Stage 1 (`spline_solve.wgsl`) for the decision vectors `x` (`m` intervals per particle,
-/// f32) through the via buffer `via` ([`super::GpuProblemData::via`]): the coefficient buffer
-/// and, per particle, the objectives `[S1, S2, S3]`.
-pub fn spline_solve(shape: Shape, via: &[f32], x: &[f32]) -> (Vec<f32>, Vec<[f32; 3]>) {
-    let (nj, m) = (shape.n_joints as usize, shape.n_spans as usize);
-    let (mut coeffs, mut objectives) = (Vec::new(), Vec::new());
+/// The staging of `sample_rne.wgsl` (`wco`): the coefficient buffer's two `vec4`s per (span,
+/// joint) to, per span, its length `h` and then the 6 Taylor coefficients of each joint.
+fn packed(shape: Shape, coeffs: &[f32]) -> Vec<f32> {
+    let n = shape.n_joints as usize;
+    let mut out = Vec::with_capacity(coeffs.len());
+    for span in coeffs.chunks_exact(8 * n) {
+        out.push(span[3]);
+        for c in span.chunks_exact(8) {
+            out.extend_from_slice(&c[..3]);
+            out.extend_from_slice(&c[4..7]);
+        }
+    }
+    out
+}
+
+/// Stage 1a (`spline_factor.wgsl`) for the decision vectors `x` (`m` intervals per particle,
+/// f32): the fit buffer, [`Shape::fit_floats`] per particle (knot times, collocation rows
+/// with their LU factors, span derivative tables).
+pub fn spline_factor(shape: Shape, x: &[f32]) -> Vec<f32> {
+    let m = shape.n_spans as usize;
+    let mut fit = Vec::with_capacity(x.len() / m * shape.fit_floats());
     for dt in x.chunks_exact(m) {
         let mut times = vec![0.0f32; m + 1];
         for k in 0..m {
             times[k + 1] = times[k] + dt[k];
         }
+        fit.extend_from_slice(&times);
+        let knot = |i: i32| times[(i - 5).clamp(0, m as i32) as usize];
+        // Row r - 1's and r - 2's pivot and upper factor eliminate row r, in that order.
+        let (mut up1, mut up2) = ([0.0f32; 3], [0.0f32; 3]);
+        for r in 0..m - 1 {
+            let nb = basis_at_span_start(&knot, r as i32 + 1);
+            let unknown = |e: usize| (3..=m + 1).contains(&(r + 1 + e));
+            let mut band: [f32; 5] = std::array::from_fn(|e| if unknown(e) { nb[e] } else { 0.0 });
+            if r >= 2 {
+                let lm = band[0] / up2[0];
+                band[0] = lm;
+                band[1] -= lm * up2[1];
+                band[2] -= lm * up2[2];
+            }
+            if r >= 1 {
+                let lm = band[1] / up1[0];
+                band[1] = lm;
+                band[2] -= lm * up1[1];
+                band[3] -= lm * up1[2];
+            }
+            fit.extend((0..5).map(|e| if unknown(e) { band[e] } else { nb[e] }));
+            up2 = up1;
+            up1 = [band[2], band[3], band[4]];
+        }
+        for s in 0..m {
+            fit.extend(ders_at_span_start(&knot, s as i32).iter().flatten());
+        }
+    }
+    fit
+}
+
+/// Stage 1b (`spline_solve.wgsl`) on the fit buffer `fit` ([`spline_factor`]) through the via
+/// buffer `via` ([`super::GpuProblemData::via`]) and the limits: the coefficient buffer
+/// ([`Shape::coeff_floats`] per particle) and the output rows (`3 + 4n` floats per particle:
+/// the objectives `S1, S2, S3` and the angle, velocity and acceleration constraint values;
+/// the torque ones 0).
+pub fn spline_solve(
+    shape: Shape,
+    via: &[f32],
+    limits: &[[f32; 4]],
+    fit: &[f32],
+) -> (Vec<f32>, Vec<f32>) {
+    let (nj, m) = (shape.n_joints as usize, shape.n_spans as usize);
+    let (mut coeffs, mut rows) = (Vec::new(), Vec::new());
+    for f in fit.chunks_exact(shape.fit_floats()) {
+        let (times, rest) = f.split_at(m + 1);
+        let (band, ders) = rest.split_at(5 * (m - 1));
         let knot = |i: i32| times[(i - 5).clamp(0, m as i32) as usize];
         let mi = m as i32;
-        let nu = m - 1;
-        // Collocation rows and their LU factors (band[r][e] is column r - 2 + e).
-        let mut band = vec![[0.0f32; 5]; nu];
-        let mut known = vec![[0.0f32; 5]; nu];
-        for r in 0..nu {
-            let nb = basis_at_span_start(&knot, r as i32 + 1, times[r + 1]);
-            for e in 0..5 {
-                let c = r + 1 + e;
-                let unknown = (3..=m + 1).contains(&c);
-                band[r][e] = if unknown { nb[e] } else { 0.0 };
-                known[r][e] = if unknown { 0.0 } else { nb[e] };
-            }
-        }
-        for r in 0..nu {
-            let piv = band[r][2];
-            for d in 1..=2 {
-                if r + d < nu {
-                    let l = band[r + d][2 - d] / piv;
-                    band[r + d][2 - d] = l;
-                    for e in 1..=2 {
-                        band[r + d][2 + e - d] -= l * band[r][2 + e];
-                    }
-                }
-            }
-        }
         let h_start1 = knot(6) - knot(1);
         let h_start2 = knot(7) - knot(2);
         let h_end1 = knot(mi + 9) - knot(mi + 4);
         let h_end2 = knot(mi + 8) - knot(mi + 3);
         let bc0 = (m + 1) * nj;
+        let known = |c: usize| !(3..=m + 1).contains(&c);
         let mut ctrl = vec![0.0f32; (m + 5) * nj];
         for j in 0..nj {
             let (v0, vm) = (via[j], via[m * nj + j]);
@@ -682,27 +715,27 @@ pub fn spline_solve(shape: Shape, via: &[f32], x: &[f32]) -> (Vec<f32>, Vec<[f32
             ] {
                 ctrl[c * nj + j] = v;
             }
-            for r in 0..nu {
+            for r in 0..m - 1 {
                 let mut acc = via[(r + 1) * nj + j];
                 for e in 0..5 {
                     let c = r + 1 + e;
-                    if !(3..=m + 1).contains(&c) {
-                        acc -= known[r][e] * ctrl[c * nj + j];
+                    if known(c) {
+                        acc -= band[5 * r + e] * ctrl[c * nj + j];
                     }
                 }
                 for d in 1..=2.min(r) {
-                    acc -= band[r][2 - d] * ctrl[(r - d + 3) * nj + j];
+                    acc -= band[5 * r + 2 - d] * ctrl[(r - d + 3) * nj + j];
                 }
                 ctrl[(r + 3) * nj + j] = acc;
             }
-            for r in (0..nu).rev() {
+            for r in (0..m - 1).rev() {
                 let mut acc = ctrl[(r + 3) * nj + j];
                 for e in 1..=2 {
-                    if r + e < nu {
-                        acc -= band[r][2 + e] * ctrl[(r + e + 3) * nj + j];
+                    if r + e < m - 1 {
+                        acc -= band[5 * r + 2 + e] * ctrl[(r + e + 3) * nj + j];
                     }
                 }
-                ctrl[(r + 3) * nj + j] = acc / band[r][2];
+                ctrl[(r + 3) * nj + j] = acc / band[5 * r + 2];
             }
         }
         const INV_FACT: [f32; 6] = [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0];
@@ -719,11 +752,11 @@ pub fn spline_solve(shape: Shape, via: &[f32], x: &[f32]) -> (Vec<f32>, Vec<[f32
             0.3260725774312731,
             0.1739274225687269,
         ];
-        let mut quad = vec![[0.0f32; 2]; m * nj];
+        let (mut acc2, mut jerk2) = (vec![0.0f32; nj], vec![0.0f32; nj]);
+        let mut km = vec![[0.0f32; 3]; nj];
         for s in 0..m {
             let h = times[s + 1] - times[s];
-            let ders = ders_at_span_start(&knot, s as i32, times[s], times[s + 1]);
-            coeffs.push(h);
+            let table = &ders[36 * s..36 * (s + 1)];
             let ih2 = 1.0 / (h * h);
             let ih3 = ih2 / h;
             for j in 0..nj {
@@ -731,11 +764,11 @@ pub fn spline_solve(shape: Shape, via: &[f32], x: &[f32]) -> (Vec<f32>, Vec<[f32
                 for k in 0..6 {
                     let mut v = 0.0;
                     for r in 0..6 {
-                        v += ders[k][r] * ctrl[(s + r) * nj + j];
+                        v += table[6 * k + r] * ctrl[(s + r) * nj + j];
                     }
                     a[k] = v * INV_FACT[k];
                 }
-                coeffs.extend_from_slice(&a);
+                coeffs.extend_from_slice(&[a[0], a[1], a[2], h, a[3], a[4], a[5], 0.0]);
                 let (mut ia, mut ij) = (0.0f32, 0.0f32);
                 for (tau, w) in GL_X
                     .map(|v| v as f32)
@@ -749,28 +782,33 @@ pub fn spline_solve(shape: Shape, via: &[f32], x: &[f32]) -> (Vec<f32>, Vec<[f32
                     ia += w * qdd * qdd;
                     ij += w * qddd * qddd;
                 }
-                quad[s * nj + j] = [ia * h, ij * h];
+                acc2[j] += ia * h;
+                jerk2[j] += ij * h;
+                span_maxima(&a, 1.0 / h, &mut km[j]);
             }
         }
         let total = times[m];
         let (mut s2, mut s3) = (0.0f32, 0.0f32);
         for j in 0..nj {
-            let (mut acc2, mut jerk2) = (0.0f32, 0.0f32);
-            for s in 0..m {
-                acc2 += quad[s * nj + j][0];
-                jerk2 += quad[s * nj + j][1];
-            }
-            s2 += (acc2 / total).sqrt();
-            s3 += (jerk2 / total).sqrt();
+            s2 += (acc2[j] / total).sqrt();
+            s3 += (jerk2[j] / total).sqrt();
         }
-        objectives.push([total, s2, s3]);
+        let start = rows.len();
+        rows.extend([total, s2, s3]);
+        rows.resize(start + 3 + 4 * nj, 0.0);
+        for j in 0..nj {
+            for kind in 0..3 {
+                rows[start + 3 + kind * nj + j] = km[j][kind] / limits[j][kind] - 1.0;
+            }
+        }
     }
-    (coeffs, objectives)
+    (coeffs, rows)
 }
 
-/// `basis_at_span_start` of `spline_solve.wgsl` (Cox–de Boor at `u = t_s`).
-fn basis_at_span_start(knot: &impl Fn(i32) -> f32, s: i32, u: f32) -> [f32; 6] {
+/// `basis_at_span_start` of `spline_factor.wgsl` (Cox–de Boor at the start of span `s`).
+fn basis_at_span_start(knot: &impl Fn(i32) -> f32, s: i32) -> [f32; 6] {
     let i = s + 5;
+    let u = knot(i);
     let (mut n, mut left, mut right) = ([0.0f32; 6], [0.0f32; 6], [0.0f32; 6]);
     n[0] = 1.0;
     for j in 1..=5usize {
@@ -787,11 +825,12 @@ fn basis_at_span_start(knot: &impl Fn(i32) -> f32, s: i32, u: f32) -> [f32; 6] {
     n
 }
 
-/// `ders_at_span_start` of `spline_solve.wgsl` (Piegl & Tiller A2.3 on local knots):
-/// `d^k N_{s+r} / dτ^k` at the start `t0` of span `s` ending at `t1`, `[k][r]`.
-fn ders_at_span_start(knot: &impl Fn(i32) -> f32, s: i32, t0: f32, t1: f32) -> [[f32; 6]; 6] {
+/// `ders_at_span_start` of `spline_factor.wgsl` (Piegl & Tiller A2.3 on local knots):
+/// `d^k N_{s+r} / dτ^k` at the start of span `s`, `[k][r]`.
+fn ders_at_span_start(knot: &impl Fn(i32) -> f32, s: i32) -> [[f32; 6]; 6] {
     let i = s + 5;
-    let inv_h = 1.0 / (t1 - t0);
+    let t0 = knot(i);
+    let inv_h = 1.0 / (knot(i + 1) - t0);
     let mut ndu = [[0.0f32; 6]; 6];
     let (mut left, mut right) = ([0.0f32; 6], [0.0f32; 6]);
     ndu[0][0] = 1.0;
@@ -815,7 +854,10 @@ fn ders_at_span_start(knot: &impl Fn(i32) -> f32, s: i32, t0: f32, t1: f32) -> [
     for r in 0..=5i32 {
         let (mut s1, mut s2) = (0usize, 1usize);
         a[0][0] = 1.0;
+        // The factor 5! / (5 - k)! of the k-th derivative.
+        let mut f = 1.0f32;
         for k in 1..=5i32 {
+            f *= (6 - k) as f32;
             let mut d = 0.0;
             let (rk, pk) = (r - k, 5 - k);
             if r >= k {
@@ -833,16 +875,9 @@ fn ders_at_span_start(knot: &impl Fn(i32) -> f32, s: i32, t0: f32, t1: f32) -> [
                 a[s2][k as usize] = -a[s1][(k - 1) as usize] / ndu[(pk + 1) as usize][r as usize];
                 d += a[s2][k as usize] * ndu[r as usize][pk as usize];
             }
-            ders[k as usize][r as usize] = d;
+            ders[k as usize][r as usize] = d * f;
             std::mem::swap(&mut s1, &mut s2);
         }
-    }
-    let mut f = 5.0f32;
-    for k in 1..=5 {
-        for v in &mut ders[k] {
-            *v *= f;
-        }
-        f *= (5 - k) as f32;
     }
     ders
 }
