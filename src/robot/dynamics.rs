@@ -13,12 +13,11 @@
 use nalgebra::DMatrix;
 
 use super::model::RobotModel;
-use super::trig::sin_cos;
-use super::vec3::{V3, add, cross, mat_vec, rot_to_next, rot_to_prev, scale};
+use super::newton_euler::{Scratch, V3, newton_euler};
 
 /// Per-link constants of the Newton–Euler recursion, precomputed from the model.
 #[derive(Clone, Debug)]
-pub(super) struct LinkConst {
+pub(crate) struct LinkConst {
     /// `cos/sin(alpha_{i-1})`.
     pub(super) ca: f64,
     pub(super) sa: f64,
@@ -56,7 +55,7 @@ impl LinkConst {
                     offset: l.theta_offset,
                     m: l.mass,
                     pc: l.com,
-                    mpc: scale(l.mass, l.com),
+                    mpc: l.com.map(|c| l.mass * c),
                     inertia: [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]],
                     diagonal: ixy == 0.0 && iyz == 0.0 && ixz == 0.0,
                     armature: if model.include_motor_inertia {
@@ -105,10 +104,8 @@ pub struct RneWorkspace {
     links: Vec<LinkConst>,
     /// Gravity in the base frame [m/s²].
     gravity: V3,
-    /// Per link: `cos/sin(theta_i)`, force `F_i` [N] and moment `N_i` [N·m] (eq. 28-29).
-    cs: Vec<(f64, f64)>,
-    force: Vec<V3>,
-    moment: Vec<V3>,
+    /// Scratch of the recursion.
+    scratch: Scratch<f64>,
     /// A zero vector and a unit vector of length `n` (gravity torque and mass-matrix columns).
     zeros: Vec<f64>,
     unit: Vec<f64>,
@@ -122,9 +119,7 @@ impl RneWorkspace {
         RneWorkspace {
             links,
             gravity,
-            cs: vec![(1.0, 0.0); n],
-            force: vec![[0.0; 3]; n],
-            moment: vec![[0.0; 3]; n],
+            scratch: Scratch::default(),
             zeros: vec![0.0; n],
             unit: vec![0.0; n],
         }
@@ -146,9 +141,9 @@ impl RneWorkspace {
     }
 }
 
-/// The core recursion (eq. 24-32). `with_gravity = false` drops the base acceleration `-g`.
+/// The scalar recursion ([`newton_euler`]) with `ws`'s links, under gravity or not.
 #[inline(always)]
-fn newton_euler(
+fn rne_in(
     ws: &mut RneWorkspace,
     q: &[f64],
     qd: &[f64],
@@ -156,72 +151,12 @@ fn newton_euler(
     with_gravity: bool,
     tau: &mut [f64],
 ) {
-    // Slices of length n let the compiler drop the bounds checks below.
-    let n = ws.links.len();
-    let (links, cs) = (&ws.links[..n], &mut ws.cs[..n]);
-    let (force, moment) = (&mut ws.force[..n], &mut ws.moment[..n]);
-    let (q, qd, qdd, tau) = (&q[..n], &qd[..n], &qdd[..n], &mut tau[..n]);
-    // Outward iteration, i: 0 -> n-1 (eq. 24-29), in frame {i}.
-    let mut w: V3 = [0.0; 3];
-    let mut wd: V3 = [0.0; 3];
-    let mut vd: V3 = if with_gravity {
-        scale(-1.0, ws.gravity)
+    let base_acc = if with_gravity {
+        ws.gravity.map(|g| -g)
     } else {
         [0.0; 3]
     };
-    for i in 0..n {
-        let l = &links[i];
-        let (s, c) = sin_cos(q[i] + l.offset);
-        cs[i] = (c, s);
-        let (qdi, qddi) = (qd[i], qdd[i]);
-        // eq. 26: linear acceleration of origin i, computed in {i-1} then rotated.
-        let vd_prev = add(add(cross(wd, l.p), cross(w, cross(w, l.p))), vd);
-        vd = rot_to_next(l.ca, l.sa, c, s, vd_prev);
-        // eq. 24-25.
-        let rw = rot_to_next(l.ca, l.sa, c, s, w);
-        let rwd = rot_to_next(l.ca, l.sa, c, s, wd);
-        w = [rw[0], rw[1], rw[2] + qdi];
-        wd = [rwd[0] + rw[1] * qdi, rwd[1] - rw[0] * qdi, rwd[2] + qddi];
-        // eq. 27-29, with F = m·v̇_c written through m·p_c.
-        force[i] = add(
-            add(cross(wd, l.mpc), cross(w, cross(w, l.mpc))),
-            scale(l.m, vd),
-        );
-        let (iwd, iw) = if l.diagonal {
-            let d = [l.inertia[0][0], l.inertia[1][1], l.inertia[2][2]];
-            (
-                [d[0] * wd[0], d[1] * wd[1], d[2] * wd[2]],
-                [d[0] * w[0], d[1] * w[1], d[2] * w[2]],
-            )
-        } else {
-            (mat_vec(&l.inertia, wd), mat_vec(&l.inertia, w))
-        };
-        moment[i] = add(iwd, cross(w, iw));
-    }
-    // Inward iteration, i: n-1 -> 0 (eq. 30-32), in frame {i}.
-    let mut f: V3 = [0.0; 3];
-    let mut nm: V3 = [0.0; 3];
-    for i in (0..n).rev() {
-        let l = &links[i];
-        // f, nm hold f_{i+1}, n_{i+1} in {i+1}; rotate them into {i} with {i} <- {i+1}.
-        let (rf, rn, p_next) = if i + 1 < n {
-            let ln = &links[i + 1];
-            let (c, s) = cs[i + 1];
-            (
-                rot_to_prev(ln.ca, ln.sa, c, s, f),
-                rot_to_prev(ln.ca, ln.sa, c, s, nm),
-                ln.p,
-            )
-        } else {
-            ([0.0; 3], [0.0; 3], [0.0; 3])
-        };
-        f = add(rf, force[i]);
-        nm = add(
-            add(add(moment[i], rn), cross(l.pc, force[i])),
-            cross(p_next, rf),
-        );
-        tau[i] = nm[2] + l.armature * qdd[i];
-    }
+    newton_euler(&ws.links, base_acc, &mut ws.scratch, q, qd, qdd, tau);
 }
 
 /// Joint torques `tau` [N·m] that produce the motion (`q` \[rad\], `qd` [rad/s], `qdd` [rad/s²])
@@ -241,7 +176,7 @@ pub fn rne(
     tau: &mut [f64],
 ) {
     ws.check(model, "rne", &[q.len(), qd.len(), qdd.len(), tau.len()]);
-    newton_euler(ws, q, qd, qdd, true, tau);
+    rne_in(ws, q, qd, qdd, true, tau);
 }
 
 /// Gravity torque `G(q)` [N·m] at joint angles `q` \[rad\]: [`rne`] with `qd = qdd = 0`.
@@ -251,7 +186,7 @@ pub fn rne(
 pub fn gravity_torque(model: &RobotModel, ws: &mut RneWorkspace, q: &[f64], tau: &mut [f64]) {
     ws.check(model, "gravity_torque", &[q.len(), tau.len()]);
     let zeros = std::mem::take(&mut ws.zeros);
-    newton_euler(ws, q, &zeros, &zeros, true, tau);
+    rne_in(ws, q, &zeros, &zeros, true, tau);
     ws.zeros = zeros;
 }
 
@@ -271,7 +206,7 @@ pub fn mass_matrix(model: &RobotModel, ws: &mut RneWorkspace, q: &[f64]) -> DMat
     // Column-major storage: column j is the slice [j·n, (j+1)·n).
     for (j, col) in m.as_mut_slice().chunks_exact_mut(n).enumerate() {
         unit[j] = 1.0;
-        newton_euler(ws, q, &zeros, &unit, false, col);
+        rne_in(ws, q, &zeros, &unit, false, col);
         unit[j] = 0.0;
     }
     ws.zeros = zeros;

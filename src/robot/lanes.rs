@@ -11,8 +11,6 @@ pub const LANES: usize = 8;
 
 /// One `f64` per lane.
 pub type Lanes = [f64; LANES];
-/// A 3-vector of lanes.
-pub(crate) type L3 = [Lanes; 3];
 
 #[inline(always)]
 pub(crate) fn splat(x: f64) -> Lanes {
@@ -26,96 +24,12 @@ pub(crate) fn zip(a: Lanes, b: Lanes, f: impl Fn(f64, f64) -> f64) -> Lanes {
 pub(crate) fn add(a: Lanes, b: Lanes) -> Lanes {
     zip(a, b, |x, y| x + y)
 }
-#[inline(always)]
-pub(crate) fn mul(a: Lanes, b: Lanes) -> Lanes {
-    zip(a, b, |x, y| x * y)
-}
-#[inline(always)]
-pub(crate) fn mulc(k: f64, a: Lanes) -> Lanes {
-    a.map(|x| k * x)
-}
 /// `a · b + c`, fused (one rounding: `f64::mul_add`, an FMA instruction in the AVX2/AVX-512
 /// builds, which enable `fma`).
 #[inline(always)]
 pub(crate) fn fma(a: Lanes, b: Lanes, c: Lanes) -> Lanes {
     std::array::from_fn(|l| a[l].mul_add(b[l], c[l]))
 }
-/// `a · b - c`, fused.
-#[inline(always)]
-pub(crate) fn fms(a: Lanes, b: Lanes, c: Lanes) -> Lanes {
-    std::array::from_fn(|l| a[l].mul_add(b[l], -c[l]))
-}
-/// `c - a · b`, fused.
-#[inline(always)]
-pub(crate) fn fnma(a: Lanes, b: Lanes, c: Lanes) -> Lanes {
-    std::array::from_fn(|l| (-a[l]).mul_add(b[l], c[l]))
-}
-/// `k · a + c` for a constant `k`, fused.
-#[inline(always)]
-pub(crate) fn fmac(k: f64, a: Lanes, c: Lanes) -> Lanes {
-    std::array::from_fn(|l| k.mul_add(a[l], c[l]))
-}
-/// `k · a - c` for a constant `k`, fused.
-#[inline(always)]
-pub(crate) fn fmsc(k: f64, a: Lanes, c: Lanes) -> Lanes {
-    std::array::from_fn(|l| k.mul_add(a[l], -c[l]))
-}
-#[inline(always)]
-pub(crate) fn add3(a: L3, b: L3) -> L3 {
-    [add(a[0], b[0]), add(a[1], b[1]), add(a[2], b[2])]
-}
-/// `k · a + c` per component.
-#[inline(always)]
-pub(crate) fn fma3(k: Lanes, a: L3, c: L3) -> L3 {
-    [fma(k, a[0], c[0]), fma(k, a[1], c[1]), fma(k, a[2], c[2])]
-}
-#[inline(always)]
-pub(crate) fn cross3(a: L3, b: L3) -> L3 {
-    [
-        fms(a[1], b[2], mul(a[2], b[1])),
-        fms(a[2], b[0], mul(a[0], b[2])),
-        fms(a[0], b[1], mul(a[1], b[0])),
-    ]
-}
-/// `a × c` for a constant vector `c`.
-#[inline(always)]
-pub(crate) fn cross3c(a: L3, c: [f64; 3]) -> L3 {
-    [
-        fmsc(c[2], a[1], mulc(c[1], a[2])),
-        fmsc(c[0], a[2], mulc(c[2], a[0])),
-        fmsc(c[1], a[0], mulc(c[0], a[1])),
-    ]
-}
-/// `c × a` for a constant vector `c`.
-#[inline(always)]
-pub(crate) fn ccross3(c: [f64; 3], a: L3) -> L3 {
-    [
-        fmsc(c[1], a[2], mulc(c[2], a[1])),
-        fmsc(c[2], a[0], mulc(c[0], a[2])),
-        fmsc(c[0], a[1], mulc(c[1], a[0])),
-    ]
-}
-/// `M · v` for a constant 3×3 matrix (rows).
-#[inline(always)]
-pub(crate) fn mat_vec3(m: &[[f64; 3]; 3], v: L3) -> L3 {
-    let row = |r: &[f64; 3]| fmac(r[2], v[2], fmac(r[1], v[1], mulc(r[0], v[0])));
-    [row(&m[0]), row(&m[1]), row(&m[2])]
-}
-/// `RotZ(θ)ᵀ · RotX(α)ᵀ · v`: frame {i-1} to frame {i} (as `robot::vec3::rot_to_next`).
-#[inline(always)]
-pub(crate) fn rot_to_next(ca: f64, sa: f64, c: Lanes, s: Lanes, v: L3) -> L3 {
-    let u = fmac(ca, v[1], mulc(sa, v[2]));
-    let z = fmsc(ca, v[2], mulc(sa, v[1]));
-    [fma(c, v[0], mul(s, u)), fms(c, u, mul(s, v[0])), z]
-}
-/// `RotX(α) · RotZ(θ) · v`: frame {i} to frame {i-1} (as `robot::vec3::rot_to_prev`).
-#[inline(always)]
-pub(crate) fn rot_to_prev(ca: f64, sa: f64, c: Lanes, s: Lanes, v: L3) -> L3 {
-    let x = fms(c, v[0], mul(s, v[1]));
-    let y = fma(s, v[0], mul(c, v[1]));
-    [x, fmsc(ca, y, mulc(sa, v[2])), fmac(sa, y, mulc(ca, v[2]))]
-}
-
 /// `(sin x, cos x)` per lane: Cody–Waite reduction by π/2 (exact for `|x| < 2^20`), then the
 /// Cephes minimax polynomials on `[-π/4, π/4]`; within 2 ulp of `f64::sin_cos` for
 /// `|x| < 1e5` (tested). Non-finite lanes give NaN.

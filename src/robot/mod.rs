@@ -8,8 +8,8 @@ mod ik;
 mod kinematics;
 pub(crate) mod lanes;
 mod model;
+mod newton_euler;
 mod trig;
-mod vec3;
 
 pub use dynamics::{DynamicsModel, RneWorkspace, gravity_torque, mass_matrix, rne};
 pub use dynamics_lanes::LaneDynamics;
