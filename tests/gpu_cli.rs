@@ -1,5 +1,5 @@
 //! The GPU backend through the command line and the backend choice, on a real adapter:
-//! `eval --backend gpu` answers like the CPU, `plan --backend gpu` finds a front whose
+//! `eval --backend gpu` answers every line like the CPU, `plan --backend gpu` finds a front whose
 //! hypervolume is the CPU run's within 0.5 %, and `select_backend(Auto)` takes the GPU only for a
 //! hardware adapter and a problem the shaders can take. Ignored, with the reason, without an
 //! adapter (`gpu_support`); `tests/cli_backend.rs` covers the machine without a driver.
@@ -22,6 +22,7 @@ fn main() -> std::process::ExitCode {
     gpu_support::main(
         &[
             gpu!(eval_on_the_gpu_answers_like_the_cpu),
+            gpu!(eval_on_the_gpu_answers_every_line_the_cpu_answers),
             gpu!(plan_on_the_gpu_matches_the_cpu_hypervolume),
             gpu!(auto_takes_the_gpu_only_for_a_hardware_adapter),
         ],
@@ -36,16 +37,9 @@ fn one_line(stdout: &str) -> Value {
     serde_json::from_str(lines[0]).expect("JSON answer")
 }
 
-/// `--backend gpu` answers like the CPU: objectives 1e-4 relative, ratios 1e-3, the same
-/// feasibility (the paper's C is 0.7 % inside the torque limit). `--table` with it is refused.
-fn eval_on_the_gpu_answers_like_the_cpu(_: &Arc<GpuContext>) {
-    let dt = "1.199,2.4455,1.7167,1.9137,1.8134";
-    let (ok, gpu, err) = run(&["eval", "--backend", "gpu", "--dt", dt], "");
-    assert!(ok, "{err}");
-    assert!(err.contains("backend: gpu"), "{err}");
-    let (ok, cpu, err) = run(&["eval", "--backend", "cpu", "--dt", dt], "");
-    assert!(ok, "{err}");
-    let (gpu, cpu) = (one_line(&gpu), one_line(&cpu));
+/// The GPU's answer `gpu` agrees with the CPU's `cpu`: objectives within 1e-4 relative,
+/// ratios within 1e-3, the same feasibility.
+fn assert_answers_agree(gpu: &Value, cpu: &Value) {
     for (g, c) in floats(&gpu["objectives"])
         .iter()
         .zip(floats(&cpu["objectives"]))
@@ -64,8 +58,65 @@ fn eval_on_the_gpu_answers_like_the_cpu(_: &Arc<GpuContext>) {
         }
     }
     assert_eq!(gpu["feasible"], cpu["feasible"]);
+}
+
+/// `--backend gpu` answers like the CPU (the paper's C is 0.7 % inside the torque limit).
+/// `--table` with it is refused.
+fn eval_on_the_gpu_answers_like_the_cpu(_: &Arc<GpuContext>) {
+    let dt = "1.199,2.4455,1.7167,1.9137,1.8134";
+    let (ok, gpu, err) = run(&["eval", "--backend", "gpu", "--dt", dt], "");
+    assert!(ok, "{err}");
+    assert!(err.contains("backend: gpu"), "{err}");
+    let (ok, cpu, err) = run(&["eval", "--backend", "cpu", "--dt", dt], "");
+    assert!(ok, "{err}");
+    assert_answers_agree(&one_line(&gpu), &one_line(&cpu));
     let (ok, _, err) = run(&["eval", "--backend", "gpu", "--table", "--dt", dt], "");
     assert!(!ok && err.contains("--table"), "{err}");
+}
+
+/// A pipe of mixed lines gets the same answers on both backends, line for line: lines with
+/// their own via points (3, 4 and 9 of them, where the scenario has 6), `times` and `dt`
+/// lines, and the same error for a non-positive interval and for a wrong count, with the
+/// same exit status.
+fn eval_on_the_gpu_answers_every_line_the_cpu_answers(_: &Arc<GpuContext>) {
+    let via9: Vec<Vec<f64>> = (0..9)
+        .map(|k| {
+            (0..6)
+                .map(|j| 0.1 * ((k * (j + 2)) % 7) as f64 - 0.3)
+                .collect()
+        })
+        .collect();
+    let lines = [
+        r#"{"dt":[1.2,2.0,1.5],"via":[[0,0,0,0,0,0],[0.5,0.3,-0.2,0.1,0.2,0.0],[1.0,-0.4,0.3,0.0,-0.1,0.2],[0.2,0.1,0.0,0.3,0.0,-0.1]]}"#.to_string(),
+        r#"{"dt":[1.199,2.4455,1.7167,1.9137,1.8134]}"#.to_string(),
+        r#"{"times":[0,1,2],"via":[[0,0,0,0,0,0],[0.3,0.2,0.1,0,0,0],[0.6,0.1,-0.1,0.2,0,0]]}"#.to_string(),
+        r#"{"dt":[1.0,-1.0,1.0,1,1]}"#.to_string(),
+        format!(r#"{{"dt":[1,1.5,1,1.2,0.9,1.1,1,1.3],"via":{}}}"#, serde_json::json!(via9)),
+        r#"{"dt":[1.0,1.0]}"#.to_string(),
+    ];
+    let input = lines.join("\n") + "\n";
+    let (ok_gpu, gpu, err) = run(&["eval", "--backend", "gpu"], &input);
+    assert!(err.contains("backend: gpu"), "{err}");
+    let (ok_cpu, cpu, _) = run(&["eval", "--backend", "cpu"], &input);
+    assert_eq!(ok_gpu, ok_cpu);
+    assert!(!ok_cpu, "two lines are bad");
+    let (gpu, cpu): (Vec<&str>, Vec<&str>) = (gpu.lines().collect(), cpu.lines().collect());
+    assert_eq!(gpu.len(), lines.len(), "{gpu:?}");
+    assert_eq!(cpu.len(), lines.len(), "{cpu:?}");
+    let mut answered = 0;
+    for (g, c) in gpu.iter().zip(&cpu) {
+        let (g, c): (Value, Value) = (
+            serde_json::from_str(g).expect("JSON"),
+            serde_json::from_str(c).expect("JSON"),
+        );
+        if c.get("error").is_some() {
+            assert_eq!(g["error"], c["error"]);
+        } else {
+            assert_answers_agree(&g, &c);
+            answered += 1;
+        }
+    }
+    assert_eq!(answered, 4);
 }
 
 /// A GPU run of `plan` says so in front.json and finds a front as good as the CPU run of the
