@@ -3,8 +3,8 @@
 //! (`kinematic_maxima_into`) against an independent brute-force search, on trajectories chosen
 //! to catch a span search that is skipped wrongly: eight lanes with different intervals (so
 //! different maxima and different spans pruned per lane), intervals from 0.05 to 5 s side by
-//! side (overshoots whose peaks fall between the torque samples of their span), and monotone
-//! via points (angle maxima exactly at a via time, a span end). Every `max |q|`, `|q̇|`, `|q̈|`
+//! side (overshoots whose peaks fall between the torque samples of their span), 2 to 10 via
+//! points, and monotone via points (angle maxima exactly at a via time, a span end). Every `max |q|`, `|q̇|`, `|q̈|`
 //! must equal the brute force's to 1e-12 relative, its time must give that value, and both
 //! paths must agree bit for bit.
 
@@ -16,8 +16,8 @@ use trajswarm::trajectory::lanes::{
     LANES, LaneScratch, objectives_and_maxima_of_lanes, sample_torques_lanes,
 };
 use trajswarm::trajectory::{
-    BoundaryConditions, JointMaxima, KinematicMaxima, KinematicScratch, Objectives,
-    QuinticBSpline, eval_poly, kinematic_maxima_into,
+    BoundaryConditions, JointMaxima, KinematicMaxima, KinematicScratch, Objectives, QuinticBSpline,
+    eval_poly, kinematic_maxima_into,
 };
 
 /// `max |x|` over the spline of `x` = `q` (`order` 0), `q̇` (1) or `q̈` (2) of `joint`, by brute
@@ -126,7 +126,10 @@ fn kinematic_maxima_of_both_paths_match_a_brute_force_search() {
         for (lane, (s, got)) in splines.iter().zip(&kinematic).enumerate() {
             let mut single = KinematicMaxima::default();
             kinematic_maxima_into(s, &mut KinematicScratch::default(), &mut single);
-            assert_eq!(got, &single, "group {group} lane {lane}: lane path != one-trajectory path");
+            assert_eq!(
+                got, &single,
+                "group {group} lane {lane}: lane path != one-trajectory path"
+            );
             let maxima = [&got.angle, &got.velocity, &got.acceleration];
             for (order, mx) in maxima.into_iter().enumerate() {
                 for j in 0..n {
@@ -156,6 +159,13 @@ fn kinematic_maxima_of_both_paths_match_a_brute_force_search() {
     }
     // The cases the trajectories are meant to hold are there.
     assert_eq!(checked, GROUPS * LANES * n * 3);
-    assert!(at_span_ends >= 20, "{at_span_ends} angle maxima at span ends");
-    assert!(between_samples >= 20, "{between_samples} angle maxima between samples");
+    // (1,376 and 3,410 of the 4,800 angle maxima with this seed.)
+    assert!(
+        at_span_ends >= 1000,
+        "{at_span_ends} angle maxima at span ends"
+    );
+    assert!(
+        between_samples >= 2000,
+        "{between_samples} angle maxima between samples"
+    );
 }
