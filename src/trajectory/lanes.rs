@@ -535,8 +535,10 @@ fn sample_step<I: LaneMasks, const FULL: bool>(
 ) {
     let (span, s) = (at.span, at.s);
     let n = ls.q.len();
-    for j in 0..n {
-        let c = &ls.coef[(span * n + j) * STRIDE..][..STRIDE];
+    // Every per-joint array sliced to n once: the joint loops below carry no bounds checks.
+    let coef = &ls.coef[span * n * STRIDE..][..n * STRIDE];
+    let (q, qd, qdd) = (&mut ls.q[..n], &mut ls.qd[..n], &mut ls.qdd[..n]);
+    for (j, c) in coef.chunks_exact(STRIDE).enumerate() {
         // Horner from the highest coefficient.
         let horner = |a: &[Lanes]| {
             a[..a.len() - 1]
@@ -544,9 +546,9 @@ fn sample_step<I: LaneMasks, const FULL: bool>(
                 .rev()
                 .fold(a[a.len() - 1], |acc, k| fma(acc, s, *k))
         };
-        ls.q[j] = horner(&c[..N_COEF]);
-        ls.qd[j] = horner(&c[N_COEF..N_COEF + 5]);
-        ls.qdd[j] = horner(&c[N_COEF + 5..]);
+        q[j] = horner(&c[..N_COEF]);
+        qd[j] = horner(&c[N_COEF..N_COEF + 5]);
+        qdd[j] = horner(&c[N_COEF + 5..]);
     }
     dynamics.torques(model, &ls.q, &ls.qd, &ls.qdd, &mut ls.tau);
     let t = add(ls.times[span], s);
@@ -573,19 +575,22 @@ fn sample_step<I: LaneMasks, const FULL: bool>(
         std::array::from_fn(|l| difference_weights([t0[l], t1[l], t[l]])[i])
     });
     let w = zip(t1, t0, |b, a| b - a);
+    let (tau, max_abs, t_at) = (&ls.tau[..n], &mut ls.max_abs[..n], &mut ls.t_at[..n]);
+    let (last_f, d2_before) = (&mut ls.last_f[..n], &mut ls.last_d2[..n]);
+    let (peaks_all, searches_all) = (&mut ls.peaks[..n * LANES], &mut ls.searches[..n * LANES]);
     for j in 0..n {
-        let fc = ls.tau[j];
+        let fc = tau[j];
         let ac = fc.map(f64::abs);
-        let (mx, at_max) = (ls.max_abs[j], ls.t_at[j]);
-        ls.max_abs[j] = std::array::from_fn(|l| if on(l) && ac[l] > mx[l] { ac[l] } else { mx[l] });
-        ls.t_at[j] = std::array::from_fn(|l| {
+        let (mx, at_max) = (max_abs[j], t_at[j]);
+        max_abs[j] = std::array::from_fn(|l| if on(l) && ac[l] > mx[l] { ac[l] } else { mx[l] });
+        t_at[j] = std::array::from_fn(|l| {
             if on(l) && ac[l] > mx[l] {
                 t[l]
             } else {
                 at_max[l]
             }
         });
-        let [fa, fb] = ls.last_f[j];
+        let [fa, fb] = last_f[j];
         if ready != 0 {
             let (aa, ab) = (fa.map(f64::abs), fb.map(f64::abs));
             // SAFETY: `I` is the instruction set this copy of the function was compiled
@@ -593,13 +598,13 @@ fn sample_step<I: LaneMasks, const FULL: bool>(
             let mut peaks = unsafe { I::peak_mask(&aa, &ab, &ac) } & ready;
             while peaks != 0 {
                 let l = peaks.trailing_zeros() as usize;
-                ls.peaks[j * LANES + l].offer([t0[l], t1[l], t[l]], [aa[l], ab[l], ac[l]]);
+                peaks_all[j * LANES + l].offer([t0[l], t1[l], t[l]], [aa[l], ab[l], ac[l]]);
                 peaks &= peaks - 1;
             }
             let d2: Lanes = std::array::from_fn(|l| {
                 second_difference([r[0][l], r[1][l], r[2][l]], [fa[l], fb[l], fc[l]])
             });
-            let last_d2 = ls.last_d2[j];
+            let last_d2 = d2_before[j];
             // The first interval has no sample before it: its left end takes d2 too.
             let left: Lanes = if FULL {
                 last_d2
@@ -614,18 +619,18 @@ fn sample_step<I: LaneMasks, const FULL: bool>(
             };
             let curv: Lanes = std::array::from_fn(|l| interval_curvature(left[l], d2[l]));
             let quick: Lanes = std::array::from_fn(|l| quick_bound(w[l], fa[l], fb[l], curv[l]));
-            let threshold = ls.max_abs[j].map(|x| x * (1.0 + tol));
+            let threshold = max_abs[j].map(|x| x * (1.0 + tol));
             // SAFETY: as above.
             let mut above = unsafe { I::gt_mask(&quick, &threshold) } & ready;
             while above != 0 {
                 let l = above.trailing_zeros() as usize;
                 if interval_bound(w[l], fa[l], fb[l], curv[l]) > threshold[l] {
                     let c = Candidate::new([t0[l], t1[l]], [fa[l], fb[l]], curv[l]);
-                    ls.searches[j * LANES + l].offer(c, threshold[l]);
+                    searches_all[j * LANES + l].offer(c, threshold[l]);
                 }
                 above &= above - 1;
             }
-            ls.last_d2[j] = if FULL {
+            d2_before[j] = if FULL {
                 d2
             } else {
                 std::array::from_fn(|l| {
@@ -637,7 +642,7 @@ fn sample_step<I: LaneMasks, const FULL: bool>(
                 })
             };
         }
-        ls.last_f[j] = [sel(fb, fa), sel(fc, fb)];
+        last_f[j] = [sel(fb, fa), sel(fc, fb)];
     }
     *last_t = [sel(t1, t0), sel(t, t1)];
 }
