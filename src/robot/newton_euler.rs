@@ -239,8 +239,10 @@ pub(crate) fn newton_euler<T: Real>(
         let (s, c) = q[i].add(T::splat(l.offset)).sin_cos();
         cs[i] = (c, s);
         // eq. 26: linear acceleration of origin i, computed in {i-1} then rotated.
-        let p = l.p.map(T::splat);
-        let vd_prev = add3(add3(cross(wd, p), cross(w, cross(w, p))), vd);
+        let vd_prev = add3(
+            add3(cross_const(wd, l.p), cross(w, cross_const(w, l.p))),
+            vd,
+        );
         vd = rot_to_next(l.ca, l.sa, c, s, vd_prev);
         // eq. 24-25.
         let rw = rot_to_next(l.ca, l.sa, c, s, w);
