@@ -13,7 +13,6 @@
 
 use trajswarm::eval::{Capped, CpuEvaluator, ObjectiveCaps};
 use trajswarm::mopso::{Mopso, MopsoConfig};
-use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
 use trajswarm::report::paper::{REACHABLE, TABLE4};
 use trajswarm::scenario::Scenario;
@@ -37,12 +36,7 @@ fn feasible_front(
         seed,
         ..base.clone()
     };
-    let run = Mopso::new(config)?.run(
-        &mut evaluator,
-        problem.lower_bounds(),
-        problem.upper_bounds(),
-        |_| {},
-    )?;
+    let run = Mopso::new(config)?.run(&mut evaluator, |_| {})?;
     let feasible = run
         .front
         .iter()

@@ -19,7 +19,6 @@ use trajswarm::indicators::hypervolume;
 use trajswarm::mopso::Solution;
 use trajswarm::pareto::dominates;
 use trajswarm::planner::{PlanConfig, plan};
-use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
 use trajswarm::report::paper::TABLE4;
 use trajswarm::scenario::Scenario;
@@ -47,13 +46,7 @@ fn front(
         ObjectiveCaps::new(caps, &["S1", "S2", "S3"])?,
     )?;
     let started = Instant::now();
-    let r = plan(
-        config,
-        &mut e,
-        problem.lower_bounds(),
-        problem.upper_bounds(),
-        |_| {},
-    )?;
+    let r = plan(config, &mut e, |_| {})?;
     let front = r
         .result
         .front

@@ -42,7 +42,7 @@
 //! converged and stops.
 //!
 //! ## The polish
-//! In [`Phase::Polish`] the members searching the front are a front to report, and their
+//! In [`Mode::Polish`] the members searching the front are a front to report, and their
 //! goal is its hypervolume, in a normalised space ([`FrontSpace`]). A candidate is acceptable
 //! for such a member `p` when it is feasible and adds more hypervolume to the front of the
 //! other members than `p` adds (its exclusive contribution); the member moves to the candidate
@@ -232,7 +232,7 @@ impl Member {
 
 /// What a round's members do besides their pattern (see the module docs).
 #[derive(Clone, Copy, Debug)]
-pub enum Phase<'a> {
+pub enum Mode<'a> {
     /// Each member also makes a difference move.
     Explore,
     /// The members searching the front ([`Goal::Front`]) are the front to report: each moves to
@@ -398,6 +398,8 @@ pub struct Poll {
     stencil: Vec<bool>,
     /// Whether a member moved to each candidate of the last round.
     accepted: Vec<bool>,
+    /// The members polled in the last round, in order.
+    polled: Vec<usize>,
     candidates: Vec<f64>,
     evals: Evaluations,
 }
@@ -413,9 +415,15 @@ impl Poll {
             owners: Vec::new(),
             stencil: Vec::new(),
             accepted: Vec::new(),
+            polled: Vec::new(),
             candidates: Vec::new(),
             evals: Evaluations::default(),
         })
+    }
+
+    /// The candidates of the last [`Poll::ask`] (`count × n_vars`, row-major).
+    pub fn candidates(&self) -> &[f64] {
+        &self.candidates
     }
 
     /// The step configuration.
@@ -452,26 +460,44 @@ impl Poll {
     /// order until the next one's candidates would not fit): builds every candidate, evaluates
     /// them all in one `evaluator` call, and moves each member to its best acceptable
     /// candidate or halves its step, and fits each member's models for its next round's model
-    /// step. In [`Phase::Polish`] no difference moves are made, and the members searching the
+    /// step. In [`Mode::Polish`] no difference moves are made, and the members searching the
     /// front raise its hypervolume (the planner's polish; see the module docs). Returns the
     /// candidates, their evaluations (for the archive) and whether a member moved to each;
-    /// empty when no member is active or none fits the budget.
+    /// empty when no member is active or none fits the budget. It is [`Poll::ask`], one
+    /// evaluator call and [`Poll::tell`].
     pub fn round<E: Evaluator + ?Sized>(
         &mut self,
         members: &mut [Member],
         evaluator: &mut E,
         budget: usize,
-        phase: Phase,
+        mode: Mode,
         rng: &mut SwarmRng,
     ) -> Result<(&[f64], &Evaluations, &[bool])> {
-        let explore = matches!(phase, Phase::Explore);
-        let n = self.lower.len();
+        self.ask(members, budget, matches!(mode, Mode::Explore), rng);
+        if self.owners.is_empty() {
+            self.evals.resize(0, evaluator.dims());
+            return Ok((&self.candidates, &self.evals, &self.accepted));
+        }
+        evaluator.evaluate(&self.candidates, &mut self.evals)?;
+        self.settle(members, mode)
+    }
+
+    /// The ask half of [`Poll::round`]: the candidates of the active members that fit in
+    /// `budget` evaluations (`count × n_vars`, row-major; empty when no member is active or
+    /// none fits), with the difference moves when `explore`. Its draws come from `rng`.
+    pub fn ask(
+        &mut self,
+        members: &[Member],
+        budget: usize,
+        explore: bool,
+        rng: &mut SwarmRng,
+    ) -> &[f64] {
         self.owners.clear();
         self.stencil.clear();
         self.accepted.clear();
         self.candidates.clear();
+        self.polled.clear();
         let per_member = self.candidates_per_member();
-        let mut polled = Vec::new();
         for (m, member) in members.iter().enumerate() {
             if !member.active(&self.config) {
                 continue;
@@ -479,16 +505,32 @@ impl Poll {
             if self.owners.len() + per_member > budget {
                 break;
             }
-            polled.push(m);
+            self.polled.push(m);
             self.push_pattern(m, members, explore, rng);
         }
-        self.evals.resize(0, evaluator.dims());
-        if self.owners.is_empty() {
-            return Ok((&self.candidates, &self.evals, &self.accepted));
-        }
-        evaluator.evaluate(&self.candidates, &mut self.evals)?;
-        let dims = evaluator.dims();
-        let (k, nc) = (dims.n_objectives, dims.n_constraints);
+        &self.candidates
+    }
+
+    /// The tell half of [`Poll::round`]: `evals`, the evaluations of the candidates
+    /// [`Poll::ask`] returned for the same `members`, move them (see [`Poll::round`]). Returns
+    /// the candidates, their evaluations and whether a member moved to each.
+    pub fn tell(
+        &mut self,
+        members: &mut [Member],
+        evals: &Evaluations,
+        mode: Mode,
+    ) -> Result<(&[f64], &Evaluations, &[bool])> {
+        self.evals.clone_from(evals);
+        self.settle(members, mode)
+    }
+
+    /// Moves the polled members by the evaluations in `self.evals` of their candidates.
+    fn settle(
+        &mut self,
+        members: &mut [Member],
+        mode: Mode,
+    ) -> Result<(&[f64], &Evaluations, &[bool])> {
+        let n = self.lower.len();
         if self.evals.n != self.owners.len() {
             return Err(Error::invalid(
                 "evaluator",
@@ -499,9 +541,28 @@ impl Poll {
                 ),
             ));
         }
-        let mut front = match phase {
-            Phase::Explore => None,
-            Phase::Polish(space) => Some(PolishedFront::new(space, members)),
+        let Some(&first_member) = self.polled.first() else {
+            return Ok((&self.candidates, &self.evals, &self.accepted));
+        };
+        let (k, nc) = (members[first_member].f.len(), members[first_member].g.len());
+        if self.evals.objectives.len() != self.evals.n * k
+            || self.evals.constraints.len() != self.evals.n * nc
+        {
+            return Err(Error::invalid(
+                "evaluator",
+                format!(
+                    "returned {} objective and {} constraint values for {} candidates of {k} \
+                     and {nc}",
+                    self.evals.objectives.len(),
+                    self.evals.constraints.len(),
+                    self.evals.n
+                ),
+            ));
+        }
+        let polled = std::mem::take(&mut self.polled);
+        let mut front = match mode {
+            Mode::Explore => None,
+            Mode::Polish(space) => Some(PolishedFront::new(space, members)),
         };
         self.accepted.resize(self.owners.len(), false);
         // the members one after the other (a polished member sees the moves of those before it):
@@ -552,6 +613,7 @@ impl Poll {
             });
             first = end;
         }
+        self.polled = polled;
         Ok((&self.candidates, &self.evals, &self.accepted))
     }
 
@@ -716,7 +778,7 @@ mod tests {
         for _ in 0..60 {
             let before: Vec<Vec<f64>> = members.iter().map(|m| m.f.clone()).collect();
             let (x, ev, accepted) = poll
-                .round(&mut members, &mut e, usize::MAX, Phase::Explore, &mut rng)
+                .round(&mut members, &mut e, usize::MAX, Mode::Explore, &mut rng)
                 .unwrap();
             evaluations += ev.n;
             assert_eq!(x.len(), ev.n * n);
@@ -784,7 +846,7 @@ mod tests {
                 &mut held_members,
                 &mut e,
                 usize::MAX,
-                Phase::Polish(&space),
+                Mode::Polish(&space),
                 &mut rng,
             )
             .unwrap();
@@ -807,7 +869,7 @@ mod tests {
                 &mut members,
                 &mut e,
                 usize::MAX,
-                Phase::Polish(&space),
+                Mode::Polish(&space),
                 &mut rng,
             )
             .unwrap();
@@ -849,7 +911,7 @@ mod tests {
         // third fits too; the budget is kept and every candidate is inside the box
         let budget = 2 * per + 1;
         let (cands, ev, _) = poll
-            .round(&mut members, &mut e, budget, Phase::Explore, &mut rng)
+            .round(&mut members, &mut e, budget, Mode::Explore, &mut rng)
             .unwrap();
         assert!(ev.n <= budget && ev.n > 0);
         assert!(cands.iter().all(|v| (0.0..=1.0).contains(v)));
@@ -859,12 +921,12 @@ mod tests {
             .iter_mut()
             .for_each(|m| m.step = PollConfig::default().initial_step);
         let (_, ev, _) = poll
-            .round(&mut fresh, &mut e, per, Phase::Explore, &mut rng)
+            .round(&mut fresh, &mut e, per, Mode::Explore, &mut rng)
             .unwrap();
         assert!(ev.n <= per);
         assert_eq!(fresh[1].step, PollConfig::default().initial_step);
         let (_, ev, _) = poll
-            .round(&mut members, &mut e, per - 1, Phase::Explore, &mut rng)
+            .round(&mut members, &mut e, per - 1, Mode::Explore, &mut rng)
             .unwrap();
         assert_eq!(ev.n, 0);
     }

@@ -1,7 +1,7 @@
 //! End-to-end tests of the optimiser on benchmark problems: convergence, constraints,
 //! reproducibility across thread counts.
 
-use trajswarm::eval::CpuEvaluator;
+use trajswarm::eval::{CpuEvaluator, Evaluator};
 use trajswarm::indicators::{hypervolume, igd};
 use trajswarm::mopso::{Mopso, MopsoConfig, RunResult, Variant};
 use trajswarm::problem::Problem;
@@ -216,11 +216,11 @@ fn infeasible_start_is_driven_to_feasibility() {
 fn bad_input_is_an_error_not_a_panic() {
     let p = Zdt::new(ZdtKind::Zdt1);
     let m = Mopso::new(MopsoConfig::default()).unwrap();
-    let mut e = CpuEvaluator::new(&p);
+    let dims = CpuEvaluator::new(&p).dims();
     let mut lower = p.lower_bounds().to_vec();
     let upper = p.upper_bounds().to_vec();
     let err = m
-        .run(&mut e, &lower[1..], &upper, |_| {})
+        .initial_swarm(dims, &lower[1..], &upper, &[])
         .unwrap_err()
         .to_string();
     assert!(
@@ -229,7 +229,7 @@ fn bad_input_is_an_error_not_a_panic() {
     );
     lower[3] = 2.0;
     let err = m
-        .run(&mut e, &lower, &upper, |_| {})
+        .initial_swarm(dims, &lower, &upper, &[])
         .unwrap_err()
         .to_string();
     assert!(err.contains("bounds[3]"), "{err}");

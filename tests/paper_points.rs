@@ -7,7 +7,6 @@
 
 use trajswarm::eval::{Capped, CpuEvaluator, ObjectiveCaps};
 use trajswarm::mopso::{Mopso, MopsoConfig};
-use trajswarm::problem::Problem;
 use trajswarm::report::paper::{REACHABLE, TABLE4};
 use trajswarm::scenario::Scenario;
 
@@ -22,12 +21,7 @@ fn capped_run(t: f64, s2: f64, seed: u64) -> Vec<trajswarm::mopso::Solution> {
     };
     let result = Mopso::new(config)
         .unwrap()
-        .run(
-            &mut evaluator,
-            problem.lower_bounds(),
-            problem.upper_bounds(),
-            |_| {},
-        )
+        .run(&mut evaluator, |_| {})
         .unwrap();
     for s in &result.front {
         assert!(s.feasible(), "{s:?}");

@@ -7,7 +7,6 @@ mod quality;
 
 use trajswarm::eval::CpuEvaluator;
 use trajswarm::mopso::{Mopso, MopsoConfig, RunResult, Variant};
-use trajswarm::problem::Problem;
 use trajswarm::scenario::Scenario;
 
 /// A run of the paper scenario's settings with the given variant, budget and seed, in a rayon
@@ -35,12 +34,7 @@ fn paper_run(
     pool.install(|| {
         Mopso::new(config)
             .expect("config")
-            .run(
-                &mut CpuEvaluator::new(&problem),
-                problem.lower_bounds(),
-                problem.upper_bounds(),
-                |_| {},
-            )
+            .run(&mut CpuEvaluator::new(&problem), |_| {})
             .expect("run")
     })
 }

@@ -21,14 +21,7 @@ fn paper_config() -> (
 
 fn run<P: Problem>(config: &PlanConfig, problem: &P) -> Planned {
     let mut e = CpuEvaluator::new(problem);
-    plan(
-        config,
-        &mut e,
-        problem.lower_bounds(),
-        problem.upper_bounds(),
-        |_| {},
-    )
-    .unwrap()
+    plan(config, &mut e, |_| {}).unwrap()
 }
 
 /// Hypervolume of the feasible front, normalised with ideal [3.75, 0, 0], nadir [35, 3.5, 9] and
@@ -244,7 +237,7 @@ fn refined_zdt3_front_covers_every_segment() {
 #[test]
 fn reported_members_are_polished_onto_the_front() {
     use trajswarm::mopso::SwarmRng;
-    use trajswarm::refine::{Goal, Phase, Poll, PollConfig};
+    use trajswarm::refine::{Goal, Mode, Poll, PollConfig};
     let (config, problem) = paper_config();
     // the relative S3 that 25 further rounds take off each of 10 members
     let gains = |config: &PlanConfig| -> Vec<f64> {
@@ -262,7 +255,7 @@ fn reported_members_are_polished_onto_the_front() {
                 let s = &front[i * (front.len() - 1) / 9];
                 let mut m = vec![poll.member(&s.x, &s.objectives, &s.constraints, Goal::Front)];
                 for _ in 0..25 {
-                    poll.round(&mut m, &mut e, usize::MAX, Phase::Explore, &mut rng)
+                    poll.round(&mut m, &mut e, usize::MAX, Mode::Explore, &mut rng)
                         .unwrap();
                 }
                 1.0 - m[0].f[2] / s.objectives[2]

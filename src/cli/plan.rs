@@ -352,8 +352,6 @@ fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<PlanConfig> {
 fn optimise(
     config: &PlanConfig,
     evaluator: &mut dyn Evaluator,
-    lower: &[f64],
-    upper: &[f64],
     log: Option<&mut RunLog>,
     interrupt: &Interrupt,
     mut continuity: Option<&mut Continuity>,
@@ -376,7 +374,7 @@ fn optimise(
     let start = continuity
         .as_deref_mut()
         .map_or(Start::Fresh(Vec::new()), Continuity::take_start);
-    let result = planner::plan_with(config, evaluator, lower, upper, start, |state| {
+    let result = planner::plan_with(config, evaluator, start, |state| {
         let record = state.last_record();
         progress.update(record);
         let stop = interrupt.requested(record.iteration);
@@ -463,8 +461,6 @@ fn trajectory(
     let (planned, seconds) = optimise(
         &config,
         &mut evaluator,
-        lower,
-        upper,
         log.as_mut(),
         interrupt,
         Some(&mut continuity),
@@ -528,15 +524,8 @@ fn trajectory(
             cfg.swarm.seed = seed;
             let label = run_label(&cfg);
             if (label.clone(), seed) != main && !interrupt.received() {
-                let (planned, seconds) = optimise(
-                    &cfg,
-                    &mut evaluator,
-                    lower,
-                    upper,
-                    log.as_mut(),
-                    interrupt,
-                    None,
-                )?;
+                let (planned, seconds) =
+                    optimise(&cfg, &mut evaluator, log.as_mut(), interrupt, None)?;
                 if !planned.interrupted {
                     extra.push((label, seed, planned.result, seconds));
                 }
@@ -778,8 +767,6 @@ fn run_benchmark<P: Problem>(
     let (planned, seconds) = optimise(
         &config,
         &mut evaluator,
-        lower,
-        upper,
         log.as_mut(),
         interrupt,
         Some(&mut continuity),

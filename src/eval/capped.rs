@@ -96,6 +96,14 @@ impl<E: Evaluator> Evaluator for Capped<E> {
         }
     }
 
+    fn lower_bounds(&self) -> &[f64] {
+        self.inner.lower_bounds()
+    }
+
+    fn upper_bounds(&self) -> &[f64] {
+        self.inner.upper_bounds()
+    }
+
     fn backend(&self) -> String {
         self.inner.backend()
     }

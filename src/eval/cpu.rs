@@ -8,14 +8,38 @@ use crate::problem::Problem;
 
 /// Evaluates a [`Problem`] for a whole swarm in parallel over particles. Each particle is
 /// evaluated independently, so the result does not depend on the thread count.
-pub struct CpuEvaluator<'p, P: Problem> {
-    problem: &'p P,
+///
+/// It borrows its problem (`CpuEvaluator::new(&problem)`) or owns it (by value, or shared as
+/// an `Arc`, for a long-lived service or a language binding): `&P` and `Arc<P>` are problems
+/// too.
+///
+/// ```
+/// use std::sync::Arc;
+/// use trajswarm::eval::{CpuEvaluator, Evaluations, Evaluator};
+/// use trajswarm::problem::zdt::{Zdt, ZdtKind};
+///
+/// let problem = Arc::new(Zdt::new(ZdtKind::Zdt1));
+/// let mut evaluator = CpuEvaluator::new(problem.clone()); // owns a share of the problem
+/// let x = vec![0.5; 2 * evaluator.dims().n_vars]; // two particles
+/// let mut out = Evaluations::default();
+/// evaluator.evaluate(&x, &mut out)?;
+/// assert_eq!((out.n, out.objectives.len()), (2, 4));
+/// assert_eq!(evaluator.lower_bounds(), &[0.0; 30][..]);
+/// # Ok::<(), trajswarm::Error>(())
+/// ```
+pub struct CpuEvaluator<P: Problem> {
+    problem: P,
 }
 
-impl<'p, P: Problem> CpuEvaluator<'p, P> {
-    /// An evaluator for `problem`.
-    pub fn new(problem: &'p P) -> Self {
+impl<P: Problem> CpuEvaluator<P> {
+    /// An evaluator for `problem` (a `&P`, a `P` or an `Arc<P>`).
+    pub fn new(problem: P) -> Self {
         Self { problem }
+    }
+
+    /// The problem evaluated.
+    pub fn problem(&self) -> &P {
+        &self.problem
     }
 }
 
@@ -31,13 +55,21 @@ fn chunk_len(n: usize) -> usize {
     n.div_ceil(tasks).next_multiple_of(8).clamp(8, MAX_CHUNK)
 }
 
-impl<P: Problem> Evaluator for CpuEvaluator<'_, P> {
+impl<P: Problem> Evaluator for CpuEvaluator<P> {
     fn dims(&self) -> Dims {
         Dims {
             n_vars: self.problem.n_vars(),
             n_objectives: self.problem.n_objectives(),
             n_constraints: self.problem.n_constraints(),
         }
+    }
+
+    fn lower_bounds(&self) -> &[f64] {
+        self.problem.lower_bounds()
+    }
+
+    fn upper_bounds(&self) -> &[f64] {
+        self.problem.upper_bounds()
     }
 
     fn backend(&self) -> String {
@@ -59,7 +91,7 @@ impl<P: Problem> Evaluator for CpuEvaluator<'_, P> {
         let n = x.len() / dims.n_vars;
         out.resize(n, dims);
         let (nv, k, c) = (dims.n_vars, dims.n_objectives, dims.n_constraints);
-        let problem = self.problem;
+        let problem = &self.problem;
         let run = |xs: &[f64], objs: &mut [f64], cons: &mut [f64]| {
             let mut ws = problem.workspace();
             problem.evaluate_batch(xs, &mut ws, objs, cons);

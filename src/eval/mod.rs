@@ -53,6 +53,12 @@ impl Evaluations {
 pub trait Evaluator {
     /// Sizes of the problem being evaluated.
     fn dims(&self) -> Dims;
+    /// Lower bound of each decision variable (length `n_vars`; for the trajectory problem the
+    /// shortest time interval \[s\]). The optimisers search the box these bounds span.
+    fn lower_bounds(&self) -> &[f64];
+    /// Upper bound of each decision variable (length `n_vars`), see
+    /// [`Evaluator::lower_bounds`].
+    fn upper_bounds(&self) -> &[f64];
     /// Human-readable backend description, e.g. `"cpu (2 threads, f64)"` or the GPU adapter name.
     fn backend(&self) -> String;
     /// Evaluates `x` (`n × n_vars`, row-major; `n = x.len() / n_vars`) into `out`, which is
@@ -63,6 +69,36 @@ pub trait Evaluator {
 impl<E: Evaluator + ?Sized> Evaluator for &mut E {
     fn dims(&self) -> Dims {
         (**self).dims()
+    }
+
+    fn lower_bounds(&self) -> &[f64] {
+        (**self).lower_bounds()
+    }
+
+    fn upper_bounds(&self) -> &[f64] {
+        (**self).upper_bounds()
+    }
+
+    fn backend(&self) -> String {
+        (**self).backend()
+    }
+
+    fn evaluate(&mut self, x: &[f64], out: &mut Evaluations) -> Result<()> {
+        (**self).evaluate(x, out)
+    }
+}
+
+impl<E: Evaluator + ?Sized> Evaluator for Box<E> {
+    fn dims(&self) -> Dims {
+        (**self).dims()
+    }
+
+    fn lower_bounds(&self) -> &[f64] {
+        (**self).lower_bounds()
+    }
+
+    fn upper_bounds(&self) -> &[f64] {
+        (**self).upper_bounds()
     }
 
     fn backend(&self) -> String {

@@ -158,6 +158,11 @@ impl Archive {
         self.members.v.is_empty()
     }
 
+    /// Constraint values per member.
+    pub fn n_constraints(&self) -> usize {
+        self.n_cons
+    }
+
     /// The cap.
     pub fn cap(&self) -> usize {
         self.cap

@@ -65,6 +65,6 @@ mod swarm;
 pub use config::{MopsoConfig, Variant};
 pub use rng::SwarmRng;
 pub use swarm::{
-    HistoryRecord, Mopso, RunResult, Solution, SwarmSnapshot, SwarmState, sort_by_objectives,
-    sorted_members,
+    HistoryRecord, InitialSwarm, Mopso, RunResult, Solution, SwarmSnapshot, SwarmState,
+    sort_by_objectives, sorted_members,
 };

@@ -1,7 +1,9 @@
 //! [`Mopso`]: the particle swarm as a stepping solver (in the manner of argmin's
 //! `Solver::next_iter`): [`Mopso::init`] evaluates the initial swarm, [`Mopso::step`] runs one
 //! iteration and returns its [`HistoryRecord`], [`Mopso::finish`] turns the state into a
-//! [`RunResult`]. [`Mopso::run`] chains them.
+//! [`RunResult`]. [`Mopso::run`] chains them. Each evaluator call has an ask and a tell half
+//! for a caller who evaluates elsewhere: [`Mopso::initial_swarm`] and [`Mopso::init_with`],
+//! [`Mopso::ask`] and [`Mopso::tell`].
 
 use std::borrow::Cow;
 
@@ -12,7 +14,7 @@ use super::mutation::mutate;
 use super::rng::SwarmRng;
 use super::schedules::{inertia, learning_factor, mutation_rate};
 use crate::error::{Error, Result};
-use crate::eval::{CpuEvaluator, Evaluations, Evaluator};
+use crate::eval::{CpuEvaluator, Dims, Evaluations, Evaluator};
 use crate::indicators::hypervolume;
 use crate::pareto::{constrained_dominates, violation};
 use crate::problem::Problem;
@@ -113,6 +115,26 @@ pub struct SwarmState {
     hv_reference: Vec<f64>,
     history: Vec<HistoryRecord>,
     feasible_f: Vec<f64>,
+    /// Whether [`Mopso::ask`] moved the swarm to positions not yet told (evaluated).
+    moved: bool,
+}
+
+/// The initial swarm's positions, drawn and waiting for their evaluations
+/// ([`Mopso::initial_swarm`], then [`Mopso::init_with`]).
+#[derive(Clone, Debug)]
+pub struct InitialSwarm {
+    dims: Dims,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    x: Vec<f64>,
+    rng: SwarmRng,
+}
+
+impl InitialSwarm {
+    /// The positions to evaluate, `population × n_vars`, row-major.
+    pub fn positions(&self) -> &[f64] {
+        &self.x
+    }
 }
 
 impl SwarmState {
@@ -129,6 +151,12 @@ impl SwarmState {
     /// Evaluations made so far.
     pub fn evaluations(&self) -> usize {
         self.evaluations
+    }
+
+    /// The swarm's positions (`population × n_vars`, row-major): after [`Mopso::ask`], those
+    /// to evaluate.
+    pub fn positions(&self) -> &[f64] {
+        &self.x
     }
 
     /// The box `(lower, upper)` of the decision variables.
@@ -226,59 +254,65 @@ impl Mopso {
 
     /// Runs on `problem` with the CPU evaluator.
     pub fn run_problem<P: Problem>(&self, problem: &P) -> Result<RunResult> {
-        let mut evaluator = CpuEvaluator::new(problem);
-        self.run(
-            &mut evaluator,
-            problem.lower_bounds(),
-            problem.upper_bounds(),
-            |_| {},
-        )
+        self.run(&mut CpuEvaluator::new(problem), |_| {})
     }
 
-    /// Runs over the box `[lower, upper]` (length `n_vars` each), evaluating the whole swarm with
-    /// one `evaluator` call per iteration (plus one for the initial swarm): [`Mopso::init`],
-    /// then [`Mopso::step`] `iterations` times, then [`Mopso::finish`]. `on_iteration` sees each
+    /// Runs over the evaluator's box ([`Evaluator::lower_bounds`], [`Evaluator::upper_bounds`]),
+    /// evaluating the whole swarm with one evaluator call per iteration: [`Mopso::init`], then
+    /// [`Mopso::step`] `iterations` times, then [`Mopso::finish`]. `on_iteration` sees each
     /// history record as it is made (for progress display).
     pub fn run<E: Evaluator + ?Sized>(
         &self,
         evaluator: &mut E,
-        lower: &[f64],
-        upper: &[f64],
         mut on_iteration: impl FnMut(&HistoryRecord),
     ) -> Result<RunResult> {
-        let mut state = self.init(evaluator, lower, upper)?;
+        let mut state = self.init(evaluator)?;
         on_iteration(&state.history[0]);
         for _ in 0..self.config.iterations {
             on_iteration(self.step(&mut state, evaluator)?);
         }
-        Ok(self.finish(state, evaluator))
+        Ok(self.finish(state, evaluator.backend()))
     }
 
     /// Validates the problem's sizes and the box, draws the initial swarm (uniform positions,
     /// zero velocities; draws particle by particle, dimension by dimension), evaluates it, and
     /// fills the archive and history record 0.
-    pub fn init<E: Evaluator + ?Sized>(
-        &self,
-        evaluator: &mut E,
-        lower: &[f64],
-        upper: &[f64],
-    ) -> Result<SwarmState> {
-        self.init_from(evaluator, lower, upper, &[])
+    pub fn init<E: Evaluator + ?Sized>(&self, evaluator: &mut E) -> Result<SwarmState> {
+        self.init_from(evaluator, &[])
     }
 
     /// [`Mopso::init`] with the first particles at `start` (a warm start from an earlier front:
     /// at most `population` decision vectors inside the box); only the other particles' positions
-    /// are drawn. With no `start` it is [`Mopso::init`].
+    /// are drawn. With no `start` it is [`Mopso::init`]. It is [`Mopso::initial_swarm`], one
+    /// evaluator call, and [`Mopso::init_with`].
     pub fn init_from<E: Evaluator + ?Sized>(
         &self,
         evaluator: &mut E,
+        start: &[Vec<f64>],
+    ) -> Result<SwarmState> {
+        let initial = self.initial_swarm(
+            evaluator.dims(),
+            evaluator.lower_bounds(),
+            evaluator.upper_bounds(),
+            start,
+        )?;
+        let mut evals = Evaluations::default();
+        evaluator.evaluate(&initial.x, &mut evals)?;
+        self.init_with(initial, evals)
+    }
+
+    /// The ask half of [`Mopso::init_from`] for a problem of sizes `dims` over the box
+    /// `[lower, upper]`: validates them, and draws the positions of the initial swarm that
+    /// [`InitialSwarm::positions`] asks to be evaluated.
+    pub fn initial_swarm(
+        &self,
+        dims: Dims,
         lower: &[f64],
         upper: &[f64],
         start: &[Vec<f64>],
-    ) -> Result<SwarmState> {
+    ) -> Result<InitialSwarm> {
         let cfg = &self.config;
-        let dims = evaluator.dims();
-        let (nv, k, nc) = (dims.n_vars, dims.n_objectives, dims.n_constraints);
+        let (nv, k) = (dims.n_vars, dims.n_objectives);
         check_bounds(lower, upper, nv)?;
         if k == 0 {
             return Err(Error::invalid("problem", "has no objectives"));
@@ -314,9 +348,29 @@ impl Mopso {
                 }
             }
         }
-        let mut evals = Evaluations::default();
+        Ok(InitialSwarm {
+            dims,
+            lower: lower.to_vec(),
+            upper: upper.to_vec(),
+            x,
+            rng,
+        })
+    }
+
+    /// The tell half of [`Mopso::init_from`]: the initial swarm with `evals`, the evaluations
+    /// of its [`InitialSwarm::positions`], fills the archive and history record 0.
+    pub fn init_with(&self, initial: InitialSwarm, evals: Evaluations) -> Result<SwarmState> {
+        let cfg = &self.config;
+        let InitialSwarm {
+            dims,
+            lower,
+            upper,
+            x,
+            mut rng,
+        } = initial;
+        let (nv, k, nc) = (dims.n_vars, dims.n_objectives, dims.n_constraints);
+        let n = cfg.population;
         let mut viol = vec![0.0; n];
-        evaluator.evaluate(&x, &mut evals)?;
         check_evaluations(&evals, n, k, nc)?;
         violations(&evals, k, nc, &mut viol);
         let truncation = cfg.truncation();
@@ -342,11 +396,11 @@ impl Mopso {
         let mut state = SwarmState {
             vmax: lower
                 .iter()
-                .zip(upper)
+                .zip(&upper)
                 .map(|(l, u)| cfg.velocity_clamp * (u - l))
                 .collect(),
-            lower: lower.to_vec(),
-            upper: upper.to_vec(),
+            lower,
+            upper,
             vel: vec![0.0; n * nv],
             pbest_x: x.clone(),
             pbest_f: evals.objectives.clone(),
@@ -363,6 +417,7 @@ impl Mopso {
             history: Vec::with_capacity(cfg.iterations + 1),
             feasible_f: Vec::new(),
             viol,
+            moved: false,
         };
         let feasible = state.viol.iter().filter(|&&v| v == 0.0).count();
         state.record(feasible);
@@ -370,15 +425,24 @@ impl Mopso {
     }
 
     /// One iteration `k = iteration + 1 <= iterations` (see [`crate::mopso`] for its steps and
-    /// the order of its draws): leaders, the swarm update (eq. 49-50) and mutation (eq. 55-57),
-    /// one evaluator call, personal bests, the archive. Returns the iteration's history record.
-    /// Past the configured iterations it is an error (the schedules of eq. 55, 58 and 59 end
-    /// there).
+    /// the order of its draws): [`Mopso::ask`], one evaluator call, [`Mopso::tell`]. Returns
+    /// the iteration's history record.
     pub fn step<'s, E: Evaluator + ?Sized>(
         &self,
         state: &'s mut SwarmState,
         evaluator: &mut E,
     ) -> Result<&'s HistoryRecord> {
+        self.ask(state)?;
+        evaluator.evaluate(&state.x, &mut state.evals)?;
+        self.settle(state)
+    }
+
+    /// The ask half of iteration `k = iteration + 1 <= iterations`: leaders, the swarm update
+    /// (eq. 49-50) and mutation (eq. 55-57). Returns the new positions (`population × n_vars`,
+    /// row-major) to be evaluated and handed to [`Mopso::tell`]. Past the configured
+    /// iterations it is an error (the schedules of eq. 55, 58 and 59 end there), and so is a
+    /// second ask before the tell.
+    pub fn ask<'s>(&self, state: &'s mut SwarmState) -> Result<&'s [f64]> {
         let cfg = &self.config;
         let (m, it) = (cfg.iterations, state.iteration + 1);
         if it > m {
@@ -387,9 +451,14 @@ impl Mopso {
                 format!("the run has done its {m} iterations"),
             ));
         }
+        if state.moved {
+            return Err(Error::invalid(
+                "ask",
+                format!("iteration {it}'s positions are asked already; tell their evaluations"),
+            ));
+        }
         let nv = state.lower.len();
         let k = state.hv_reference.len();
-        let nc = state.evals.constraints.len() / cfg.population;
         let coefficients = match cfg.algorithm {
             Variant::Improved => Coefficients {
                 w: inertia(it, m, cfg.w_max, cfg.w_min),
@@ -435,8 +504,38 @@ impl Mopso {
                 &mut s.rng,
             );
         }
-        evaluator.evaluate(&s.x, &mut s.evals)?;
+        s.moved = true;
+        Ok(&s.x)
+    }
+
+    /// The tell half of an iteration: `evals`, the evaluations of the positions
+    /// [`Mopso::ask`] returned, update the personal bests and the archive. Returns the
+    /// iteration's history record. Without an ask before it, it is an error.
+    pub fn tell<'s>(
+        &self,
+        state: &'s mut SwarmState,
+        evals: &Evaluations,
+    ) -> Result<&'s HistoryRecord> {
+        if !state.moved {
+            return Err(Error::invalid(
+                "tell",
+                "no positions were asked since the last tell",
+            ));
+        }
+        state.evals.clone_from(evals);
+        self.settle(state)
+    }
+
+    /// Personal bests and the archive from the evaluations in `state.evals` of the positions
+    /// [`Mopso::ask`] moved the swarm to; ends the iteration.
+    fn settle<'s>(&self, state: &'s mut SwarmState) -> Result<&'s HistoryRecord> {
+        let cfg = &self.config;
+        let s = &mut *state;
+        let nv = s.lower.len();
+        let k = s.hv_reference.len();
+        let nc = s.archive.n_constraints();
         check_evaluations(&s.evals, cfg.population, k, nc)?;
+        s.moved = false;
         violations(&s.evals, k, nc, &mut s.viol);
         for i in 0..cfg.population {
             let fi = &s.evals.objectives[i * k..(i + 1) * k];
@@ -455,7 +554,7 @@ impl Mopso {
             s.truncation,
             &mut s.rng,
         );
-        s.iteration = it;
+        s.iteration += 1;
         s.evaluations += cfg.population;
         let feasible = s.viol.iter().filter(|&&v| v == 0.0).count();
         s.record(feasible);
@@ -463,8 +562,9 @@ impl Mopso {
     }
 
     /// The result of a run: the archive sorted by the objectives (as the front and as the
-    /// archive), the history, the evaluation count and the backend.
-    pub fn finish<E: Evaluator + ?Sized>(&self, state: SwarmState, evaluator: &E) -> RunResult {
+    /// archive), the history, the evaluation count and `backend`, the description of the
+    /// evaluator that ran ([`Evaluator::backend`]).
+    pub fn finish(&self, state: SwarmState, backend: String) -> RunResult {
         let archive = sorted_members(&state.archive);
         RunResult {
             front: archive.clone(),
@@ -472,7 +572,7 @@ impl Mopso {
             history: state.history,
             evaluations: state.evaluations,
             hv_reference: state.hv_reference,
-            backend: evaluator.backend(),
+            backend,
         }
     }
 }

@@ -243,7 +243,6 @@ mod tests {
     use super::*;
     use crate::eval::CpuEvaluator;
     use crate::mopso::MopsoConfig;
-    use crate::problem::Problem;
     use crate::problem::zdt::{Zdt, ZdtKind};
 
     fn bits(v: &[f64]) -> Vec<u64> {
@@ -254,9 +253,8 @@ mod tests {
     /// how many members rested in the snapshot.
     fn stopped_and_resumed(config: &PlanConfig, p: &Zdt, stop: usize) -> (Planned, Planned, usize) {
         let mut e = CpuEvaluator::new(p);
-        let (lo, hi) = (p.lower_bounds(), p.upper_bounds());
         let mut saved = None;
-        let first = plan_with(config, &mut e, lo, hi, Start::Fresh(Vec::new()), |s| {
+        let first = plan_with(config, &mut e, Start::Fresh(Vec::new()), |s| {
             if s.swarm().iteration() == stop {
                 saved = Some(serde_json::to_string(&s.snapshot()).unwrap());
                 ControlFlow::Break(())
@@ -267,14 +265,9 @@ mod tests {
         .unwrap();
         let snap: PlanSnapshot = serde_json::from_str(&saved.expect("stopped")).unwrap();
         let resting = snap.resting.len();
-        let resumed = plan_with(
-            config,
-            &mut e,
-            lo,
-            hi,
-            Start::Resume(Box::new(snap)),
-            |_| ControlFlow::Continue(()),
-        )
+        let resumed = plan_with(config, &mut e, Start::Resume(Box::new(snap)), |_| {
+            ControlFlow::Continue(())
+        })
         .unwrap();
         (first, resumed, resting)
     }
@@ -322,7 +315,7 @@ mod tests {
         };
         for config in [&refined, &paper] {
             let mut e = CpuEvaluator::new(&p);
-            let whole = plan(config, &mut e, p.lower_bounds(), p.upper_bounds(), |_| {}).unwrap();
+            let whole = plan(config, &mut e, |_| {}).unwrap();
             assert!(!whole.interrupted);
             let last = whole.result.history.len() - 1;
             let swarm_end = config.resolved_swarm().unwrap().iterations;
@@ -360,9 +353,8 @@ mod tests {
             ..PlanConfig::default()
         };
         let mut e = CpuEvaluator::new(&p);
-        let (lo, hi) = (p.lower_bounds(), p.upper_bounds());
         let mut saved = None;
-        plan_with(&config, &mut e, lo, hi, Start::Fresh(Vec::new()), |s| {
+        plan_with(&config, &mut e, Start::Fresh(Vec::new()), |s| {
             saved = Some(s.snapshot());
             if s.swarm().iteration() == 12 {
                 ControlFlow::Break(())
@@ -378,8 +370,6 @@ mod tests {
         let err = plan_with(
             &other,
             &mut e,
-            lo,
-            hi,
             Start::Resume(Box::new(saved.unwrap())),
             |_| ControlFlow::Continue(()),
         )

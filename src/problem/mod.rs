@@ -65,3 +65,55 @@ pub trait Problem: Sync {
         }
     }
 }
+
+/// A problem behind a shared reference or an `Arc` is the problem itself: an evaluator may
+/// borrow its problem or own a share of it ([`crate::eval::CpuEvaluator`]).
+macro_rules! forward_problem {
+    ($($ptr:ty $(: $bound:path)?),*) => {$(
+        impl<P: Problem + ?Sized $(+ $bound)?> Problem for $ptr {
+            type Workspace = P::Workspace;
+
+            fn name(&self) -> &str {
+                (**self).name()
+            }
+            fn n_vars(&self) -> usize {
+                (**self).n_vars()
+            }
+            fn n_objectives(&self) -> usize {
+                (**self).n_objectives()
+            }
+            fn n_constraints(&self) -> usize {
+                (**self).n_constraints()
+            }
+            fn lower_bounds(&self) -> &[f64] {
+                (**self).lower_bounds()
+            }
+            fn upper_bounds(&self) -> &[f64] {
+                (**self).upper_bounds()
+            }
+            fn workspace(&self) -> Self::Workspace {
+                (**self).workspace()
+            }
+            fn evaluate(
+                &self,
+                x: &[f64],
+                ws: &mut Self::Workspace,
+                objectives: &mut [f64],
+                constraints: &mut [f64],
+            ) {
+                (**self).evaluate(x, ws, objectives, constraints)
+            }
+            fn evaluate_batch(
+                &self,
+                xs: &[f64],
+                ws: &mut Self::Workspace,
+                objectives: &mut [f64],
+                constraints: &mut [f64],
+            ) {
+                (**self).evaluate_batch(xs, ws, objectives, constraints)
+            }
+        }
+    )*};
+}
+
+forward_problem!(&P, std::sync::Arc<P>: Send);

@@ -773,6 +773,14 @@ impl Evaluator for GpuEvaluator {
         }
     }
 
+    fn lower_bounds(&self) -> &[f64] {
+        &self.data.lower
+    }
+
+    fn upper_bounds(&self) -> &[f64] {
+        &self.data.upper
+    }
+
     fn backend(&self) -> String {
         format!("gpu: {} (f32)", self.ctx.describe())
     }

@@ -9,7 +9,8 @@
 use bytemuck::{Pod, Zeroable};
 
 use crate::error::{Error, Result};
-use crate::problem::trajectory::TrajectoryProblem;
+use crate::problem::Problem;
+use crate::problem::trajectory::{PAPER_DT_BOUNDS, TrajectoryProblem};
 use crate::robot::{JointLimits, RobotModel};
 use crate::trajectory::torque_bound::{
     CURVATURE_SAFETY, DEFAULT_TORQUE_TOLERANCE, MAX_RESOLVED_PER_SPAN, RESOLVED_SWEEP,
@@ -143,6 +144,11 @@ pub struct GpuProblemData {
     /// Via points, `(m + 1) × n` row-major \[rad\], then per joint the boundary conditions
     /// `[q̇(0) [rad/s], q̈(0) [rad/s²], q̇(T), q̈(T)]`.
     pub via: Vec<f32>,
+    /// Lower bound of each time interval \[s\] (the box the optimiser searches; the
+    /// problem's in [`GpuProblemData::from_problem`], else the paper's [`PAPER_DT_BOUNDS`]).
+    pub lower: Vec<f64>,
+    /// Upper bound of each time interval \[s\], see [`GpuProblemData::lower`].
+    pub upper: Vec<f64>,
 }
 
 /// Start and end velocity [rad/s] and acceleration [rad/s²] per joint, in the order
@@ -171,6 +177,8 @@ impl GpuProblemData {
         )?;
         data.set_refine_steps(narrow(sampling.refine_steps))?;
         data.set_torque_tolerance(sampling.tolerance)?;
+        data.lower = problem.lower_bounds().to_vec();
+        data.upper = problem.upper_bounds().to_vec();
         Ok(data)
     }
 
@@ -366,6 +374,8 @@ impl GpuProblemData {
             links,
             limits,
             via: via_f32,
+            lower: vec![PAPER_DT_BOUNDS.0; rows - 1],
+            upper: vec![PAPER_DT_BOUNDS.1; rows - 1],
         })
     }
 

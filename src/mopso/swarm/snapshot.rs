@@ -183,6 +183,7 @@ impl Mopso {
             hv_reference: snap.hv_reference,
             history: snap.history,
             feasible_f: Vec::new(),
+            moved: false,
         })
     }
 }
@@ -216,8 +217,8 @@ mod tests {
             .unwrap();
             let mut e = CpuEvaluator::new(&p);
             let (lo, hi) = (p.lower_bounds(), p.upper_bounds());
-            let whole = mopso.run(&mut e, lo, hi, |_| {}).unwrap();
-            let mut state = mopso.init(&mut e, lo, hi).unwrap();
+            let whole = mopso.run(&mut e, |_| {}).unwrap();
+            let mut state = mopso.init(&mut e).unwrap();
             for _ in 0..4 {
                 mopso.step(&mut state, &mut e).unwrap();
             }
@@ -228,7 +229,7 @@ mod tests {
             for _ in 4..10 {
                 mopso.step(&mut state, &mut e).unwrap();
             }
-            let resumed = mopso.finish(state, &e);
+            let resumed = mopso.finish(state, e.backend());
             assert_eq!(resumed.evaluations, whole.evaluations);
             assert_eq!(resumed.history, whole.history);
             assert_eq!(resumed.archive.len(), whole.archive.len());
@@ -251,7 +252,7 @@ mod tests {
         let mopso = Mopso::new(config.clone()).unwrap();
         let mut e = CpuEvaluator::new(&p);
         let (lo, hi) = (p.lower_bounds(), p.upper_bounds());
-        let snap = mopso.init(&mut e, lo, hi).unwrap().snapshot();
+        let snap = mopso.init(&mut e).unwrap().snapshot();
         let bigger = Mopso::new(MopsoConfig {
             population: 11,
             ..config
