@@ -9,7 +9,7 @@
 //! Run: `cargo run --release --example 04_plan_paper`
 
 use trajswarm::mopso::{Mopso, MopsoConfig};
-use trajswarm::report::select::{Method, select};
+use trajswarm::pareto::decision::{Method, select};
 use trajswarm::scenario::Scenario;
 
 fn main() -> trajswarm::Result<()> {

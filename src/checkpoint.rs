@@ -4,7 +4,7 @@
 //!
 //! The file is one JSON object `{"format": "trajswarm checkpoint", "version": 1, "checksum",
 //! "generation", "evaluations", "elapsed_s", "identity": {…}, "state": {…}}`, written
-//! atomically ([`crate::report::output_dir::write_atomic`]). Every `f64` of the state is its
+//! atomically ([`crate::output_dir::write_atomic`]). Every `f64` of the state is its
 //! bit pattern, so a resumed run continues bit for bit. `checksum` is the FNV-1a 64-bit hash of
 //! the compact JSON of `identity` and `state`: a file that was truncated, or changed by hand or
 //! by a disk, is refused with a clear error rather than resumed into a silently different run.
@@ -18,7 +18,7 @@ use serde_json::Value;
 
 use crate::error::{Error, Result};
 use crate::planner::PlanSnapshot;
-use crate::report::output_dir::write_atomic;
+use crate::output_dir::write_atomic;
 
 /// The `format` of a checkpoint file.
 pub const FORMAT: &str = "trajswarm checkpoint";

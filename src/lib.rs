@@ -1,13 +1,16 @@
 #![doc = include_str!("../README.md")]
 
 pub mod checkpoint;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod error;
 pub mod eval;
 pub mod f64_bits;
+pub mod front_file;
 pub mod indicators;
 pub mod maxima;
 pub mod mopso;
+pub mod output_dir;
 pub mod pareto;
 pub mod planner;
 pub mod problem;

@@ -21,7 +21,7 @@ use crate::checkpoint::{self, Checkpoint, check_identity};
 use crate::error::{Error, Result};
 use crate::eval::{Evaluations, Evaluator};
 use crate::planner::{PlanConfig, PlanSnapshot, PlanState, Start};
-use crate::report::output_dir::check_writable;
+use crate::output_dir::check_writable;
 
 /// The options of `plan` that start, save and continue a run.
 #[derive(Args, Clone, Debug, Default)]

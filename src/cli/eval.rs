@@ -31,7 +31,7 @@ use super::{fail, jsonl};
 use crate::error::{Error, Result};
 use crate::eval::{BackendKind, Evaluations, Selected, select_backend};
 use crate::problem::trajectory::{CATEGORIES, TrajectoryDetails, TrajectoryProblem};
-use crate::report::front_file::Ratios;
+use crate::front_file::Ratios;
 use crate::report::joint_labels::{has_default_name, joint_label};
 use crate::scenario::Scenario;
 

@@ -5,7 +5,7 @@
 //!   "settings": {every MopsoConfig key}, …problem-specific settings (scenario name and
 //!   `joint_names`; IGD for benchmarks)…, "backend", "evaluations", "timing": {"optimise_s"}, "hv_reference",
 //!   "hypervolume", "front_size", "feasible_count", "reference_check", "files", "front": [...]}`
-//!   (the typed [`crate::report::front_file::FrontFile`], which `select` and `export` read); a
+//!   (the typed [`crate::front_file::FrontFile`], which `select` and `export` read); a
 //!   trajectory front entry is `{"dt", "times", "objectives", "ratios": {"angle", "velocity",
 //!   "acceleration", "jerk", "torque"}, "feasible"}`, a benchmark entry `{"x", "objectives",
 //!   "feasible"}`.
@@ -26,10 +26,10 @@ use serde_json::{Value, json};
 use crate::error::{Error, Result};
 use crate::indicators::hypervolume;
 use crate::mopso::{MopsoConfig, RunResult, Solution};
-use crate::report::front_file::{FrontEntry, FrontFile, ReferenceCheck, RunSettings, Timing};
-use crate::report::output_dir::Staging;
+use crate::front_file::{FrontEntry, FrontFile, ReferenceCheck, RunSettings, Timing};
+use crate::output_dir::Staging;
 use crate::report::paper::counterpart;
-use crate::report::select::{Method, select};
+use crate::pareto::decision::{Method, select};
 
 /// The names of the data files, in the order they are moved into place (`front.json` last:
 /// once it is there, the files it lists are).

@@ -18,7 +18,7 @@
 //!
 //! Before optimising, the output folder must be creatable and writable, the sizes within their
 //! maxima and the memory estimate within the limit ([`super::plan_checks`]). The outputs are
-//! written atomically ([`crate::report::output_dir`]): the data files first (a picture that
+//! written atomically ([`crate::output_dir`]): the data files first (a picture that
 //! fails is a warning and loses nothing), `front.json` listing the run's files, and files of
 //! the kinds a run writes that this run did not produce are removed. If the output cannot be
 //! written the summary is still printed, the error names the path, and the exit status is
@@ -51,8 +51,8 @@ use crate::problem::Problem;
 use crate::problem::dtlz::Dtlz2;
 use crate::problem::trajectory::TrajectoryProblem;
 use crate::problem::zdt::{Zdt, ZdtKind};
-use crate::report::front_file::{FrontEntry, Ratios, ReferenceCheck};
-use crate::report::output_dir::{Staging, check_writable, remove_stale};
+use crate::front_file::{FrontEntry, Ratios, ReferenceCheck};
+use crate::output_dir::{Staging, check_writable, remove_stale};
 use crate::report::paper::table4_points;
 use crate::report::run_report::{
     ReportOptions, ReportRun, Written, is_paper_scenario, is_picture_or_report, write_all,
@@ -432,7 +432,7 @@ fn trajectory(
     let problem = scenario.problem()?;
     let mut config = config(Some(scenario.optimizer_table()), args)?;
     if config.swarm.hv_reference.is_none() {
-        config.swarm.hv_reference = Some(trajectory_reference(&problem)?);
+        config.swarm.hv_reference = Some(problem.default_hv_reference()?);
     }
     let drawing = !args.no_plots && (scenario.output.plots || args.report || args.svg);
     let why_not = if args.no_plots {
@@ -603,37 +603,6 @@ fn planned_outcome(
         outcome.settings.refinement = Some(planned.refine);
     }
     outcome
-}
-
-/// The hypervolume reference point of a trajectory run when the scenario sets none, fixed by
-/// the problem alone (so runs of any seed or variant compare): the longest possible travel time
-/// `m · dt_max`, and 1.1 times `S2` and `S3` of the fastest trajectory (every `dt = dt_min`),
-/// which bound the accelerations and jerks of a front.
-///
-/// When these are not finite the error names the inputs they come from.
-pub fn trajectory_reference(problem: &TrajectoryProblem) -> Result<Vec<f64>> {
-    let derived = |reason: String| {
-        Error::invalid(
-            "the default hv_reference",
-            format!(
-                "{reason}; it is derived from bounds.dt (every interval at its minimum {} s, \
-                 total at most {} s), the via points and the boundary conditions: change them \
-                 or set [optimizer] hv_reference",
-                problem.lower_bounds()[0],
-                problem.upper_bounds()[0]
-            ),
-        )
-    };
-    let fastest = problem
-        .evaluate_details(problem.lower_bounds())
-        .map_err(|e| derived(format!("the fastest trajectory cannot be evaluated ({e})")))?
-        .objectives;
-    let t_max: f64 = problem.upper_bounds().iter().sum();
-    let reference = vec![t_max, 1.1 * fastest.s2, 1.1 * fastest.s3];
-    if let Some(i) = reference.iter().position(|v| !v.is_finite()) {
-        return Err(derived(format!("component {i} is {}", reference[i])));
-    }
-    Ok(reference)
 }
 
 /// The scenario's objective caps with the command line's `--max-s1` … over them.

@@ -1,6 +1,6 @@
 //! `trajswarm select FRONT.json --method knee|weighted|ideal|constrained [--weights a,b,c]
 //! [--max-s2 a] [--max-s3 b] [--out FILE]`: chooses one solution of a front file
-//! ([`crate::report::select`] documents the methods) among its feasible entries, prints it as
+//! ([`crate::pareto::decision`] documents the methods) among its feasible entries, prints it as
 //! one JSON line, and with `--out` writes it as a one-entry front file that `trajswarm export`
 //! reads.
 
@@ -12,11 +12,11 @@ use serde_json::json;
 
 use super::fail;
 use crate::error::{Error, Result};
-use crate::report::front_file::{FrontEntry, FrontFile, Selection, choose, read_front};
-use crate::report::output_dir::write_atomic;
-use crate::report::select::Method;
+use crate::front_file::{FrontEntry, FrontFile, Selection, choose, read_front};
+use crate::output_dir::write_atomic;
+use crate::pareto::decision::Method;
 
-/// Selection methods (see `crate::report::select`).
+/// Selection methods (see `crate::pareto::decision`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum MethodName {
     /// Farthest from the hyperplane through the extreme points (normalised objectives).

@@ -10,7 +10,7 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::report::front_file::read_front;
+use crate::front_file::read_front;
 
 /// The initial positions read from the front file `path` for a swarm of `population` over the
 /// box `[lower, upper]`.

@@ -7,7 +7,8 @@ use crate::eval::{CpuEvaluator, Evaluator};
 use crate::problem::trajectory::TrajectoryProblem;
 
 /// Which evaluator to run (`--backend`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum BackendKind {
     /// float64 on the CPU (rayon over particles).
     Cpu,

@@ -5,6 +5,7 @@
 //!
 //! * [`dominance`]: Pareto dominance and Deb's constraint-domination.
 //! * [`nondominated`]: the constraint-non-dominated subset, `O(n log n)` for 2 and 3 objectives.
+//! * [`decision`]: choosing one solution of a front (knee, weighted sum, TOPSIS, constrained).
 //! * [`contribution`]: exact hypervolume contributions (2 and 3 objectives) and the subset chosen
 //!   by removing the least contributor repeatedly.
 //! * [`crowding`]: thinning by crowding distance, one point at a time.
@@ -14,6 +15,7 @@
 
 pub mod contribution;
 pub mod crowding;
+pub mod decision;
 pub mod dominance;
 pub mod nondominated;
 pub mod normalise;

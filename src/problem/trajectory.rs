@@ -700,6 +700,39 @@ impl Problem for TrajectoryProblem {
 }
 
 impl TrajectoryProblem {
+    /// The hypervolume reference point `[S1, S2, S3]` of a run whose settings give none, fixed
+    /// by the problem alone (so runs of any seed or variant compare): the longest possible
+    /// travel time `m · dt_max` \[s\], and 1.1 times `S2` \[rad/s²\] and `S3` \[rad/s³\] of
+    /// the fastest trajectory (every `dt = dt_min`), which bound the accelerations and jerks of
+    /// a front. `trajswarm plan` uses it when the scenario sets no `[optimizer] hv_reference`.
+    ///
+    /// Errors: when the fastest trajectory cannot be evaluated or a component is not finite,
+    /// naming the inputs it comes from (`bounds.dt`, the via points, the boundary conditions).
+    pub fn default_hv_reference(&self) -> Result<Vec<f64>> {
+        let derived = |reason: String| {
+            Error::invalid(
+                "the default hv_reference",
+                format!(
+                    "{reason}; it is derived from bounds.dt (every interval at its minimum {} s, \
+                     total at most {} s), the via points and the boundary conditions: change \
+                     them or set [optimizer] hv_reference",
+                    self.lower_bounds()[0],
+                    self.upper_bounds()[0]
+                ),
+            )
+        };
+        let fastest = self
+            .evaluate_details(self.lower_bounds())
+            .map_err(|e| derived(format!("the fastest trajectory cannot be evaluated ({e})")))?
+            .objectives;
+        let t_max: f64 = self.upper_bounds().iter().sum();
+        let reference = vec![t_max, 1.1 * fastest.s2, 1.1 * fastest.s3];
+        if let Some(i) = reference.iter().position(|v| !v.is_finite()) {
+            return Err(derived(format!("component {i} is {}", reference[i])));
+        }
+        Ok(reference)
+    }
+
     /// `g = max |x| / limit - 1` in the constraint order.
     fn write_constraints(&self, kin: &KinematicMaxima, torque: &JointMaxima, out: &mut [f64]) {
         let n = self.n;

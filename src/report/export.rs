@@ -16,7 +16,7 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::problem::trajectory::TrajectoryProblem;
 use crate::report::joint_labels::csv_column;
-use crate::report::output_dir::write_atomic_with;
+use crate::output_dir::write_atomic_with;
 use crate::report::samples::{Quantity, SampledTrajectory};
 use crate::robot::{RneWorkspace, rne};
 use crate::trajectory::{QuinticBSpline, Samples};

@@ -33,7 +33,7 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::problem::trajectory::TrajectoryProblem;
 use crate::report::export::{check_rate, fit, rate_grid, sample_spline};
-use crate::report::output_dir::write_atomic_with;
+use crate::output_dir::write_atomic_with;
 
 /// Nanoseconds per second.
 const NS_PER_S: u64 = 1_000_000_000;
@@ -191,7 +191,7 @@ pub fn write_joint_trajectory(w: &mut impl Write, traj: &JointTrajectory) -> std
 }
 
 /// Writes `traj` to `path` (which must end in `.json`) atomically
-/// ([`crate::report::output_dir::write_atomic_with`]).
+/// ([`crate::output_dir::write_atomic_with`]).
 pub fn write_joint_trajectory_file(path: &Path, traj: &JointTrajectory) -> Result<()> {
     let json = path
         .extension()

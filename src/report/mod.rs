@@ -1,15 +1,17 @@
-//! Results a person can look at: pictures ([`plot`]), choosing one solution from a front
-//! ([`select`]), and a chosen trajectory sampled at a control rate ([`samples`], [`export`]) or
-//! as a ROS joint trajectory ([`joint_trajectory`]).
+//! Results a person can look at: a chosen trajectory sampled at a control rate ([`samples`],
+//! [`export`]) or as a ROS joint trajectory ([`joint_trajectory`]), the paper's published
+//! values ([`paper`]), and, with the `plots` feature, pictures (`plot`, `figures`) and the
+//! reproduction report (`run_report`). Choosing one solution of a front is
+//! [`crate::pareto::decision`].
 
 pub mod export;
+#[cfg(feature = "plots")]
 pub mod figures;
-pub mod front_file;
 pub mod joint_labels;
 pub mod joint_trajectory;
-pub mod output_dir;
 pub mod paper;
+#[cfg(feature = "plots")]
 pub mod plot;
+#[cfg(feature = "plots")]
 pub mod run_report;
 pub mod samples;
-pub mod select;

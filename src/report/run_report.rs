@@ -25,7 +25,7 @@ use crate::report::figures::{
 use crate::report::joint_labels::joint_label;
 use crate::report::paper::{ERRATA, REACHABLE, TABLE4, TABLE5, TIMES_C, TIMES_E};
 use crate::report::plot::{FrontMark, FrontSeries, HvCurve};
-use crate::report::select::{Method, select};
+use crate::pareto::decision::{Method, select};
 use crate::scenario::Scenario;
 
 /// One optimiser run of a planning command.

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::mopso::{MopsoConfig, Variant};
-use crate::report::select::{Choice, Method, select};
+use crate::pareto::decision::{Choice, Method, select};
 
 /// A run's front file: its settings, its results and its front.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
