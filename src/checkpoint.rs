@@ -17,8 +17,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::error::{Error, Result};
-use crate::planner::PlanSnapshot;
 use crate::output_dir::write_atomic;
+use crate::planner::PlanSnapshot;
 
 /// The `format` of a checkpoint file.
 pub const FORMAT: &str = "trajswarm checkpoint";

@@ -20,8 +20,8 @@ use super::warm_start::initial_positions;
 use crate::checkpoint::{self, Checkpoint, check_identity};
 use crate::error::{Error, Result};
 use crate::eval::{Evaluations, Evaluator};
-use crate::planner::{PlanConfig, PlanSnapshot, PlanState, Start};
 use crate::output_dir::check_writable;
+use crate::planner::{PlanConfig, PlanSnapshot, PlanState, Start};
 
 /// The options of `plan` that start, save and continue a run.
 #[derive(Args, Clone, Debug, Default)]

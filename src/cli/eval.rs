@@ -30,8 +30,8 @@ use serde_json::{Value, json};
 use super::{fail, jsonl};
 use crate::error::{Error, Result};
 use crate::eval::{BackendKind, Evaluations, Selected, select_backend};
-use crate::problem::trajectory::{CATEGORIES, TrajectoryDetails, TrajectoryProblem};
 use crate::front_file::Ratios;
+use crate::problem::trajectory::{CATEGORIES, TrajectoryDetails, TrajectoryProblem};
 use crate::report::joint_labels::{has_default_name, joint_label};
 use crate::scenario::Scenario;
 

@@ -19,8 +19,8 @@ use clap::{Args, ValueEnum};
 use super::fail;
 use super::select::{SelectArgs, pick};
 use crate::error::{Error, Result};
-use crate::report::export::{sample_at_rate, write_csv, write_trajectory};
 use crate::front_file::read_front;
+use crate::report::export::{sample_at_rate, write_csv, write_trajectory};
 use crate::report::joint_trajectory::{
     joint_trajectory, write_joint_trajectory, write_joint_trajectory_file,
 };

@@ -24,12 +24,12 @@ use std::path::PathBuf;
 use serde_json::{Value, json};
 
 use crate::error::{Error, Result};
+use crate::front_file::{FrontEntry, FrontFile, ReferenceCheck, RunSettings, Timing};
 use crate::indicators::hypervolume;
 use crate::mopso::{MopsoConfig, RunResult, Solution};
-use crate::front_file::{FrontEntry, FrontFile, ReferenceCheck, RunSettings, Timing};
 use crate::output_dir::Staging;
-use crate::report::paper::counterpart;
 use crate::pareto::decision::{Method, select};
+use crate::report::paper::counterpart;
 
 /// The names of the data files, in the order they are moved into place (`front.json` last:
 /// once it is there, the files it lists are).

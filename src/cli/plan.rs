@@ -43,16 +43,16 @@ use crate::error::{Error, Result};
 use crate::eval::{
     BackendKind, Capped, CpuEvaluator, Dims, Evaluator, ObjectiveCaps, select_backend,
 };
+use crate::front_file::{FrontEntry, Ratios, ReferenceCheck};
 use crate::indicators::igd;
 use crate::mopso::{MopsoConfig, RunResult, Variant};
+use crate::output_dir::{Staging, check_writable, remove_stale};
 use crate::pareto::violation;
 use crate::planner::{self, Method, PlanConfig, Planned, Start};
 use crate::problem::Problem;
 use crate::problem::dtlz::Dtlz2;
 use crate::problem::trajectory::TrajectoryProblem;
 use crate::problem::zdt::{Zdt, ZdtKind};
-use crate::front_file::{FrontEntry, Ratios, ReferenceCheck};
-use crate::output_dir::{Staging, check_writable, remove_stale};
 use crate::report::paper::table4_points;
 use crate::report::run_report::{
     ReportOptions, ReportRun, Written, is_paper_scenario, is_picture_or_report, write_all,

@@ -1,4 +1,6 @@
-//! Choosing one solution from a Pareto front (a matrix of objective vectors, all minimised).
+//! Multi-criteria decision making: choosing one solution from a Pareto front (a matrix of
+//! objective vectors, all minimised) with [`select`] and a [`Method`], as pymoo's
+//! `pymoo.mcdm` does after an optimisation.
 //!
 //! All methods except [`Method::Constrained`] work on objectives normalised over the front:
 //! `x_i = (f_i - min_i) / (max_i - min_i)` (the front's ideal point maps to 0, its nadir to 1; an

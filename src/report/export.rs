@@ -14,9 +14,9 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::output_dir::write_atomic_with;
 use crate::problem::trajectory::TrajectoryProblem;
 use crate::report::joint_labels::csv_column;
-use crate::output_dir::write_atomic_with;
 use crate::report::samples::{Quantity, SampledTrajectory};
 use crate::robot::{RneWorkspace, rne};
 use crate::trajectory::{QuinticBSpline, Samples};

@@ -31,9 +31,9 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::output_dir::write_atomic_with;
 use crate::problem::trajectory::TrajectoryProblem;
 use crate::report::export::{check_rate, fit, rate_grid, sample_spline};
-use crate::output_dir::write_atomic_with;
 
 /// Nanoseconds per second.
 const NS_PER_S: u64 = 1_000_000_000;

@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::indicators::hypervolume;
 use crate::mopso::{RunResult, Solution};
+use crate::pareto::decision::{Method, select};
 use crate::problem::trajectory::{CATEGORIES, TrajectoryProblem};
 use crate::report::figures::{
     extensions, write_convergence, write_front, write_joint_comparison, write_solution_figures,
@@ -25,7 +26,6 @@ use crate::report::figures::{
 use crate::report::joint_labels::joint_label;
 use crate::report::paper::{ERRATA, REACHABLE, TABLE4, TABLE5, TIMES_C, TIMES_E};
 use crate::report::plot::{FrontMark, FrontSeries, HvCurve};
-use crate::pareto::decision::{Method, select};
 use crate::scenario::Scenario;
 
 /// One optimiser run of a planning command.
