@@ -1,5 +1,8 @@
-//! `front.json`, the file `trajswarm plan` writes and `select` and `export` read: one typed
-//! [`FrontFile`] for both, so that what is written is what is read.
+//! [`Front`]: a planned run's front as a value (its members with their objectives, constraint
+//! ratios and feasibility, and the settings that made it), built from a [`Planned`] run by
+//! [`Front::of_run`] or, for a trajectory problem, [`Front::of_trajectory`]; and `front.json`,
+//! its serialisation, which `trajswarm plan` writes and `select` and `export` read (one typed
+//! value for both, so that what is written is what is read).
 //!
 //! Every field has a default, so a hand-made file needs only `{"front": [{"objectives": [..],
 //! "times": [..] or "dt": [..]}, ...]}`; unknown keys are ignored. To extend the format, add an
@@ -11,13 +14,45 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::mopso::{MopsoConfig, Variant};
+use crate::eval::ObjectiveCaps;
+use crate::indicators::hypervolume;
+use crate::mopso::{MopsoConfig, Solution, Variant};
 use crate::pareto::decision::{Choice, Method, select};
+use crate::pareto::violation;
+use crate::planner::{self, PlanConfig, Planned};
+use crate::problem::trajectory::TrajectoryProblem;
 
-/// A run's front file: its settings, its results and its front.
+/// A planned run's front: its settings, its results and its members; `front.json` is its
+/// serialisation ([`Front::to_json`], [`read_front`]).
+///
+/// ```
+/// use trajswarm::Front;
+/// use trajswarm::eval::{CpuEvaluator, ObjectiveCaps};
+/// use trajswarm::mopso::MopsoConfig;
+/// use trajswarm::pareto::decision::Method;
+/// use trajswarm::planner::{PlanConfig, plan};
+/// use trajswarm::scenario::Scenario;
+///
+/// let problem = Scenario::load(None)?.problem()?; // the paper scenario
+/// let config = PlanConfig {
+///     swarm: MopsoConfig { population: 30, archive: 10, ..MopsoConfig::default() },
+///     budget: Some(1_500),
+///     ..PlanConfig::default()
+/// };
+/// let mut planned = plan(&config, &mut CpuEvaluator::new(&problem), |_| {})?;
+/// let front = Front::of_trajectory(&config, &mut planned, &problem, &ObjectiveCaps::default())?;
+/// assert_eq!(front.front.len(), front.front_size);
+/// let knee = &front.front[front.select(&Method::Knee)?.index];
+/// let times = knee.via_times()?; // t_0 = 0 … t_m [s]
+/// assert_eq!(times.len(), problem.n_intervals() + 1);
+/// assert!(knee.ratios.as_ref().unwrap().torque.iter().all(|&r| r <= 1.0));
+/// let text = front.to_json()?; // what front.json holds
+/// assert!(text.contains("\"objectives\""));
+/// # Ok::<(), trajswarm::Error>(())
+/// ```
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
-pub struct FrontFile {
+pub struct Front {
     /// Problem name (`"trajectory"`, `"zdt1"`, …).
     pub problem: String,
     /// The MOPSO variant that ran.
@@ -218,10 +253,177 @@ impl FrontEntry {
     }
 }
 
+/// Relative tolerance of [`ReferenceCheck`]'s objective comparison: the GPU's float32 against
+/// the float64 reference (the stated objective tolerance of the GPU tests).
+pub const REFERENCE_TOLERANCE: f64 = 1e-4;
+
+impl Front {
+    /// The front of `planned`, a run of `config` on the problem named `problem`: each member
+    /// with its decision vector `x`, objectives and feasibility, as the run found them; the
+    /// method, budget, refinement counts and whether it was interrupted as settings.
+    pub fn of_run(problem: &str, config: &PlanConfig, planned: &Planned) -> Self {
+        let entries = planned
+            .result
+            .front
+            .iter()
+            .map(|s| FrontEntry {
+                x: Some(s.x.clone()),
+                objectives: s.objectives.clone(),
+                feasible: Some(s.feasible()),
+                ..FrontEntry::default()
+            })
+            .collect();
+        Self::from_entries(problem, config, planned, entries)
+    }
+
+    /// The front of `planned`, a run of `config` on the trajectory `problem` under `caps`: per
+    /// member the intervals, via times, objectives, constraint ratios and feasibility, all from
+    /// one float64 evaluation on the CPU ([`TrajectoryProblem::evaluate_details`]; a member
+    /// outside the caps is not feasible), and the robot's joint names. The run's front takes
+    /// that evaluation's objectives, constraints and violations too (so that every output
+    /// agrees), and [`Front::reference_check`] counts how the optimiser's own values (float32
+    /// on the GPU) differed.
+    pub fn of_trajectory(
+        config: &PlanConfig,
+        planned: &mut Planned,
+        problem: &TrajectoryProblem,
+        caps: &ObjectiveCaps,
+    ) -> Result<Self> {
+        let mut check = ReferenceCheck {
+            reported_from: "cpu (f64)".into(),
+            tolerance: REFERENCE_TOLERANCE,
+            ..ReferenceCheck::default()
+        };
+        let entries = planned
+            .result
+            .front
+            .iter_mut()
+            .map(|s| reference_entry(s, problem, caps, &mut check))
+            .collect::<Result<Vec<_>>>()?;
+        let mut front = Self::from_entries("trajectory", config, planned, entries);
+        front.reference_check = Some(check);
+        front.run.joint_names = Some(
+            problem
+                .robot()
+                .joint_names()
+                .into_iter()
+                .map(String::from)
+                .collect(),
+        );
+        if !caps.is_empty() {
+            front.run.objective_caps = Some(caps.caps().to_vec());
+        }
+        Ok(front)
+    }
+
+    fn from_entries(
+        problem: &str,
+        config: &PlanConfig,
+        planned: &Planned,
+        entries: Vec<FrontEntry>,
+    ) -> Self {
+        let (c, r) = (&planned.swarm, &planned.result);
+        let refined = config.method == planner::Method::Refined;
+        Self {
+            problem: problem.into(),
+            algorithm: c.algorithm,
+            seed: c.seed,
+            population: c.population,
+            iterations: c.iterations,
+            archive: c.archive,
+            settings: c.clone(),
+            run: RunSettings {
+                method: Some(config.method),
+                budget: refined.then(|| config.budget()),
+                refinement: refined.then(|| planned.refine.clone()),
+                interrupted: planned.interrupted.then_some(true),
+                ..RunSettings::default()
+            },
+            backend: r.backend.clone(),
+            evaluations: r.evaluations,
+            timing: Timing::default(),
+            hv_reference: r.hv_reference.clone(),
+            hypervolume: feasible_hypervolume(&r.front, &r.hv_reference),
+            front_size: r.front.len(),
+            feasible_count: r.front.iter().filter(|s| s.feasible()).count(),
+            reference_check: None,
+            selected: None,
+            files: Vec::new(),
+            front: entries,
+        }
+    }
+
+    /// The entry chosen by `method` among the feasible ones ([`choose`]).
+    pub fn select(&self, method: &Method) -> Result<Choice> {
+        choose(&self.front, method)
+    }
+
+    /// `front.json`'s text: pretty-printed JSON with a final newline.
+    pub fn to_json(&self) -> Result<String> {
+        serde_json::to_string_pretty(self)
+            .map(|t| t + "\n")
+            .map_err(|e| Error::invalid("front.json", e.to_string()))
+    }
+}
+
+/// Hypervolume of the feasible members of `front` against `reference` (`None` above three
+/// objectives, or when the reference does not fit).
+pub fn feasible_hypervolume(front: &[Solution], reference: &[f64]) -> Option<f64> {
+    if reference.len() > 3 {
+        return None;
+    }
+    let f: Vec<f64> = front
+        .iter()
+        .filter(|s| s.feasible())
+        .flat_map(|s| s.objectives.iter().copied())
+        .collect();
+    hypervolume(&f, reference).ok()
+}
+
+/// The entry of member `s` from its float64 evaluation (see [`Front::of_trajectory`]); `s`
+/// takes that evaluation's values, and `check` counts how its own differed.
+fn reference_entry(
+    s: &mut Solution,
+    problem: &TrajectoryProblem,
+    caps: &ObjectiveCaps,
+    check: &mut ReferenceCheck,
+) -> Result<FrontEntry> {
+    let d = problem.evaluate_details(&s.x)?;
+    let objectives = d.objectives.as_array().to_vec();
+    let mut constraints = d.constraints.clone();
+    constraints.extend(caps.constraints(&objectives));
+    let reported_violation = violation(&constraints);
+    if (reported_violation == 0.0) != s.feasible() {
+        check.feasibility_disagreements += 1;
+    }
+    let worst = s
+        .objectives
+        .iter()
+        .zip(&objectives)
+        .map(|(a, b)| (a - b).abs() / b.abs().max(1e-12))
+        .fold(0.0, f64::max);
+    if worst > REFERENCE_TOLERANCE {
+        check.objective_disagreements += 1;
+    }
+    check.max_objective_rel_diff = check.max_objective_rel_diff.max(worst);
+    let entry = FrontEntry {
+        dt: Some(s.x.clone()),
+        times: Some(d.times),
+        objectives: objectives.clone(),
+        ratios: Some(Ratios::from(d.ratios)),
+        feasible: Some(reported_violation == 0.0),
+        ..FrontEntry::default()
+    };
+    s.objectives = objectives;
+    s.constraints = constraints;
+    s.violation = reported_violation;
+    Ok(entry)
+}
+
 /// Reads a front file; an empty front is an error.
-pub fn read_front(path: &Path) -> Result<FrontFile> {
+pub fn read_front(path: &Path) -> Result<Front> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let doc: FrontFile = serde_json::from_str(&text).map_err(|e| Error::Parse {
+    let doc: Front = serde_json::from_str(&text).map_err(|e| Error::Parse {
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
@@ -302,7 +504,7 @@ mod tests {
     /// hand-made file reads with defaults.
     #[test]
     fn the_typed_file_round_trips() {
-        let file = FrontFile {
+        let file = Front {
             problem: "trajectory".into(),
             seed: 7,
             population: 20,
@@ -324,13 +526,13 @@ mod tests {
                 }),
                 ..entry([1.0, 2.0, 3.0], Some(true))
             }],
-            ..FrontFile::default()
+            ..Front::default()
         };
         let text = serde_json::to_string(&file).unwrap();
         assert!(text.contains(r#""scenario":"paper""#), "{text}");
-        let back: FrontFile = serde_json::from_str(&text).unwrap();
+        let back: Front = serde_json::from_str(&text).unwrap();
         assert_eq!(back, file);
-        let minimal: FrontFile =
+        let minimal: Front =
             serde_json::from_str(r#"{"front":[{"dt":[1,2],"objectives":[1,2,3]}]}"#).unwrap();
         assert_eq!(minimal.front[0].dt.as_deref(), Some(&[1.0, 2.0][..]));
         assert_eq!(minimal.run, RunSettings::default());

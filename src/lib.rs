@@ -22,3 +22,4 @@ pub mod stats;
 pub mod trajectory;
 
 pub use error::{Error, Result};
+pub use front_file::Front;

@@ -86,7 +86,7 @@ fn front_json_round_trips_and_export_reproduces_the_objectives() {
     assert!(ok, "{stderr}");
     let text = std::fs::read_to_string(dir.join("front.json")).unwrap();
     // every number reads back to the same f64: the re-printed document parses to the same value
-    // (the typed FrontFile keeps its field order, so the text is compared after a re-print)
+    // (the typed Front keeps its field order, so the text is compared after a re-print)
     let doc: Value = serde_json::from_str(&text).unwrap();
     let again: Value = serde_json::from_str(&serde_json::to_string_pretty(&doc).unwrap()).unwrap();
     assert_eq!(again, doc);

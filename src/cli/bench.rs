@@ -165,6 +165,12 @@ impl Evaluator for NoGpu {
     fn dims(&self) -> crate::eval::Dims {
         match *self {}
     }
+    fn lower_bounds(&self) -> &[f64] {
+        match *self {}
+    }
+    fn upper_bounds(&self) -> &[f64] {
+        match *self {}
+    }
     fn backend(&self) -> String {
         match *self {}
     }

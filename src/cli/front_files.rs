@@ -5,7 +5,7 @@
 //!   "settings": {every MopsoConfig key}, …problem-specific settings (scenario name and
 //!   `joint_names`; IGD for benchmarks)…, "backend", "evaluations", "timing": {"optimise_s"}, "hv_reference",
 //!   "hypervolume", "front_size", "feasible_count", "reference_check", "files", "front": [...]}`
-//!   (the typed [`crate::front_file::FrontFile`], which `select` and `export` read); a
+//!   (the typed [`crate::front_file::Front`], which `select` and `export` read); a
 //!   trajectory front entry is `{"dt", "times", "objectives", "ratios": {"angle", "velocity",
 //!   "acceleration", "jerk", "torque"}, "feasible"}`, a benchmark entry `{"x", "objectives",
 //!   "feasible"}`.
@@ -24,9 +24,8 @@ use std::path::PathBuf;
 use serde_json::{Value, json};
 
 use crate::error::{Error, Result};
-use crate::front_file::{FrontEntry, FrontFile, ReferenceCheck, RunSettings, Timing};
-use crate::indicators::hypervolume;
-use crate::mopso::{MopsoConfig, RunResult, Solution};
+use crate::front_file::{Front, Timing};
+use crate::mopso::{RunResult, Solution};
 use crate::output_dir::Staging;
 use crate::pareto::decision::{Method, select};
 use crate::report::paper::counterpart;
@@ -43,19 +42,14 @@ pub const DATA_FILES: [&str; 5] = [
 
 /// A finished run with everything the files and the summary need.
 pub struct Outcome {
-    /// Problem name (`"trajectory"`, `"zdt1"`, …).
-    pub problem: String,
     /// Column names of the objectives.
     pub objective_names: Vec<String>,
-    /// The configuration that ran.
-    pub config: MopsoConfig,
     /// The optimiser's result. For a trajectory run its front's objectives, constraints and
-    /// violations are the CPU's float64 re-evaluation ([`Outcome::reference_check`] compares).
+    /// violations are the CPU's float64 re-evaluation ([`Front::reference_check`] compares).
     pub result: RunResult,
-    /// Wall time of the optimisation \[s\].
-    pub seconds: f64,
-    /// `front.json` entries, one per front member, in front order.
-    pub entries: Vec<FrontEntry>,
+    /// The run's front: settings, counts and `front.json`'s entries, one per front member, in
+    /// front order.
+    pub front: Front,
     /// Prefix of the decision-variable columns in `front.csv` (`"x_"`, `"dt_"`).
     pub decision_prefix: &'static str,
     /// The run's name in the summary and the pictures (e.g. `"improved, refined"`).
@@ -63,89 +57,36 @@ pub struct Outcome {
     /// Published points to set the front against in the summary, `(name, objectives)`: the
     /// paper's Table 4 points on the paper scenario, none elsewhere.
     pub reference_points: Vec<(String, Vec<f64>)>,
-    /// Problem-specific settings (also shown in the summary).
-    pub settings: RunSettings,
-    /// How the optimiser's values compare with the reported re-evaluation.
-    pub reference_check: Option<ReferenceCheck>,
 }
 
 impl Outcome {
-    /// An outcome without entries or extra settings yet.
+    /// The outcome of a run whose front is `front` and result `result`, optimised in `seconds`
+    /// \[s\], labelled by its variant and without reference points.
     pub fn new(
-        problem: &str,
         objective_names: Vec<String>,
-        config: MopsoConfig,
+        mut front: Front,
         result: RunResult,
         seconds: f64,
     ) -> Self {
+        front.timing = Timing {
+            optimise_s: seconds,
+        };
         Self {
-            label: config.algorithm.to_string(),
+            label: front.algorithm.to_string(),
             reference_points: Vec::new(),
-            problem: problem.into(),
             objective_names,
-            config,
             result,
-            seconds,
-            entries: Vec::new(),
+            front,
             decision_prefix: "x_",
-            settings: RunSettings::default(),
-            reference_check: None,
         }
-    }
-
-    fn feasible_count(&self) -> usize {
-        self.result.front.iter().filter(|s| s.feasible()).count()
-    }
-
-    /// Hypervolume of the reported front's feasible members against the run's reference.
-    fn final_hypervolume(&self) -> Option<f64> {
-        let k = self.result.hv_reference.len();
-        if k > 3 {
-            return None;
-        }
-        let f: Vec<f64> = self
-            .result
-            .front
-            .iter()
-            .filter(|s| s.feasible())
-            .flat_map(|s| s.objectives.iter().copied())
-            .collect();
-        hypervolume(&f, &self.result.hv_reference).ok()
     }
 
     /// The `front.json` document, listing `files` as the run's files.
-    pub fn front_file(&self, files: &[String]) -> FrontFile {
-        let c = &self.config;
-        FrontFile {
-            problem: self.problem.clone(),
-            algorithm: c.algorithm,
-            seed: c.seed,
-            population: c.population,
-            iterations: c.iterations,
-            archive: c.archive,
-            settings: c.clone(),
-            run: self.settings.clone(),
-            backend: self.result.backend.clone(),
-            evaluations: self.result.evaluations,
-            timing: Timing {
-                optimise_s: self.seconds,
-            },
-            hv_reference: self.result.hv_reference.clone(),
-            hypervolume: self.final_hypervolume(),
-            front_size: self.result.front.len(),
-            feasible_count: self.feasible_count(),
-            reference_check: self.reference_check.clone(),
-            selected: None,
+    pub fn front_file(&self, files: &[String]) -> Front {
+        Front {
             files: files.to_vec(),
-            front: self.entries.clone(),
+            ..self.front.clone()
         }
-    }
-
-    /// `front.json` as text.
-    fn front_json(&self, files: &[String]) -> Result<String> {
-        serde_json::to_string_pretty(&self.front_file(files))
-            .map(|t| t + "\n")
-            .map_err(|e| Error::invalid("front.json", e.to_string()))
     }
 
     /// `archive.json`: every archive member (the front is chosen from them) with its decision
@@ -165,7 +106,7 @@ impl Outcome {
             })
             .collect();
         let doc = json!({
-            "problem": self.problem,
+            "problem": self.front.problem,
             "objective_names": self.objective_names,
             "evaluations": self.result.evaluations,
             "size": members.len(),
@@ -240,7 +181,7 @@ pub fn write(staging: &Staging, outcome: &Outcome, files: &[String]) -> Result<V
             "history.csv" => outcome.history_csv(),
             "archive.csv" => outcome.members_csv(&outcome.result.archive),
             "archive.json" => outcome.archive_json()?,
-            _ => outcome.front_json(&listed)?,
+            _ => outcome.front_file(&listed).to_json()?,
         };
         let path = staging.path().join(name);
         std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
@@ -312,12 +253,12 @@ fn member_tail(sol: &Solution) -> String {
 /// in per cent.
 pub fn summary(outcome: &Outcome) -> String {
     let mut s = String::new();
-    let c = &outcome.config;
+    let c = &outcome.front;
     let r = &outcome.result;
     let _ = writeln!(
         s,
         "plan: {} ({} MOPSO, seed {}): {} particles × {} iterations, front {}, archive {} members",
-        outcome.problem,
+        c.problem,
         outcome.label,
         c.seed,
         c.population,
@@ -325,7 +266,7 @@ pub fn summary(outcome: &Outcome) -> String {
         c.archive,
         r.archive.len()
     );
-    if let Ok(serde_json::Value::Object(settings)) = serde_json::to_value(&outcome.settings) {
+    if let Ok(serde_json::Value::Object(settings)) = serde_json::to_value(&c.run) {
         for (key, value) in &settings {
             let _ = writeln!(s, "  {key}: {value}");
         }
@@ -333,16 +274,14 @@ pub fn summary(outcome: &Outcome) -> String {
     let _ = writeln!(
         s,
         "backend {}: {} evaluations in {:.3} s",
-        r.backend, r.evaluations, outcome.seconds
+        r.backend, r.evaluations, c.timing.optimise_s
     );
-    let hv = outcome
-        .final_hypervolume()
-        .map_or("n/a".into(), |h| format!("{h:.6}"));
+    let hv = c.hypervolume.map_or("n/a".into(), |h| format!("{h:.6}"));
     let _ = writeln!(
         s,
         "front: {} solutions, {} feasible; hypervolume {hv} (reference {:?})",
         r.front.len(),
-        outcome.feasible_count(),
+        c.feasible_count,
         r.hv_reference
     );
     if r.front.is_empty() {
@@ -469,13 +408,12 @@ mod tests {
             hv_reference: vec![35.0, 3.5, 9.0],
             backend: "test".into(),
         };
-        let mut outcome = Outcome::new(
-            "trajectory",
-            vec!["S1".into(), "S2".into(), "S3".into()],
-            MopsoConfig::default(),
-            result,
-            0.0,
-        );
+        let front = Front {
+            problem: "trajectory".into(),
+            ..Front::default()
+        };
+        let names = vec!["S1".into(), "S2".into(), "S3".into()];
+        let mut outcome = Outcome::new(names, front, result, 0.0);
         outcome.reference_points = vec![
             ("C".into(), vec![9.0883, 0.4932, 0.4656]),
             ("D".into(), vec![39.5825, 0.0286, 0.0069]),

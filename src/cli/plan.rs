@@ -43,11 +43,10 @@ use crate::error::{Error, Result};
 use crate::eval::{
     BackendKind, Capped, CpuEvaluator, Dims, Evaluator, ObjectiveCaps, select_backend,
 };
-use crate::front_file::{FrontEntry, Ratios, ReferenceCheck};
+use crate::front_file::Front;
 use crate::indicators::igd;
 use crate::mopso::{MopsoConfig, RunResult, Variant};
 use crate::output_dir::{Staging, check_writable, remove_stale};
-use crate::pareto::violation;
 use crate::planner::{self, Method, PlanConfig, Planned, Start};
 use crate::problem::Problem;
 use crate::problem::dtlz::Dtlz2;
@@ -171,9 +170,9 @@ impl Pictures {
     fn write(&self, dir: &Path, outcome: &Outcome) -> Result<Written> {
         let runs: Vec<ReportRun> = std::iter::once(ReportRun {
             variant: &outcome.label,
-            seed: outcome.config.seed,
+            seed: outcome.front.seed,
             result: &outcome.result,
-            seconds: outcome.seconds,
+            seconds: outcome.front.timing.optimise_s,
         })
         .chain(self.extra.iter().map(|(name, seed, r, t)| ReportRun {
             variant: name,
@@ -210,7 +209,7 @@ pub fn run(args: &PlanArgs) -> ExitCode {
                     let _ = writeln!(stdout, "wrote {}", names.join(", "));
                     if interrupt.received() {
                         let _ = stdout.flush();
-                        let held = if outcome.settings.interrupted == Some(true) {
+                        let held = if outcome.front.run.interrupted == Some(true) {
                             "the front so far"
                         } else {
                             "the whole run's front (the signal came after its end)"
@@ -407,15 +406,9 @@ fn scenario_identity(scenario: &Scenario, caps: &ObjectiveCaps) -> Value {
     })
 }
 
-/// Records in the outcome's settings how the main run started and whether it was interrupted.
-fn note_continuity(
-    outcome: &mut Outcome,
-    args: &PlanArgs,
-    continuity: &Continuity,
-    interrupted: bool,
-) {
-    let s = &mut outcome.settings;
-    s.interrupted = interrupted.then_some(true);
+/// Records in the outcome's settings how the main run started.
+fn note_continuity(outcome: &mut Outcome, args: &PlanArgs, continuity: &Continuity) {
+    let s = &mut outcome.front.run;
     s.resumed_from = continuity
         .resumed_from()
         .map(|(p, _)| p.display().to_string());
@@ -465,33 +458,17 @@ fn trajectory(
         interrupt,
         Some(&mut continuity),
     )?;
-    let interrupted = planned.interrupted;
-    let mut outcome = planned_outcome(
-        "trajectory",
-        vec!["S1".into(), "S2".into(), "S3".into()],
-        &config,
-        planned,
-        seconds,
-    );
+    let mut planned = planned;
+    let front = Front::of_trajectory(&config, &mut planned, &problem, &caps)?;
+    let names = vec!["S1".into(), "S2".into(), "S3".into()];
+    let mut outcome = planned_outcome(names, front, &config, planned, seconds);
     outcome.decision_prefix = "dt_";
-    note_continuity(&mut outcome, args, &continuity, interrupted);
-    outcome.settings.scenario = Some(scenario.name.clone());
-    outcome.settings.joint_names = Some(
-        scenario
-            .robot
-            .joint_names()
-            .into_iter()
-            .map(String::from)
-            .collect(),
-    );
+    note_continuity(&mut outcome, args, &continuity);
+    outcome.front.run.scenario = Some(scenario.name.clone());
     if is_paper_scenario(&scenario) {
         outcome.reference_points = table4_points();
     }
-    outcome.settings.backend_choice = Some(selected.reason.clone());
-    if !caps.is_empty() {
-        outcome.settings.objective_caps = Some(caps.caps().to_vec());
-    }
-    fill_trajectory_entries(&mut outcome, &problem, &caps)?;
+    outcome.front.run.backend_choice = Some(selected.reason.clone());
     if !drawing {
         return Ok((outcome, dir, None));
     }
@@ -570,27 +547,16 @@ fn run_label(config: &PlanConfig) -> String {
     }
 }
 
-/// The outcome of a planned run, with the method, budget and refinement counts as settings.
+/// The outcome of `planned`, a run of `config` whose front is `front`, labelled by its method.
 fn planned_outcome(
-    problem: &str,
     objective_names: Vec<String>,
+    front: Front,
     config: &PlanConfig,
     planned: Planned,
     seconds: f64,
 ) -> Outcome {
-    let mut outcome = Outcome::new(
-        problem,
-        objective_names,
-        planned.swarm,
-        planned.result,
-        seconds,
-    );
+    let mut outcome = Outcome::new(objective_names, front, planned.result, seconds);
     outcome.label = run_label(config);
-    outcome.settings.method = Some(config.method);
-    if config.method == Method::Refined {
-        outcome.settings.budget = Some(config.budget());
-        outcome.settings.refinement = Some(planned.refine);
-    }
     outcome
 }
 
@@ -602,61 +568,6 @@ fn caps(scenario: &Scenario, args: &PlanArgs) -> Result<ObjectiveCaps> {
         .map(|(cli, file)| cli.or(*file))
         .collect();
     ObjectiveCaps::new(caps, &["--max-s1", "--max-s2", "--max-s3"])
-}
-
-/// Relative tolerance of [`ReferenceCheck`]'s objective comparison: the GPU's float32 against
-/// the float64 reference (the stated objective tolerance of the GPU tests).
-const REFERENCE_TOLERANCE: f64 = 1e-4;
-
-/// Per front member: intervals, via times, objectives, constraint ratios and feasibility, all
-/// from one float64 evaluation on the CPU ([`TrajectoryProblem::evaluate_details`]); a member
-/// outside the objective caps is not feasible. The front's objectives, constraints and
-/// violations are replaced by that evaluation's (so that `front.json`, `front.csv`, the
-/// summary and the pictures agree), and how the optimiser's own values differ is counted in
-/// [`Outcome::reference_check`].
-fn fill_trajectory_entries(
-    outcome: &mut Outcome,
-    problem: &TrajectoryProblem,
-    caps: &ObjectiveCaps,
-) -> Result<()> {
-    let mut check = ReferenceCheck {
-        reported_from: "cpu (f64)".into(),
-        tolerance: REFERENCE_TOLERANCE,
-        ..ReferenceCheck::default()
-    };
-    for s in &mut outcome.result.front {
-        let d = problem.evaluate_details(&s.x)?;
-        let objectives = d.objectives.as_array().to_vec();
-        let mut constraints = d.constraints.clone();
-        constraints.extend(caps.constraints(&objectives));
-        let reported_violation = violation(&constraints);
-        if (reported_violation == 0.0) != s.feasible() {
-            check.feasibility_disagreements += 1;
-        }
-        let worst = s
-            .objectives
-            .iter()
-            .zip(&objectives)
-            .map(|(a, b)| (a - b).abs() / b.abs().max(1e-12))
-            .fold(0.0, f64::max);
-        if worst > REFERENCE_TOLERANCE {
-            check.objective_disagreements += 1;
-        }
-        check.max_objective_rel_diff = check.max_objective_rel_diff.max(worst);
-        outcome.entries.push(FrontEntry {
-            dt: Some(s.x.clone()),
-            times: Some(d.times),
-            objectives: objectives.clone(),
-            ratios: Some(Ratios::from(d.ratios)),
-            feasible: Some(reported_violation == 0.0),
-            ..FrontEntry::default()
-        });
-        s.objectives = objectives;
-        s.constraints = constraints;
-        s.violation = reported_violation;
-    }
-    outcome.reference_check = Some(check);
-    Ok(())
 }
 
 fn benchmark(name: &str, args: &PlanArgs, interrupt: &Interrupt) -> Result<(Outcome, PathBuf)> {
@@ -740,26 +651,18 @@ fn run_benchmark<P: Problem>(
         interrupt,
         Some(&mut continuity),
     )?;
-    let interrupted = planned.interrupted;
     let k = problem.n_objectives();
     let names = (1..=k).map(|i| format!("f{i}")).collect();
-    let mut outcome = planned_outcome(problem.name(), names, &config, planned, seconds);
-    note_continuity(&mut outcome, args, &continuity, interrupted);
+    let front = Front::of_run(problem.name(), &config, &planned);
+    let mut outcome = planned_outcome(names, front, &config, planned, seconds);
+    note_continuity(&mut outcome, args, &continuity);
     let f: Vec<f64> = outcome
         .result
         .front
         .iter()
         .flat_map(|s| s.objectives.iter().copied())
         .collect();
-    outcome.settings.igd = Some(igd(&f, &truth, k)?);
-    outcome.settings.true_front_points = Some(truth.len() / k);
-    for s in &outcome.result.front {
-        outcome.entries.push(FrontEntry {
-            x: Some(s.x.clone()),
-            objectives: s.objectives.clone(),
-            feasible: Some(s.feasible()),
-            ..FrontEntry::default()
-        });
-    }
+    outcome.front.run.igd = Some(igd(&f, &truth, k)?);
+    outcome.front.run.true_front_points = Some(truth.len() / k);
     Ok((outcome, dir))
 }

@@ -12,7 +12,7 @@ use serde_json::json;
 
 use super::fail;
 use crate::error::{Error, Result};
-use crate::front_file::{FrontEntry, FrontFile, Selection, choose, read_front};
+use crate::front_file::{Front, FrontEntry, Selection, choose, read_front};
 use crate::output_dir::write_atomic;
 use crate::pareto::decision::Method;
 
@@ -175,7 +175,7 @@ fn select_cmd(args: &SelectCmd) -> Result<String> {
         "feasible": entry.feasible,
     });
     if let Some(out) = &args.out {
-        let doc = FrontFile {
+        let doc = Front {
             front_size: 1,
             feasible_count: usize::from(entry.feasible != Some(false)),
             files: Vec::new(),
