@@ -13,61 +13,7 @@
 use nalgebra::DMatrix;
 
 use super::model::RobotModel;
-use super::newton_euler::{Scratch, V3, newton_euler};
-
-/// Per-link constants of the Newton–Euler recursion, precomputed from the model.
-#[derive(Clone, Debug)]
-pub(crate) struct LinkConst {
-    /// `cos/sin(alpha_i)` of the joint frame (`alpha_{i-1}` in modified DH).
-    pub(super) ca: f64,
-    pub(super) sa: f64,
-    /// Origin of {i} in {i-1} \[m\] (modified DH, eq. 1: `(a_{i-1}, -sin α·d_i, cos α·d_i)`).
-    pub(super) p: V3,
-    /// `theta_offset_i` \[rad\].
-    pub(super) offset: f64,
-    /// Mass \[kg\].
-    pub(super) m: f64,
-    /// Centre of mass in {i} \[m\].
-    pub(super) pc: V3,
-    /// `m · p_c` [kg·m].
-    pub(super) mpc: V3,
-    /// Inertia about the COM, axes of {i}, as a symmetric matrix [kg·m²].
-    pub(super) inertia: [V3; 3],
-    /// Whether the products of inertia are all zero (then only the diagonal is used).
-    pub(super) diagonal: bool,
-    /// Link-side armature `G² Jm` [kg·m²] (0 unless the model includes motor inertia).
-    pub(super) armature: f64,
-}
-
-impl LinkConst {
-    /// The constants of every link of `model`, base to tip.
-    fn of_model(model: &RobotModel) -> Vec<LinkConst> {
-        model
-            .links
-            .iter()
-            .map(|l| {
-                let (sa, ca) = l.frame.alpha.sin_cos();
-                let [ixx, iyy, izz, ixy, iyz, ixz] = l.inertia;
-                LinkConst {
-                    ca,
-                    sa,
-                    p: l.frame.origin,
-                    offset: l.frame.theta_offset,
-                    m: l.mass,
-                    pc: l.com,
-                    mpc: l.com.map(|c| l.mass * c),
-                    inertia: [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]],
-                    diagonal: ixy == 0.0 && iyz == 0.0 && ixz == 0.0,
-                    armature: if model.include_motor_inertia {
-                        l.gear_ratio * l.gear_ratio * l.motor_inertia
-                    } else {
-                        0.0
-                    },
-                }
-            })
-            .collect()
-    }
-}
+use super::newton_euler::{LinkConst, Scratch, V3, newton_euler};
 
 /// The robot as the Newton–Euler recursion reads it (the model half of pinocchio's
 /// model/data split): per link `cos/sin α`, the origin offset, the offset of `θ`, `m`, `p_c`,

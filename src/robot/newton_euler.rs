@@ -9,12 +9,66 @@
 //! that path has always computed it (so the scalar results and their reference checks stay
 //! bit for bit the same). Tests hold the lanes to the scalar path at 1e-12 relative.
 
-use super::dynamics::LinkConst;
 use super::lanes::{Lanes, add, fma, sin_cos_lanes, splat};
+use super::model::RobotModel;
 use super::trig::sin_cos;
 
 /// A 3-vector of `f64`.
 pub(crate) type V3 = [f64; 3];
+
+/// Per-link constants of the Newton–Euler recursion, precomputed from the model.
+#[derive(Clone, Debug)]
+pub(crate) struct LinkConst {
+    /// `cos/sin(alpha_i)` of the joint frame (`alpha_{i-1}` in modified DH).
+    pub(super) ca: f64,
+    pub(super) sa: f64,
+    /// Origin of {i} in {i-1} \[m\] (modified DH, eq. 1: `(a_{i-1}, -sin α·d_i, cos α·d_i)`).
+    pub(super) p: V3,
+    /// `theta_offset_i` \[rad\].
+    pub(super) offset: f64,
+    /// Mass \[kg\].
+    pub(super) m: f64,
+    /// Centre of mass in {i} \[m\].
+    pub(super) pc: V3,
+    /// `m · p_c` [kg·m].
+    pub(super) mpc: V3,
+    /// Inertia about the COM, axes of {i}, as a symmetric matrix [kg·m²].
+    pub(super) inertia: [V3; 3],
+    /// Whether the products of inertia are all zero (then only the diagonal is used).
+    pub(super) diagonal: bool,
+    /// Link-side armature `G² Jm` [kg·m²] (0 unless the model includes motor inertia).
+    pub(super) armature: f64,
+}
+
+impl LinkConst {
+    /// The constants of every link of `model`, base to tip.
+    pub(super) fn of_model(model: &RobotModel) -> Vec<LinkConst> {
+        model
+            .links
+            .iter()
+            .map(|l| {
+                let (sa, ca) = l.frame.alpha.sin_cos();
+                let [ixx, iyy, izz, ixy, iyz, ixz] = l.inertia;
+                LinkConst {
+                    ca,
+                    sa,
+                    p: l.frame.origin,
+                    offset: l.frame.theta_offset,
+                    m: l.mass,
+                    pc: l.com,
+                    mpc: l.com.map(|c| l.mass * c),
+                    inertia: [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]],
+                    diagonal: ixy == 0.0 && iyz == 0.0 && ixz == 0.0,
+                    armature: if model.include_motor_inertia {
+                        l.gear_ratio * l.gear_ratio * l.motor_inertia
+                    } else {
+                        0.0
+                    },
+                }
+            })
+            .collect()
+    }
+}
 
 /// The arithmetic the recursion needs of its number type (see the module docs for the
 /// rounding of the `*_add`/`*_sub` forms). `k` is a constant of the model.

@@ -34,93 +34,10 @@
 //! Multi-Objective Particle Swarm Optimization Algorithm", *Sensors* 2024, 24, 7663,
 //! doi:10.3390/s24237663. L. Piegl, W. Tiller, *The NURBS Book*, 2nd ed., algorithm A2.3.
 
-use super::fit::LaneFit;
+use super::basis::N_COEF;
+use super::fit::{BoundaryConditions, LaneFit, check_finite, check_times, singular};
 use super::poly::eval_poly;
 use crate::error::{Error, Result};
-
-/// Degree of the spline (quintic).
-pub const DEGREE: usize = 5;
-/// Coefficients per span polynomial (`DEGREE + 1`).
-pub const N_COEF: usize = DEGREE + 1;
-
-/// Start and end velocity and acceleration of every joint (paper eq. 40), with respect to
-/// physical time. The paper (and the default) uses zero for all four.
-#[derive(Clone, Debug, PartialEq)]
-pub struct BoundaryConditions {
-    /// Joint velocities at `t_0` [rad/s], length `n`.
-    pub start_velocity: Vec<f64>,
-    /// Joint accelerations at `t_0` [rad/s²], length `n`.
-    pub start_acceleration: Vec<f64>,
-    /// Joint velocities at `t_m` [rad/s], length `n`.
-    pub end_velocity: Vec<f64>,
-    /// Joint accelerations at `t_m` [rad/s²], length `n`.
-    pub end_acceleration: Vec<f64>,
-}
-
-impl BoundaryConditions {
-    /// Rest at both ends (`q̇ = q̈ = 0`) for `n` joints: the paper's choice.
-    pub fn zero(n: usize) -> Self {
-        Self {
-            start_velocity: vec![0.0; n],
-            start_acceleration: vec![0.0; n],
-            end_velocity: vec![0.0; n],
-            end_acceleration: vec![0.0; n],
-        }
-    }
-
-    /// Checks that each vector has length `n` and holds finite numbers.
-    pub fn validate(&self, n: usize) -> Result<()> {
-        for (name, v) in [
-            ("start_velocity", &self.start_velocity),
-            ("start_acceleration", &self.start_acceleration),
-            ("end_velocity", &self.end_velocity),
-            ("end_acceleration", &self.end_acceleration),
-        ] {
-            check_finite(name, v, n)?;
-        }
-        Ok(())
-    }
-}
-
-/// Checks length `n` and finiteness of `v`, naming `name` in the error.
-pub(crate) fn check_finite(name: &str, v: &[f64], n: usize) -> Result<()> {
-    if v.len() != n {
-        return Err(Error::invalid(
-            name,
-            format!("expected {n} values, got {}", v.len()),
-        ));
-    }
-    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-        return Err(Error::invalid(
-            format!("{name}[{i}]"),
-            format!("not a finite number ({})", v[i]),
-        ));
-    }
-    Ok(())
-}
-
-/// Checks via times for a fit: at least 2, finite and strictly increasing (the error names
-/// the first offending entry).
-pub(crate) fn check_times(times: &[f64]) -> Result<()> {
-    if times.len() < 2 {
-        return Err(Error::invalid(
-            "times",
-            format!("at least 2 via times are needed, got {}", times.len()),
-        ));
-    }
-    for (j, w) in times.windows(2).enumerate() {
-        if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
-            return Err(Error::invalid(
-                format!("times[{}]", j + 1),
-                format!(
-                    "times must be finite and strictly increasing ({} after {})",
-                    w[1], w[0]
-                ),
-            ));
-        }
-    }
-    Ok(())
-}
 
 /// The span polynomials of `L` splines of the same joint and span counts, one per lane: what
 /// the exact kinematic maxima and the objectives read, for one spline
@@ -192,7 +109,7 @@ impl QuinticBSpline {
         if self.fit.fit(&self.times, via, n, bc)[0] {
             Ok(())
         } else {
-            Err(super::fit::singular())
+            Err(singular())
         }
     }
 
@@ -383,7 +300,7 @@ pub struct Samples {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::trajectory::fit::{basis_derivatives, reciprocal_differences};
+    use crate::trajectory::basis::{basis_derivatives, reciprocal_differences};
 
     /// `basis_derivatives` for one lane on plain knots.
     fn scalar_ders(knots: &[f64], span: usize, u: f64) -> [[f64; N_COEF]; N_COEF] {

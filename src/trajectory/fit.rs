@@ -1,6 +1,8 @@
 //! The fit of [`super::QuinticBSpline`] (paper eq. 36-44) for `L` trajectories at once, one per
-//! lane: knots, basis derivatives (The NURBS Book A2.3), the banded collocation matrix, its LU
-//! with partial pivoting, the solve and the span Taylor coefficients.
+//! lane: knots, the basis derivatives ([`super::basis`]) at the via times, the banded
+//! collocation matrix, its LU with partial pivoting, the solve and the span Taylor
+//! coefficients; and the fit's inputs: the [`BoundaryConditions`] and the checks of the via
+//! times and values that the callers run before it.
 //!
 //! Every lane has the same matrix structure and its own times, so each step is a plain loop
 //! over `[f64; L]` arrays that the compiler turns into SIMD instructions (in the dispatched
@@ -9,23 +11,88 @@
 //! (`L = 1`, what [`super::QuinticBSpline::refit`] runs) in the same order, without fused
 //! multiply-adds, so a lane's result is that fit's bit for bit (tested).
 
-use super::bspline::{BoundaryConditions, DEGREE, N_COEF};
+use super::basis::{DEGREE, N_COEF, V, basis_derivatives, mul, reciprocal_differences, zip};
+use crate::error::{Error, Result};
 
-/// One value per lane.
-type V<const L: usize> = [f64; L];
+/// Start and end velocity and acceleration of every joint (paper eq. 40), with respect to
+/// physical time. The paper (and the default) uses zero for all four.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundaryConditions {
+    /// Joint velocities at `t_0` [rad/s], length `n`.
+    pub start_velocity: Vec<f64>,
+    /// Joint accelerations at `t_0` [rad/s²], length `n`.
+    pub start_acceleration: Vec<f64>,
+    /// Joint velocities at `t_m` [rad/s], length `n`.
+    pub end_velocity: Vec<f64>,
+    /// Joint accelerations at `t_m` [rad/s²], length `n`.
+    pub end_acceleration: Vec<f64>,
+}
 
-#[inline(always)]
-fn zip<const L: usize>(a: V<L>, b: V<L>, f: impl Fn(f64, f64) -> f64) -> V<L> {
-    std::array::from_fn(|l| f(a[l], b[l]))
+impl BoundaryConditions {
+    /// Rest at both ends (`q̇ = q̈ = 0`) for `n` joints: the paper's choice.
+    pub fn zero(n: usize) -> Self {
+        Self {
+            start_velocity: vec![0.0; n],
+            start_acceleration: vec![0.0; n],
+            end_velocity: vec![0.0; n],
+            end_acceleration: vec![0.0; n],
+        }
+    }
+
+    /// Checks that each vector has length `n` and holds finite numbers.
+    pub fn validate(&self, n: usize) -> Result<()> {
+        for (name, v) in [
+            ("start_velocity", &self.start_velocity),
+            ("start_acceleration", &self.start_acceleration),
+            ("end_velocity", &self.end_velocity),
+            ("end_acceleration", &self.end_acceleration),
+        ] {
+            check_finite(name, v, n)?;
+        }
+        Ok(())
+    }
 }
-#[inline(always)]
-fn mul<const L: usize>(a: V<L>, b: V<L>) -> V<L> {
-    zip(a, b, |x, y| x * y)
+
+/// Checks length `n` and finiteness of `v`, naming `name` in the error.
+pub(crate) fn check_finite(name: &str, v: &[f64], n: usize) -> Result<()> {
+    if v.len() != n {
+        return Err(Error::invalid(
+            name,
+            format!("expected {n} values, got {}", v.len()),
+        ));
+    }
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        return Err(Error::invalid(
+            format!("{name}[{i}]"),
+            format!("not a finite number ({})", v[i]),
+        ));
+    }
+    Ok(())
 }
-#[inline(always)]
-fn sub<const L: usize>(a: V<L>, b: V<L>) -> V<L> {
-    zip(a, b, |x, y| x - y)
+
+/// Checks via times for a fit: at least 2, finite and strictly increasing (the error names
+/// the first offending entry).
+pub(crate) fn check_times(times: &[f64]) -> Result<()> {
+    if times.len() < 2 {
+        return Err(Error::invalid(
+            "times",
+            format!("at least 2 via times are needed, got {}", times.len()),
+        ));
+    }
+    for (j, w) in times.windows(2).enumerate() {
+        if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
+            return Err(Error::invalid(
+                format!("times[{}]", j + 1),
+                format!(
+                    "times must be finite and strictly increasing ({} after {})",
+                    w[1], w[0]
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
+
 /// `a - l·b` (not fused: the rounding of the one-trajectory code).
 #[inline(always)]
 fn sub_mul<const L: usize>(a: V<L>, l: V<L>, b: V<L>) -> V<L> {
@@ -198,101 +265,6 @@ pub(super) fn singular() -> crate::error::Error {
         "times",
         "the spline collocation matrix is singular (coincident or non-finite times)",
     )
-}
-
-/// Derivatives 0..=5 of the six degree-5 basis functions `N_{span-5..=span}` at `u`, using the
-/// polynomial pieces of knot span `span` (`knots[span] <= u <= knots[span+1]`, evaluated also at
-/// the span's ends), per lane. `ders[k][r]` is `d^k N_{span-5+r} / du^k`. The NURBS Book,
-/// algorithm A2.3 (the de Boor–Cox recurrence eq. 34 and its derivatives eq. 41 with the
-/// factor `(k-l+1)`).
-///
-/// Every division of A2.3 is by a knot difference; `inv` holds their reciprocals
-/// (`inv[a·N_COEF + d] = 1 / (knots[a+d] - knots[a])`, see [`reciprocal_differences`]), so the
-/// evaluation itself is division-free.
-#[inline(always)]
-pub fn basis_derivatives<const L: usize>(
-    knots: &[V<L>],
-    inv: &[V<L>],
-    span: usize,
-    u: V<L>,
-    ders: &mut [[V<L>; N_COEF]; N_COEF],
-) {
-    const P: usize = DEGREE;
-    let zero = [0.0; L];
-    let mut ndu = [[zero; N_COEF]; N_COEF];
-    let mut left = [zero; N_COEF];
-    let mut right = [zero; N_COEF];
-    ndu[0][0] = [1.0; L];
-    for j in 1..=P {
-        left[j] = sub(u, knots[span + 1 - j]);
-        right[j] = sub(knots[span + j], u);
-        let mut saved = zero;
-        for r in 0..j {
-            // Lower triangle: reciprocal of knots[span+r+1] - knots[span+1-j+r] (= right+left).
-            ndu[j][r] = inv[(span + 1 + r - j) * N_COEF + j];
-            let temp = mul(ndu[r][j - 1], ndu[j][r]);
-            ndu[r][j] = std::array::from_fn(|l| saved[l] + right[r + 1][l] * temp[l]);
-            saved = mul(left[j - r], temp);
-        }
-        ndu[j][j] = saved;
-    }
-    for j in 0..=P {
-        ders[0][j] = ndu[j][P];
-    }
-    let mut a = [[zero; N_COEF]; 2];
-    for r in 0..=P {
-        let (mut s1, mut s2) = (0usize, 1usize);
-        a[0][0] = [1.0; L];
-        for k in 1..=P {
-            let mut d = zero;
-            let rk = r as isize - k as isize;
-            let pk = P - k;
-            if r >= k {
-                let rk = rk as usize;
-                a[s2][0] = mul(a[s1][0], ndu[pk + 1][rk]);
-                d = mul(a[s2][0], ndu[rk][pk]);
-            }
-            let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
-            let j2 = if r <= pk + 1 { k - 1 } else { P - r };
-            for j in j1..=j2 {
-                let idx = (rk + j as isize) as usize;
-                a[s2][j] = mul(sub(a[s1][j], a[s1][j - 1]), ndu[pk + 1][idx]);
-                let t = mul(a[s2][j], ndu[idx][pk]);
-                d = zip(d, t, |x, y| x + y);
-            }
-            if r <= pk {
-                a[s2][k] = mul(a[s1][k - 1].map(|x| -x), ndu[pk + 1][r]);
-                let t = mul(a[s2][k], ndu[r][pk]);
-                d = zip(d, t, |x, y| x + y);
-            }
-            ders[k][r] = d;
-            std::mem::swap(&mut s1, &mut s2);
-        }
-    }
-    let mut f = P as f64;
-    for (k, row) in ders.iter_mut().enumerate().skip(1) {
-        for v in row.iter_mut() {
-            *v = v.map(|x| x * f);
-        }
-        f *= (P - k) as f64;
-    }
-}
-
-/// Fills `inv[a·N_COEF + d] = 1 / (knots[a+d] - knots[a])` for `d = 1..=DEGREE` per lane (0
-/// where the difference is not positive or beyond the end: never used as a divisor by a
-/// non-empty span).
-#[inline(always)]
-pub fn reciprocal_differences<const L: usize>(knots: &[V<L>], inv: &mut Vec<V<L>>) {
-    inv.clear();
-    inv.resize(knots.len() * N_COEF, [0.0; L]);
-    for a in 0..knots.len() {
-        for d in 1..=DEGREE {
-            if let Some(&k) = knots.get(a + d) {
-                let diff = sub(k, knots[a]);
-                inv[a * N_COEF + d] = diff.map(|x| if x > 0.0 { 1.0 / x } else { 0.0 });
-            }
-        }
-    }
 }
 
 /// The fit of `L` splines of `n` joints through the same via points at their own times, with

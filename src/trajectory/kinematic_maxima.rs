@@ -29,7 +29,8 @@
 //! same order (spans in the same order, the same pruning, the same candidates), so the
 //! maxima are the same bit for bit whatever runs beside them and whichever SIMD path runs.
 
-use super::bspline::{LaneSplines, N_COEF, QuinticBSpline};
+use super::basis::N_COEF;
+use super::bspline::{LaneSplines, QuinticBSpline};
 use super::poly::{
     RootBracket, bernstein_bounds, bracketed_roots, derivative_coefficients, eval_poly,
     eval_poly_lanes, monotone_roots, quadratic_roots_in, rounding_level,

@@ -18,8 +18,9 @@
 //! refinement of the maxima ([`crate::trajectory::torque_maxima`]), the objectives and the
 //! exact kinematic maxima run in lanes as well.
 
-use super::bspline::{BoundaryConditions, LaneSplines, N_COEF, QuinticBSpline};
-use super::fit::LaneFit;
+use super::basis::N_COEF;
+use super::bspline::{LaneSplines, QuinticBSpline};
+use super::fit::{BoundaryConditions, LaneFit};
 use super::kinematic_maxima::{
     JointMaxima, KinematicMaxima, KinematicScratch, centred, kinematic_maxima_lanes,
 };

@@ -9,6 +9,7 @@
 //! Multi-Objective Particle Swarm Optimization Algorithm", *Sensors* 2024, 24, 7663,
 //! doi:10.3390/s24237663.
 
+mod basis;
 mod bspline;
 mod fit;
 pub mod kinematic_maxima;
@@ -18,10 +19,10 @@ mod poly;
 pub mod torque_bound;
 pub mod torque_maxima;
 
-pub(crate) use bspline::check_finite;
-pub(crate) use bspline::check_times;
-pub use bspline::{BoundaryConditions, DEGREE, N_COEF, QuinticBSpline, Samples};
-pub use fit::{BandedLu, LaneFit, basis_derivatives, reciprocal_differences};
+pub use basis::{DEGREE, N_COEF, basis_derivatives, reciprocal_differences};
+pub use bspline::{QuinticBSpline, Samples};
+pub use fit::{BandedLu, BoundaryConditions, LaneFit};
+pub(crate) use fit::{check_finite, check_times};
 pub use kinematic_maxima::{JointMaxima, KinematicMaxima, KinematicScratch, kinematic_maxima_into};
 pub use objectives::{Objectives, objectives, objectives_into};
 pub use poly::eval_poly;

@@ -10,7 +10,8 @@
 //! Gauss–Legendre quadrature per span (exact to degree 7) gives the integrals exactly up to
 //! rounding.
 
-use super::bspline::{LaneSplines, N_COEF, QuinticBSpline};
+use super::basis::N_COEF;
+use super::bspline::{LaneSplines, QuinticBSpline};
 use super::poly::eval_poly_lanes;
 
 /// 4-point Gauss–Legendre nodes on `[-1, 1]`.

@@ -3,7 +3,7 @@
 //! evaluation, coefficients, rounding levels, Bernstein bounds on an interval, and the roots that the
 //! kinematic maxima need (closed-form quadratic, bracketed Newton, monotone pieces).
 
-use super::bspline::N_COEF;
+use super::basis::N_COEF;
 
 /// Value and first three derivatives of `Σ c_k s^k` at `s` (Horner).
 #[inline]
