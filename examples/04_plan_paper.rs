@@ -8,14 +8,14 @@
 //!
 //! Run: `cargo run --release --example 04_plan_paper`
 
-use trajswarm::mopso::{Mopso, MopsoConfig};
+use trajswarm::mopso::Mopso;
 use trajswarm::report::select::{Method, select};
 use trajswarm::scenario::Scenario;
 
 fn main() -> trajswarm::Result<()> {
     let scenario = Scenario::paper();
     let problem = scenario.problem()?;
-    let mut config = MopsoConfig::from_table(scenario.optimizer_table())?;
+    let mut config = scenario.optimizer.swarm.clone();
     config.population = 60;
     config.iterations = 40;
     let start = std::time::Instant::now();

@@ -119,7 +119,7 @@ fn members(problem: &TrajectoryProblem, base: &MopsoConfig) -> trajswarm::Result
 fn main() -> trajswarm::Result<()> {
     let scenario = Scenario::paper();
     let problem = scenario.problem()?;
-    let base = MopsoConfig::from_table(scenario.optimizer_table())?;
+    let base = scenario.optimizer.swarm.clone();
     match std::env::args().nth(1).as_deref() {
         Some("members") => members(&problem, &base),
         arg => {

@@ -107,7 +107,7 @@ fn main() -> trajswarm::Result<()> {
     let cap_budget: usize = list(args.get(3), "200000")[0];
     let scenario = Scenario::load(None)?;
     let problem = scenario.problem()?;
-    let base = PlanConfig::from_table(scenario.optimizer_table())?;
+    let base = scenario.optimizer.clone();
     let b = TABLE4[1].1;
     let c = TABLE4[2].1;
     println!(

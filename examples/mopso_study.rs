@@ -29,16 +29,21 @@ fn objectives(r: &RunResult) -> Vec<f64> {
     r.front.iter().flat_map(|s| s.objectives.clone()).collect()
 }
 
-/// The base table (scenario's or empty) with `STUDY_CFG` and the given keys applied.
-fn config(base: &toml::Table, keys: &[(&str, toml::Value)]) -> MopsoConfig {
-    let mut t = base.clone();
+/// The base configuration (scenario's or the default) with `STUDY_CFG` and the given keys
+/// applied.
+fn config(base: &MopsoConfig, keys: &[(&str, toml::Value)]) -> MopsoConfig {
+    let mut t = toml::Table::try_from(base).expect("a configuration is a TOML table");
     let extra: toml::Table = toml::from_str(&std::env::var("STUDY_CFG").unwrap_or_default())
         .expect("STUDY_CFG is a TOML table");
     t.extend(extra);
     for (k, v) in keys {
         t.insert((*k).into(), v.clone());
     }
-    MopsoConfig::from_table(&t).expect("valid settings")
+    let config: MopsoConfig = toml::Value::Table(t)
+        .try_into()
+        .expect("known settings of the right types");
+    config.validate().expect("valid settings");
+    config
 }
 
 fn benchmark<P: Problem>(p: &P, truth: &[f64], seeds: u64) {
@@ -48,7 +53,7 @@ fn benchmark<P: Problem>(p: &P, truth: &[f64], seeds: u64) {
         let (mut igds, mut sps, mut sizes) = (Vec::new(), Vec::new(), Vec::new());
         for seed in 1..=seeds {
             let cfg = config(
-                &toml::Table::new(),
+                &MopsoConfig::default(),
                 &[
                     ("algorithm", variant.to_string().into()),
                     ("population", 100.into()),
@@ -139,7 +144,7 @@ fn paper(seeds: u64) {
         let mut all_feasible = true;
         for seed in 1..=seeds {
             let cfg = config(
-                scenario.optimizer_table(),
+                &scenario.optimizer.swarm,
                 &[
                     ("algorithm", variant.to_string().into()),
                     ("seed", (seed as i64).into()),

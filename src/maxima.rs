@@ -14,7 +14,6 @@
 //! | via point angle \[rad\] | [`MAX_VIA_ANGLE`] in magnitude | `[via]`, a line's `via` |
 
 use crate::error::{Error, Result};
-use crate::mopso::MopsoConfig;
 
 /// Most particles of a run.
 pub const MAX_POPULATION: usize = 100_000_000;
@@ -47,20 +46,4 @@ pub fn check_max(key: &str, value: usize, max: usize) -> Result<()> {
         ));
     }
     Ok(())
-}
-
-/// Checks the sizes of an optimiser configuration; errors name `prefix` + the key
-/// (`"optimizer."` for a scenario's table, `""` for the merged command line).
-pub fn check_optimizer(config: &MopsoConfig, prefix: &str) -> Result<()> {
-    check_max(
-        &format!("{prefix}population"),
-        config.population,
-        MAX_POPULATION,
-    )?;
-    check_max(
-        &format!("{prefix}iterations"),
-        config.iterations,
-        MAX_ITERATIONS,
-    )?;
-    check_max(&format!("{prefix}archive"), config.archive, MAX_ARCHIVE)
 }

@@ -231,52 +231,6 @@ impl PlanConfig {
         Ok(s)
     }
 
-    /// Reads a scenario's `[optimizer]` table: `method` (`"refined"` or `"paper"`), `budget`,
-    /// `swarm_share`, `polish_share` and `improve_on` are the planner's keys; `iterations`, when
-    /// present, fixes the swarm's iterations; every other key is [`MopsoConfig`]'s
-    /// ([`MopsoConfig::from_table`]).
-    pub fn from_table(table: &toml::Table) -> Result<Self> {
-        let mut rest = table.clone();
-        let mut config = Self::default();
-        if let Some(v) = rest.remove("method") {
-            config.method = v
-                .try_into()
-                .map_err(|e: toml::de::Error| Error::invalid("method", e.message().to_string()))?;
-        }
-        if let Some(v) = rest.remove("budget") {
-            let b: i64 = v
-                .try_into()
-                .map_err(|e: toml::de::Error| Error::invalid("budget", e.message().to_string()))?;
-            config.budget = Some(
-                usize::try_from(b)
-                    .map_err(|_| Error::invalid("budget", format!("{b} (must be >= 0)")))?,
-            );
-        }
-        if let Some(v) = rest.remove("improve_on") {
-            config.improve_on = v.try_into().map_err(|e: toml::de::Error| {
-                Error::invalid(
-                    "improve_on",
-                    format!("{} (expected a list of objective vectors)", e.message()),
-                )
-            })?;
-        }
-        if let Some(v) = rest.remove("swarm_share") {
-            config.swarm_share = v.try_into().map_err(|e: toml::de::Error| {
-                Error::invalid("swarm_share", e.message().to_string())
-            })?;
-        }
-        if let Some(v) = rest.remove("polish_share") {
-            config.polish_share = Some(v.try_into().map_err(|e: toml::de::Error| {
-                Error::invalid("polish_share", e.message().to_string())
-            })?);
-        }
-        config.swarm = MopsoConfig::from_table(&rest)?;
-        if rest.contains_key("iterations") {
-            config.iterations = Some(config.swarm.iterations);
-        }
-        Ok(config)
-    }
-
     /// The total budget of a refined run.
     pub fn budget(&self) -> usize {
         self.budget.unwrap_or(DEFAULT_BUDGET)

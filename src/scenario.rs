@@ -45,7 +45,8 @@
 //! max_s1 = 5.0                         #   constraints (crate::eval::Capped): total time [s],
 //! # max_s2 = 1.0                       #   Σ RMS acceleration [rad/s²],
 //! # max_s3 = 1.0                       #   Σ RMS jerk [rad/s³]
-//! [optimizer]                          # kept as a raw table, read by crate::mopso
+//! [optimizer]                          # the planner's keys (crate::planner::PlanConfig) and
+//!                                      # the swarm's (crate::mopso::MopsoConfig)
 //! [output]
 //! dir = "trajswarm-out"                # relative to the working directory
 //! plots = true
@@ -63,7 +64,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::eval::ObjectiveCaps;
-use crate::maxima::check_optimizer;
 use crate::planner::PlanConfig;
 use crate::problem::trajectory::{
     DEFAULT_TORQUE_SAMPLES, DEFAULT_TORQUE_TOLERANCE, PAPER_DT_BOUNDS, TrajectoryProblem,
@@ -140,7 +140,10 @@ pub struct Scenario {
     pub caps: ObjectiveCaps,
     /// Output settings.
     pub output: OutputSettings,
-    optimizer: toml::Table,
+    /// The `[optimizer]` table: the planner's settings and the swarm's
+    /// ([`PlanConfig::swarm`]), missing keys at their defaults. Valid: its
+    /// [`PlanConfig::resolved_swarm`] succeeds.
+    pub optimizer: PlanConfig,
 }
 
 #[derive(Debug, Serialize, Deserialize)]
@@ -166,6 +169,94 @@ struct RawScenario {
     optimizer: toml::Table,
     #[serde(default)]
     output: OutputSettings,
+}
+
+/// Reads a scenario's `[optimizer]` table into the planner's configuration: `method`
+/// (`"refined"` or `"paper"`), `budget`, `swarm_share`, `polish_share` and `improve_on` are the
+/// planner's keys; `iterations`, when present, fixes the swarm's iterations
+/// ([`PlanConfig::iterations`]); every other key is the swarm's
+/// ([`MopsoConfig`](crate::mopso::MopsoConfig)), missing ones at their defaults. An unknown key
+/// or a wrong type is an error naming it; the swarm's settings are validated
+/// ([`MopsoConfig::validate`](crate::mopso::MopsoConfig::validate)), the whole by
+/// [`PlanConfig::resolved_swarm`] (in [`resolve`]).
+fn plan_config(table: &toml::Table) -> Result<PlanConfig> {
+    let mut rest = table.clone();
+    let mut config = PlanConfig::default();
+    if let Some(v) = rest.remove("method") {
+        config.method = v
+            .try_into()
+            .map_err(|e: toml::de::Error| Error::invalid("method", e.message().to_string()))?;
+    }
+    if let Some(v) = rest.remove("budget") {
+        let b: i64 = v
+            .try_into()
+            .map_err(|e: toml::de::Error| Error::invalid("budget", e.message().to_string()))?;
+        config.budget = Some(
+            usize::try_from(b)
+                .map_err(|_| Error::invalid("budget", format!("{b} (must be >= 0)")))?,
+        );
+    }
+    if let Some(v) = rest.remove("improve_on") {
+        config.improve_on = v.try_into().map_err(|e: toml::de::Error| {
+            Error::invalid(
+                "improve_on",
+                format!("{} (expected a list of objective vectors)", e.message()),
+            )
+        })?;
+    }
+    if let Some(v) = rest.remove("swarm_share") {
+        config.swarm_share = v
+            .try_into()
+            .map_err(|e: toml::de::Error| Error::invalid("swarm_share", e.message().to_string()))?;
+    }
+    if let Some(v) = rest.remove("polish_share") {
+        config.polish_share = Some(v.try_into().map_err(|e: toml::de::Error| {
+            Error::invalid("polish_share", e.message().to_string())
+        })?);
+    }
+    let given_iterations = rest.contains_key("iterations");
+    // MopsoConfig is `deny_unknown_fields`: an unknown key is refused by name
+    config.swarm = toml::Value::Table(rest)
+        .try_into()
+        .map_err(|e: toml::de::Error| Error::invalid("optimizer", e.message().to_string()))?;
+    config.swarm.validate()?;
+    if given_iterations {
+        config.iterations = Some(config.swarm.iterations);
+    }
+    Ok(config)
+}
+
+/// The `[optimizer]` table of `plan`, every setting written out but the refinement's steps
+/// ([`PlanConfig::poll`], not a scenario key) and the swarm's `iterations`, which is written
+/// as [`PlanConfig::iterations`] (when given): what [`plan_config`] reads back to `plan`.
+fn optimizer_table(plan: &PlanConfig) -> toml::Table {
+    let mut t = toml::Table::try_from(&plan.swarm)
+        .expect("a swarm configuration serialises to TOML (a seed up to 2^63 - 1)");
+    t.remove("iterations");
+    let planner = [
+        ("method", Some(toml::Value::from(plan.method.to_string()))),
+        ("budget", plan.budget.map(toml_integer)),
+        ("iterations", plan.iterations.map(toml_integer)),
+        ("swarm_share", Some(toml::Value::from(plan.swarm_share))),
+        ("polish_share", plan.polish_share.map(toml::Value::from)),
+        (
+            "improve_on",
+            (!plan.improve_on.is_empty()).then(|| {
+                toml::Value::try_from(&plan.improve_on).expect("objective vectors are a TOML array")
+            }),
+        ),
+    ];
+    for (key, value) in planner {
+        if let Some(v) = value {
+            t.insert(key.into(), v);
+        }
+    }
+    t
+}
+
+/// A count as a TOML integer (what [`plan_config`] read it from).
+fn toml_integer(n: usize) -> toml::Value {
+    toml::Value::from(i64::try_from(n).expect("a count up to 2^63 - 1 (a TOML integer)"))
 }
 
 #[derive(Debug, Serialize, Deserialize)]
@@ -306,13 +397,8 @@ impl Scenario {
             .build()
     }
 
-    /// The raw `[optimizer]` table (parsed by `crate::planner::PlanConfig::from_table`).
-    pub fn optimizer_table(&self) -> &toml::Table {
-        &self.optimizer
-    }
-
-    /// The resolved scenario as TOML (via points in joint space, limits and boundary
-    /// conditions written out): a file that loads back to the same scenario.
+    /// The resolved scenario as TOML (via points in joint space, limits, boundary conditions
+    /// and the optimiser's settings written out): a file that loads back to the same scenario.
     pub fn to_toml(&self) -> String {
         let (preset, file) = if ROBOT_PRESETS.contains(&self.robot_source.as_str()) {
             (Some(self.robot_source.clone()), None)
@@ -346,7 +432,7 @@ impl Scenario {
                 max_s2: self.caps.caps()[1],
                 max_s3: self.caps.caps()[2],
             },
-            optimizer: self.optimizer.clone(),
+            optimizer: optimizer_table(&self.optimizer),
             output: self.output.clone(),
         };
         toml::to_string(&raw).expect("a scenario serialises to TOML")
@@ -449,9 +535,9 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
     }
 
     // The optimiser's table is checked here too, so that every command rejects the same files.
-    let plan = PlanConfig::from_table(&raw.optimizer).map_err(|e| prefixed("optimizer", e))?;
-    check_optimizer(&plan.swarm, "optimizer.")?;
-    plan.resolved_swarm()
+    let optimizer = plan_config(&raw.optimizer).map_err(|e| prefixed("optimizer", e))?;
+    optimizer
+        .resolved_swarm()
         .map_err(|e| prefixed("optimizer", e))?;
     let scenario = Scenario {
         name: raw.name.unwrap_or_else(|| "unnamed".into()),
@@ -469,7 +555,7 @@ fn resolve(raw: RawScenario, base_dir: &Path) -> Result<Scenario> {
             .unwrap_or(DEFAULT_TORQUE_TOLERANCE),
         caps: ObjectiveCaps::new(raw.objectives.caps(), &CAP_KEYS)?,
         output: raw.output,
-        optimizer: raw.optimizer,
+        optimizer,
     };
     // Anything the problem builder still rejects is reported under the scenario's key.
     scenario.problem().map_err(|e| match e {
@@ -696,23 +782,20 @@ mod tests {
         assert_eq!(s.limits, RobotModel::puma560().limits);
         assert_eq!(s.torque_samples, 200);
         assert_eq!(s.torque_tolerance, 1e-3);
-        let o = s.optimizer_table();
-        assert_eq!(o["algorithm"].as_str(), Some("improved"));
-        for (k, v) in [
-            ("population", 200),
-            ("archive", 100),
-            ("grid_divisions", 5),
-            ("budget", 40_000),
-        ] {
-            assert_eq!(o[k].as_integer(), Some(v), "{k}");
-        }
+        let o = &s.optimizer;
+        assert_eq!(o.swarm.algorithm, crate::mopso::Variant::Improved);
+        assert_eq!(
+            (o.swarm.population, o.swarm.archive, o.swarm.grid_divisions),
+            (200, 100, 5)
+        );
+        assert_eq!(o.budget, Some(40_000));
         // the paper's 200 iterations are `plan --paper`'s (MopsoConfig's default); the default
         // method spends the same 40,000 evaluations on swarm and refinement
-        assert!(o.get("iterations").is_none());
-        assert_eq!(crate::mopso::MopsoConfig::default().iterations, 200);
-        assert_eq!(o["method"].as_str(), Some("refined"));
-        assert_eq!(o["beta"].as_float(), Some(2.0));
-        assert_eq!(o["sigma"].as_float(), Some(2.0));
+        assert_eq!(o.iterations, None);
+        assert_eq!(o.swarm.iterations, 200);
+        assert_eq!(o.method, crate::planner::Method::Refined);
+        assert_eq!((o.swarm.beta, o.swarm.sigma), (2.0, 2.0));
+        assert_eq!(o.improve_on.len(), 3);
         let p = s.problem().unwrap();
         assert_eq!(p.n_intervals(), 5);
     }
@@ -728,5 +811,44 @@ mod tests {
         assert_eq!(s.caps.caps(), [None, Some(1.5), None]);
         let back = Scenario::from_toml_str(&s.to_toml(), "round-trip", Path::new(".")).unwrap();
         assert_eq!(back, s);
+    }
+
+    /// `[optimizer]`: the planner's keys and the swarm's read into one [`PlanConfig`], written
+    /// back, and an unknown or mistyped key refused by name.
+    #[test]
+    fn optimizer_keys_are_typed() {
+        // the paper's scenario with `lines` in its `[optimizer]` table, in place of the paper's
+        // lines of the same keys
+        let with = |lines: &str| {
+            let keys: Vec<String> = lines
+                .lines()
+                .map(|l| format!("{} =", l.split('=').next().unwrap().trim()))
+                .collect();
+            let text: String = PAPER_TOML
+                .lines()
+                .filter(|l| !keys.iter().any(|k| l.starts_with(k.as_str())))
+                .map(|l| format!("{l}\n"))
+                .collect();
+            let text = text.replace("[optimizer]", &format!("[optimizer]\n{lines}"));
+            Scenario::from_toml_str(&text, "test", Path::new("."))
+        };
+        let s = with("iterations = 50\npolish_share = 0.25").unwrap();
+        let o = &s.optimizer;
+        assert_eq!((o.iterations, o.swarm.iterations), (Some(50), 50));
+        assert_eq!(o.polish_share, Some(0.25));
+        let text = s.to_toml();
+        assert!(text.contains("iterations = 50\n"), "{text}");
+        let back = Scenario::from_toml_str(&text, "round-trip", Path::new(".")).unwrap();
+        assert_eq!(back, s);
+        for (lines, wants) in [
+            ("populaton = 5", &["optimizer", "populaton"][..]),
+            ("budget = -5", &["budget"][..]),
+            ("method = \"fast\"", &["method", "fast"][..]),
+            ("swarm_share = 2.0", &["optimizer.swarm_share"][..]),
+            ("archive = 1000001", &["optimizer.archive", "maximum"][..]),
+        ] {
+            let e = with(lines).expect_err(lines).to_string();
+            assert!(wants.iter().all(|w| e.contains(w)), "{lines}: {e}");
+        }
     }
 }

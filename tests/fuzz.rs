@@ -157,7 +157,8 @@ fn check_scenario(text: &str, rng: &mut rand_pcg::Pcg64) {
     };
     // Validation in one place: what loads also builds and configures.
     let problem = s.problem().expect("a loaded scenario builds its problem");
-    trajswarm::mopso::MopsoConfig::from_table(s.optimizer_table())
+    s.optimizer
+        .resolved_swarm()
         .expect("a loaded scenario has a valid optimiser table");
     let (lo, hi) = s.dt_bounds;
     let m = problem.n_intervals();

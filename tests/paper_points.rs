@@ -18,7 +18,7 @@ fn capped_run(t: f64, s2: f64, seed: u64) -> Vec<trajswarm::mopso::Solution> {
     let mut evaluator = Capped::new(CpuEvaluator::new(&problem), caps.clone()).unwrap();
     let config = MopsoConfig {
         seed,
-        ..MopsoConfig::from_table(scenario.optimizer_table()).unwrap()
+        ..scenario.optimizer.swarm.clone()
     };
     let result = Mopso::new(config)
         .unwrap()

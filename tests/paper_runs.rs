@@ -26,7 +26,7 @@ fn paper_run(
         population,
         iterations,
         seed,
-        ..MopsoConfig::from_table(scenario.optimizer_table()).expect("paper settings")
+        ..scenario.optimizer.swarm.clone()
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

@@ -15,7 +15,7 @@ fn paper_config() -> (
 ) {
     let scenario = Scenario::load(None).unwrap();
     let problem = scenario.problem().unwrap();
-    let config = PlanConfig::from_table(scenario.optimizer_table()).unwrap();
+    let config = scenario.optimizer;
     (config, problem)
 }
 

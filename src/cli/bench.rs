@@ -78,7 +78,7 @@ fn bench(args: &BenchArgs) -> Result<()> {
     }
     let scenario = Scenario::load(args.scenario.as_deref())?;
     let problem = scenario.problem()?;
-    let config = MopsoConfig::from_table(scenario.optimizer_table())?;
+    let config = scenario.optimizer.swarm.clone();
     let (use_cpu, mut gpu) = backends(args.backend, &problem)?;
     let gpu_name = gpu.as_ref().map(|g| g.backend());
     let software = gpu.as_ref().is_some_and(|g| g.context().is_software());

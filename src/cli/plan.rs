@@ -302,11 +302,8 @@ fn continuity_and_log(
 /// The scenario's (or the default) configuration with the command-line overrides, validated.
 /// `--paper` sets the paper's method and drops what only the refined method uses (a budget or
 /// points to improve on from the scenario).
-fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<PlanConfig> {
-    let mut p = match table {
-        Some(t) => PlanConfig::from_table(t)?,
-        None => PlanConfig::default(),
-    };
+fn config(scenario: Option<&PlanConfig>, args: &PlanArgs) -> Result<PlanConfig> {
+    let mut p = scenario.cloned().unwrap_or_default();
     let c = &mut p.swarm;
     if let Some(a) = args.algorithm {
         c.algorithm = a;
@@ -341,7 +338,7 @@ fn config(table: Option<&toml::Table>, args: &PlanArgs) -> Result<PlanConfig> {
         p.improve_on.clear();
     }
     // the sizes first (a clear maximum beats a budget that cannot cover them)
-    crate::maxima::check_optimizer(&p.swarm, "")?;
+    p.swarm.check_sizes()?;
     Ok(p)
 }
 
@@ -430,7 +427,7 @@ fn trajectory(
 ) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     let scenario = Scenario::load(args.scenario.as_deref())?;
     let problem = scenario.problem()?;
-    let mut config = config(Some(scenario.optimizer_table()), args)?;
+    let mut config = config(Some(&scenario.optimizer), args)?;
     if config.swarm.hv_reference.is_none() {
         config.swarm.hv_reference = Some(trajectory_reference(&problem)?);
     }

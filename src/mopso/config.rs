@@ -1,8 +1,9 @@
 //! [`MopsoConfig`]: every parameter of a run, validated, with the paper's Section 4 values as
 //! defaults where the paper gives them and documented choices where it does not.
 //!
-//! The same keys are read from a scenario's `[optimizer]` TOML table
-//! ([`MopsoConfig::from_table`]); unknown keys are an error.
+//! The same keys are read from a scenario's `[optimizer]` TOML table by serde
+//! (`crate::scenario`, after the planner's keys are taken out); unknown keys are an error
+//! (`deny_unknown_fields`).
 
 use std::fmt;
 use std::str::FromStr;
@@ -11,16 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::archive::Truncation;
 use crate::error::{Error, Result};
-
-/// Keys of a scenario's `[optimizer]` table that the planner reads ([`crate::planner`]), not the
-/// swarm: [`MopsoConfig::from_table`] skips them.
-pub const PLANNER_KEYS: [&str; 5] = [
-    "method",
-    "budget",
-    "swarm_share",
-    "polish_share",
-    "improve_on",
-];
+use crate::maxima::{MAX_ARCHIVE, MAX_ITERATIONS, MAX_POPULATION, check_max};
 
 /// Which MOPSO runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
@@ -179,20 +171,6 @@ impl Default for MopsoConfig {
 }
 
 impl MopsoConfig {
-    /// Reads a scenario's `[optimizer]` table: the keys of [`MopsoConfig`], missing ones at their
-    /// defaults; an unknown key or a wrong type is an error naming it. The result is validated.
-    pub fn from_table(table: &toml::Table) -> Result<Self> {
-        let mut table = table.clone();
-        for key in PLANNER_KEYS {
-            table.remove(key);
-        }
-        let config: Self = toml::Value::Table(table)
-            .try_into()
-            .map_err(|e: toml::de::Error| Error::invalid("optimizer", e.message().to_string()))?;
-        config.validate()?;
-        Ok(config)
-    }
-
     /// The archive's cap: `archive_cap`, else `archive`.
     pub fn archive_capacity(&self) -> usize {
         self.archive_cap.unwrap_or(self.archive)
@@ -214,7 +192,16 @@ impl MopsoConfig {
         }
     }
 
-    /// Checks every parameter; the error names the field and the bad value.
+    /// Checks the sizes (`population`, `iterations`, `archive`) against their documented maxima
+    /// ([`crate::maxima`]); the error names the field.
+    pub fn check_sizes(&self) -> Result<()> {
+        check_max("population", self.population, MAX_POPULATION)?;
+        check_max("iterations", self.iterations, MAX_ITERATIONS)?;
+        check_max("archive", self.archive, MAX_ARCHIVE)
+    }
+
+    /// Checks every parameter, the sizes last ([`MopsoConfig::check_sizes`]); the error names
+    /// the field and the bad value.
     pub fn validate(&self) -> Result<()> {
         let positive_count = [
             ("population", self.population),
@@ -276,7 +263,7 @@ impl MopsoConfig {
                 ));
             }
         }
-        Ok(())
+        self.check_sizes()
     }
 }
 
@@ -297,26 +284,27 @@ mod tests {
     }
 
     #[test]
-    fn from_table_reads_keys_and_rejects_unknown_ones() {
-        let t: toml::Table = toml::from_str(
+    fn toml_reads_keys_and_rejects_unknown_ones() {
+        // what `crate::scenario` does with the swarm's keys of `[optimizer]`
+        let read = |text: &str| -> std::result::Result<MopsoConfig, String> {
+            let c: MopsoConfig = toml::from_str(text).map_err(|e| e.message().to_string())?;
+            c.validate().map_err(|e| e.to_string())?;
+            Ok(c)
+        };
+        let c = read(
             "algorithm = \"traditional\"\npopulation = 50\nseed = 9\nbeta = 1.5\nhv_reference = [1.0, 2.0]",
         )
         .unwrap();
-        let c = MopsoConfig::from_table(&t).unwrap();
         assert_eq!(c.algorithm, Variant::Traditional);
         assert_eq!((c.population, c.seed, c.beta), (50, 9, 1.5));
         assert_eq!(c.iterations, 200);
         assert_eq!(c.hv_reference, Some(vec![1.0, 2.0]));
 
-        let t: toml::Table = toml::from_str("populaton = 50").unwrap();
-        let e = MopsoConfig::from_table(&t).unwrap_err().to_string();
+        let e = read("populaton = 50").unwrap_err();
         assert!(e.contains("populaton"), "{e}");
-        let t: toml::Table = toml::from_str("algorithm = \"fast\"").unwrap();
-        assert!(MopsoConfig::from_table(&t).is_err());
-        let t: toml::Table = toml::from_str("population = -3").unwrap();
-        assert!(MopsoConfig::from_table(&t).is_err());
-        let t: toml::Table = toml::from_str("population = 0").unwrap();
-        let e = MopsoConfig::from_table(&t).unwrap_err().to_string();
+        assert!(read("algorithm = \"fast\"").is_err());
+        assert!(read("population = -3").is_err());
+        let e = read("population = 0").unwrap_err();
         assert!(e.contains("population"), "{e}");
     }
 
