@@ -36,12 +36,13 @@
 //! Evaluations never exceed the budget: the last refinement round polls only the members whose
 //! whole pattern still fits.
 
+use std::collections::{HashMap, HashSet};
 use std::ops::ControlFlow;
 
 use crate::error::{Error, Result};
 use crate::eval::Evaluator;
 use crate::mopso::{HistoryRecord, MopsoConfig, RunResult, SwarmState};
-use crate::refine::PollConfig;
+use crate::refine::{Member, PollConfig};
 
 mod ask_tell;
 mod front;
@@ -49,7 +50,6 @@ mod phases;
 mod snapshot;
 pub use ask_tell::{Batch, Planner};
 pub use front::front_of;
-use phases::Refinement;
 pub use snapshot::PlanSnapshot;
 
 /// Default budget of a refined run: the paper's 40,000 evaluations (200 × 200).
@@ -227,52 +227,6 @@ impl PlanConfig {
         Ok(s)
     }
 
-    /// Reads a scenario's `[optimizer]` table: `method` (`"refined"` or `"paper"`), `budget`,
-    /// `swarm_share`, `polish_share` and `improve_on` are the planner's keys; `iterations`, when
-    /// present, fixes the swarm's iterations; every other key is [`MopsoConfig`]'s
-    /// ([`MopsoConfig::from_table`]).
-    pub fn from_table(table: &toml::Table) -> Result<Self> {
-        let mut rest = table.clone();
-        let mut config = Self::default();
-        if let Some(v) = rest.remove("method") {
-            config.method = v
-                .try_into()
-                .map_err(|e: toml::de::Error| Error::invalid("method", e.message().to_string()))?;
-        }
-        if let Some(v) = rest.remove("budget") {
-            let b: i64 = v
-                .try_into()
-                .map_err(|e: toml::de::Error| Error::invalid("budget", e.message().to_string()))?;
-            config.budget = Some(
-                usize::try_from(b)
-                    .map_err(|_| Error::invalid("budget", format!("{b} (must be >= 0)")))?,
-            );
-        }
-        if let Some(v) = rest.remove("improve_on") {
-            config.improve_on = v.try_into().map_err(|e: toml::de::Error| {
-                Error::invalid(
-                    "improve_on",
-                    format!("{} (expected a list of objective vectors)", e.message()),
-                )
-            })?;
-        }
-        if let Some(v) = rest.remove("swarm_share") {
-            config.swarm_share = v.try_into().map_err(|e: toml::de::Error| {
-                Error::invalid("swarm_share", e.message().to_string())
-            })?;
-        }
-        if let Some(v) = rest.remove("polish_share") {
-            config.polish_share = Some(v.try_into().map_err(|e: toml::de::Error| {
-                Error::invalid("polish_share", e.message().to_string())
-            })?);
-        }
-        config.swarm = MopsoConfig::from_table(&rest)?;
-        if rest.contains_key("iterations") {
-            config.iterations = Some(config.swarm.iterations);
-        }
-        Ok(config)
-    }
-
     /// The total budget of a refined run.
     pub fn budget(&self) -> usize {
         self.budget.unwrap_or(DEFAULT_BUDGET)
@@ -383,6 +337,19 @@ pub fn plan_with<E: Evaluator + ?Sized>(
     let mut planned = planner.finish(evaluator.backend())?;
     planned.interrupted = interrupted;
     Ok(planned)
+}
+
+/// The refinement's progress: the members being polled (those beating `improve_on` first),
+/// what it did so far, the positions of the members that have converged, the members not
+/// chosen in some round, by position (chosen again, they resume their step), and whether the
+/// members are the polished front.
+#[derive(Clone, Debug, Default)]
+struct Refinement {
+    pub members: Vec<Member>,
+    pub stats: RefineStats,
+    pub converged: HashSet<Vec<u64>>,
+    pub resting: HashMap<Vec<u64>, Member>,
+    pub polished: bool,
 }
 
 /// A planned run between two generations: the swarm's state and the refinement's (empty

@@ -4,9 +4,9 @@
 
 use super::front::refined_result;
 use super::phases::{
-    Context, InitialPhase, Next, PhaseBatch, Refinement, RefinementPhase, SwarmPhase, after_swarm,
+    Context, InitialPhase, Next, PhaseBatch, RefinementPhase, SwarmPhase, after_swarm,
 };
-use super::{Method, PlanConfig, PlanState, Planned, RefineStats, Start};
+use super::{Method, PlanConfig, PlanState, Planned, RefineStats, Refinement, Start};
 use crate::error::{Error, Result};
 use crate::eval::{Dims, Evaluations, Evaluator};
 use crate::mopso::Mopso;

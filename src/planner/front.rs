@@ -2,8 +2,9 @@
 //! contribution (the extremes of each objective kept, a member beating each `improve_on`
 //! target that some point beats), then single swaps (see the module docs of [`super`]).
 
-use super::phases::Refinement;
-use super::{HV_REFERENCE, PlanConfig, PlanState, Planned, SWAP_NEIGHBOURS, SWAP_PASSES};
+use super::{
+    HV_REFERENCE, PlanConfig, PlanState, Planned, Refinement, SWAP_NEIGHBOURS, SWAP_PASSES,
+};
 use crate::error::Result;
 use crate::mopso::{Mopso, Solution, sort_by_objectives};
 use crate::pareto::contribution::extreme_of;

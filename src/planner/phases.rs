@@ -5,10 +5,10 @@
 //! when it is over ([`Next::Over`]: the next phase begins) or when the whole search is
 //! ([`Next::Stop`]). [`super::Planner`] runs them in turn.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 
 use super::front::closest;
-use super::{HV_REFERENCE, Method, PlanConfig, PlanState, RefineStats};
+use super::{HV_REFERENCE, Method, PlanConfig, PlanState, Refinement};
 use crate::error::Result;
 use crate::eval::{Dims, Evaluations};
 use crate::mopso::{InitialSwarm, Mopso, MopsoConfig, Solution, sorted_members};
@@ -115,19 +115,6 @@ pub(super) fn after_swarm(ctx: &Context) -> Result<Option<RefinementPhase>> {
         Method::Refined => RefinementPhase::new(ctx).map(Some),
         Method::Paper => Ok(None),
     }
-}
-
-/// The refinement's progress: the members being polled (those beating `improve_on` first),
-/// what it did so far, the positions of the members that have converged, the members not
-/// chosen in some round, by position (chosen again, they resume their step), and whether the
-/// members are the polished front.
-#[derive(Clone, Debug, Default)]
-pub(super) struct Refinement {
-    pub members: Vec<Member>,
-    pub stats: RefineStats,
-    pub converged: HashSet<Vec<u64>>,
-    pub resting: HashMap<Vec<u64>, Member>,
-    pub polished: bool,
 }
 
 /// Rounds of the refinement, one batch each: exploring until the evaluation count reaches
