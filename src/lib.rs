@@ -17,6 +17,7 @@ pub mod problem;
 pub mod refine;
 pub mod report;
 pub mod robot;
+pub mod run_files;
 pub mod scenario;
 pub mod stats;
 pub mod trajectory;

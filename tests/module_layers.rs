@@ -45,7 +45,7 @@ const LAYERS: &[&[&str]] = &[
     &["refine"],
     &["planner"],
     // what a run is read from and written to
-    &["scenario", "front_file", "checkpoint"],
+    &["scenario", "front_file", "run_files", "checkpoint"],
     // the application
     &["report"],
     &["cli"],

@@ -4,7 +4,6 @@ mod bench;
 mod checkpointing;
 mod eval;
 mod export;
-mod front_files;
 mod interrupt;
 mod jsonl;
 mod plan;
@@ -13,6 +12,7 @@ mod progress;
 mod robot_tools;
 mod scenario;
 mod select;
+mod summary;
 mod warm_start;
 
 use std::process::ExitCode;

@@ -35,10 +35,10 @@ use serde_json::{Value, json};
 
 use super::checkpointing::{Continuity, ContinuityArgs};
 use super::fail;
-use super::front_files::{self, Outcome};
 use super::interrupt::{EXIT_INTERRUPTED, Interrupt};
 use super::plan_checks::{check_memory, check_picture_options, parse_gib};
 use super::progress::{Progress, RunLog};
+use super::summary::summary;
 use crate::error::{Error, Result};
 use crate::eval::{
     BackendKind, Capped, CpuEvaluator, Dims, Evaluator, ObjectiveCaps, select_backend,
@@ -56,6 +56,7 @@ use crate::report::paper::table4_points;
 use crate::report::run_report::{
     ReportOptions, ReportRun, Written, is_paper_scenario, is_picture_or_report, write_all,
 };
+use crate::run_files::{self, Outcome};
 use crate::scenario::Scenario;
 
 /// Arguments of `trajswarm plan`.
@@ -201,7 +202,7 @@ pub fn run(args: &PlanArgs) -> ExitCode {
             let written = save(&dir, &outcome, pictures.as_ref());
             // a closed stdout (`plan | head`) must not panic: the files are what matters
             let mut stdout = std::io::stdout().lock();
-            let _ = write!(stdout, "{}", front_files::summary(&outcome));
+            let _ = write!(stdout, "{}", summary(&outcome));
             match written {
                 Ok(paths) => {
                     let names: Vec<String> =
@@ -244,7 +245,7 @@ pub fn run(args: &PlanArgs) -> ExitCode {
 /// paths written.
 fn save(dir: &Path, outcome: &Outcome, pictures: Option<&Pictures>) -> Result<Vec<PathBuf>> {
     let staging = Staging::new(dir)?;
-    let mut paths = front_files::write(&staging, outcome, &[])?;
+    let mut paths = run_files::write(&staging, outcome, &[])?;
     if let Some(p) = pictures {
         let written = p
             .write(staging.path(), outcome)
@@ -262,9 +263,9 @@ fn save(dir: &Path, outcome: &Outcome, pictures: Option<&Pictures>) -> Result<Ve
                 names.push(name.to_string());
             }
         }
-        front_files::write(&staging, outcome, &names)?;
+        run_files::write(&staging, outcome, &names)?;
     }
-    let own_kind = |name: &str| front_files::is_data_file(name) || is_picture_or_report(name);
+    let own_kind = |name: &str| run_files::is_data_file(name) || is_picture_or_report(name);
     remove_stale(dir, own_kind, &paths)?;
     Ok(paths)
 }
