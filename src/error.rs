@@ -8,12 +8,19 @@ use std::path::PathBuf;
 pub enum Error {
     /// A value given by the user (file, CLI flag, JSON line) is invalid.
     #[error("invalid {field}: {reason}")]
-    Invalid { field: String, reason: String },
+    Invalid {
+        /// What was invalid: a field, flag, key or file.
+        field: String,
+        /// Why, with the value at fault.
+        reason: String,
+    },
 
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The operating system's error.
         #[source]
         source: std::io::Error,
     },
@@ -22,23 +29,37 @@ pub enum Error {
     /// (`"robot file"`, `"scenario file"`).
     #[error("cannot read the {what} {path}: {source}")]
     Read {
+        /// Which file it was meant to be.
         what: &'static str,
+        /// The file.
         path: PathBuf,
+        /// The operating system's error.
         #[source]
         source: std::io::Error,
     },
 
     /// A file could not be parsed (TOML, JSON).
     #[error("{path}: {message}")]
-    Parse { path: String, message: String },
+    Parse {
+        /// The file (or `"<stdin>"`, `"line N"`).
+        path: String,
+        /// The parser's message, with the line and column where it has them.
+        message: String,
+    },
 
     /// A pose has no inverse-kinematics solution.
     #[error("unreachable pose: {reason}")]
-    Unreachable { reason: String },
+    Unreachable {
+        /// Why no solution exists.
+        reason: String,
+    },
 
     /// The GPU backend failed or is unavailable.
     #[error("GPU backend: {reason}")]
-    Gpu { reason: String },
+    Gpu {
+        /// What failed (no adapter, a device error, a buffer too large).
+        reason: String,
+    },
 }
 
 impl Error {

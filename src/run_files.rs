@@ -125,10 +125,13 @@ impl Outcome {
             .map_err(|e| Error::invalid("archive.json", e.to_string()))
     }
 
+    /// `front.csv`: the front's members ([`Outcome::members_csv`]).
     pub fn front_csv(&self) -> String {
         self.members_csv(&self.result.front)
     }
 
+    /// `members` as CSV: `index, objectives…, feasible, violation, decision variables…`
+    /// (`front.csv`, `archive.csv`).
     pub fn members_csv(&self, members: &[Solution]) -> String {
         let mut s = String::from("index");
         for name in &self.objective_names {
@@ -154,6 +157,7 @@ impl Outcome {
         s
     }
 
+    /// `history.csv`: one line per generation (see the module docs).
     pub fn history_csv(&self) -> String {
         let mut s = String::from(
             "iteration,evaluations,archive_size,swarm_feasible,archive_feasible,hypervolume",

@@ -50,6 +50,53 @@ impl Evaluations {
 }
 
 /// Evaluates a whole swarm at a time.
+///
+/// The optimisers take their box and sizes from the evaluator, so that anything answering
+/// these five methods can be planned with: the CPU and GPU backends, an objective cap
+/// ([`Capped`]) over either, or a caller's own (another process, a cluster, a cache):
+///
+/// ```
+/// use trajswarm::eval::{CpuEvaluator, Dims, Evaluations, Evaluator};
+/// use trajswarm::problem::zdt::{Zdt, ZdtKind};
+///
+/// /// Counts the rows it is asked for and lets the CPU backend answer.
+/// struct Counting<E> {
+///     inner: E,
+///     rows: usize,
+/// }
+///
+/// impl<E: Evaluator> Evaluator for Counting<E> {
+///     fn dims(&self) -> Dims {
+///         self.inner.dims()
+///     }
+///     fn lower_bounds(&self) -> &[f64] {
+///         self.inner.lower_bounds()
+///     }
+///     fn upper_bounds(&self) -> &[f64] {
+///         self.inner.upper_bounds()
+///     }
+///     fn backend(&self) -> String {
+///         format!("counting, {}", self.inner.backend())
+///     }
+///     fn evaluate(&mut self, x: &[f64], out: &mut Evaluations) -> trajswarm::Result<()> {
+///         self.rows += x.len() / self.dims().n_vars;
+///         self.inner.evaluate(x, out)
+///     }
+/// }
+///
+/// // the evaluator owns its problem (by value here; `&P` and `Arc<P>` work too)
+/// let mut e = Counting { inner: CpuEvaluator::new(Zdt::new(ZdtKind::Zdt1)), rows: 0 };
+/// assert_eq!(e.dims().n_vars, 30);
+/// assert_eq!((e.lower_bounds()[0], e.upper_bounds()[0]), (0.0, 1.0));
+/// // two rows of ZDT1: x = 0 gives f = (0, 1); x1 = 1, the rest 0 gives f = (1, 0)
+/// let mut x = vec![0.0; 60];
+/// x[30] = 1.0;
+/// let mut out = Evaluations::default();
+/// e.evaluate(&x, &mut out)?;
+/// assert_eq!(out.objectives, [0.0, 1.0, 1.0, 0.0]);
+/// assert_eq!(e.rows, 2);
+/// # Ok::<(), trajswarm::Error>(())
+/// ```
 pub trait Evaluator {
     /// Sizes of the problem being evaluated.
     fn dims(&self) -> Dims;

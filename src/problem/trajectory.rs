@@ -323,6 +323,30 @@ pub struct TrajectoryDetails {
 impl TrajectoryProblem {
     /// A builder for the problem of moving `robot` through `via` (rows of joint angles \[rad\],
     /// one row per via point, at least 2), with the paper's defaults for everything else.
+    ///
+    /// ```
+    /// use trajswarm::problem::trajectory::TrajectoryProblem;
+    /// use trajswarm::robot::RobotModel;
+    ///
+    /// // the Puma560 through three via points [rad], each interval in [0.5, 10] s
+    /// let via = vec![
+    ///     vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ///     vec![0.5, -0.3, 0.2, 0.1, 0.4, 0.0],
+    ///     vec![1.0, -0.6, 0.4, 0.2, 0.8, 0.0],
+    /// ];
+    /// let problem = TrajectoryProblem::builder(RobotModel::puma560(), via)
+    ///     .dt_bounds(0.5, 10.0)
+    ///     .build()?;
+    /// assert_eq!(problem.n_intervals(), 2);
+    /// let d = problem.evaluate_details(&[3.0, 3.0])?; // the intervals [s]
+    /// assert_eq!(d.times, [0.0, 3.0, 6.0]);
+    /// assert_eq!(d.objectives.s1, 6.0); // S1, the total time [s]
+    /// // a slow, short move: within every limit (ratios below 1)
+    /// assert!(d.feasible && d.ratios.iter().flatten().all(|&r| r < 1.0));
+    /// // a non-positive interval is an error, not a silent wrong answer
+    /// assert!(problem.evaluate_details(&[0.0, 3.0]).is_err());
+    /// # Ok::<(), trajswarm::Error>(())
+    /// ```
     pub fn builder(robot: RobotModel, via: Vec<Vec<f64>>) -> TrajectoryBuilder {
         TrajectoryBuilder {
             robot,

@@ -48,6 +48,29 @@ impl RobotModel {
     /// Limits come from the URDF, then the YAML, then the TOML's `[limits]`, each later one
     /// replacing what it gives; a limit given nowhere is `+inf` (none), and the trajectory
     /// problem asks for the ones it needs. Errors name the file and the key, joint or link.
+    ///
+    /// ```
+    /// use trajswarm::robot::{RobotModel, fk_end};
+    ///
+    /// let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/robots");
+    /// let ur5 = RobotModel::from_file(format!("{dir}/ur5.toml"))?; // a robot TOML naming a URDF
+    /// assert_eq!(ur5.dof(), 6);
+    /// assert_eq!(ur5.joint_names()[0], "shoulder_pan_joint");
+    /// assert_eq!(ur5.limits.acceleration, [5.0; 6]); // from the TOML's [limits]
+    /// // at q = 0 the flange is |(a2 + a3, d4 + d6, d1 - d5)| from the base, with UR's
+    /// // published DH lengths of the UR5 [m]
+    /// let t = fk_end(&ur5, &[0.0; 6]);
+    /// let (a2, a3, d1, d4, d5, d6): (f64, f64, f64, f64, f64, f64) = (0.425, 0.39225, 0.089159, 0.10915, 0.09465, 0.0823);
+    /// let reach = ((a2 + a3) * (a2 + a3) + (d4 + d6) * (d4 + d6) + (d1 - d5) * (d1 - d5)).sqrt();
+    /// let p = t.fixed_view::<3, 1>(0, 3);
+    /// assert!((p.norm() - reach).abs() < 1e-9, "{} vs {reach}", p.norm());
+    /// // the bare URDF reads too; a file that is not there is an error naming it
+    /// let bare = RobotModel::from_file(format!("{dir}/urdf/ur5/ur5_robot.urdf"))?;
+    /// assert_eq!(bare.dof(), 6);
+    /// let err = RobotModel::from_file("no/such/robot.toml").unwrap_err().to_string();
+    /// assert!(err.contains("no/such/robot.toml"), "{err}");
+    /// # Ok::<(), trajswarm::Error>(())
+    /// ```
     pub fn from_file(path: impl AsRef<Path>) -> Result<RobotModel> {
         let path = path.as_ref();
         let is_urdf = path
