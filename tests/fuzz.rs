@@ -51,6 +51,10 @@ const NASTY: [&str; 24] = [
     "[]",
 ];
 
+/// The least share of mutated robot files that must load [%], so that the checks on loaded
+/// models run on enough of them.
+const MIN_LOADED_PERCENT: usize = 10;
+
 /// Cases that once failed, kept as regressions (scenario TOML).
 const REGRESSIONS: [&str; 0] = [];
 
@@ -186,10 +190,11 @@ fn check_scenario(text: &str, rng: &mut rand_pcg::Pcg64) {
     }
 }
 
-/// Loads a mutated robot file and runs FK and Newton–Euler on random states.
-fn check_robot(text: &str, rng: &mut rand_pcg::Pcg64) {
+/// Loads a mutated robot file and runs FK and Newton–Euler on random states; whether it loaded.
+/// A loaded model's `fk_end` pose and `rne` torques (which return no error) must be finite.
+fn check_robot(text: &str, rng: &mut rand_pcg::Pcg64) -> bool {
     let Ok(model) = RobotModel::from_toml_str(text, "fuzz") else {
-        return;
+        return false;
     };
     let n = model.dof();
     let mut ws = RneWorkspace::new(&model);
@@ -201,20 +206,32 @@ fn check_robot(text: &str, rng: &mut rand_pcg::Pcg64) {
                 .collect::<Vec<f64>>()
         };
         let (q, qd, qdd) = (v(), v(), v());
-        let _ = fk_end(&model, &q);
+        let pose = fk_end(&model, &q);
+        assert!(
+            pose.iter().all(|x| x.is_finite()),
+            "fk_end not finite at q = {q:?}: {pose}"
+        );
         rne(&model, &mut ws, &q, &qd, &qdd, &mut tau);
+        assert!(
+            tau.iter().all(|x| x.is_finite()),
+            "rne not finite at q = {q:?}, qd = {qd:?}, qdd = {qdd:?}: {tau:?}"
+        );
     }
+    true
 }
 
 /// Runs `case` under `catch_unwind`; a panic fails the test, naming the case.
-fn guarded(kind: &str, text: &str, case: impl FnOnce() + std::panic::UnwindSafe) {
-    if let Err(p) = std::panic::catch_unwind(case) {
-        let msg = p
-            .downcast_ref::<String>()
-            .cloned()
-            .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-            .unwrap_or_default();
-        panic!("{kind} case panicked: {msg}\n--- case ---\n{text}\n---");
+fn guarded<T>(kind: &str, text: &str, case: impl FnOnce() -> T + std::panic::UnwindSafe) -> T {
+    match std::panic::catch_unwind(case) {
+        Ok(v) => v,
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
+            panic!("{kind} case panicked: {msg}\n--- case ---\n{text}\n---");
+        }
     }
 }
 
@@ -247,14 +264,21 @@ fn mutated_robot_files_load_or_fail_cleanly() {
     let n = cases() / 4;
     let base = include_str!("../examples/robots/puma560.toml");
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed() ^ 0x5eed);
+    let mut loaded = 0;
     for _ in 0..n {
         let data = bytes(&mut rng, 64);
         let text = mutate(base, &mut Unstructured::new(&data));
         let mut r = rand_pcg::Pcg64::seed_from_u64(rng.random());
         let t = text.clone();
-        guarded("robot", &text, move || check_robot(&t, &mut r));
+        loaded += usize::from(guarded("robot", &text, move || check_robot(&t, &mut r)));
     }
-    eprintln!("fuzz: {n} robot cases");
+    eprintln!("fuzz: {n} robot cases, {loaded} loaded");
+    // A mutator that never yields a loadable file would check only the parser: at the default
+    // 5,000 cases (seed 1) 1,033 of them load, 21 %.
+    assert!(
+        n < 100 || loaded * 100 >= n * MIN_LOADED_PERCENT,
+        "only {loaded} of {n} mutated robot files loaded (at least {MIN_LOADED_PERCENT} % expected)"
+    );
 }
 
 /// A random JSON Lines request for `tool`: mostly well-formed with nasty numbers, sometimes

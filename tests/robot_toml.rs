@@ -121,6 +121,30 @@ fn bad_robot_files_name_the_field() {
             puma_with("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, -9.81]"),
             vec!["gravity"],
         ),
+        // Finite but so large that Newton–Euler gave NaN torques (found by tests/fuzz.rs).
+        (
+            puma_with("d = 0.4331", "d = -1e308"),
+            vec!["links[3].d", "maximum magnitude"],
+        ),
+        (
+            puma_with("mass = 17.4", "mass = 1e200"),
+            vec!["links[1].mass", "maximum magnitude"],
+        ),
+        (
+            puma_with("com = [0.068,", "com = [1e7,"),
+            vec!["links[1].com[0]", "maximum magnitude"],
+        ),
+        (
+            puma_with("gear_ratio = 107.815", "gear_ratio = 1e150"),
+            vec!["links[1].gear_ratio", "maximum magnitude"],
+        ),
+        (
+            puma_with(
+                "gravity = [0.0, 0.0, -9.81]",
+                "gravity = [0.0, 0.0, -1e308]",
+            ),
+            vec!["gravity[2]", "maximum magnitude"],
+        ),
         ("this is not toml".to_string(), vec!["bad.toml"]),
     ];
     for (text, words) in cases {

@@ -406,7 +406,9 @@ impl RobotModel {
     /// angle limits are given either as `angle` (symmetric, `[-angle, angle]`) or as
     /// `angle_lower` and `angle_upper` (with `lower < upper`), never both, and the other limits
     /// are positive ([`JointLimits::validate`]); `mass >= 0`,
-    /// `motor_inertia >= 0`, `gear_ratio != 0`; the inertia matrix is symmetric (a 3×3 matrix
+    /// `motor_inertia >= 0`, `gear_ratio != 0`; lengths, gravity, masses, inertias and gear
+    /// ratios are at most the maxima of [`crate::maxima`] in magnitude (`1e6` m, `1e6` m/s²,
+    /// `1e9` kg, `1e12` kg·m², `1e6`), so that kinematics and dynamics stay finite; the inertia matrix is symmetric (a 3×3 matrix
     /// form must be) and positive semidefinite (eigenvalues `>= -1e-12·max|I|`), and the inertia
     /// of the link about its joint axis, `Izz + m·(cx² + cy²)`, is positive. (Semidefinite, not
     /// definite, on purpose: the Puma560's link 1 is known only by `Izz = 0.35` about its axis,
@@ -430,6 +432,13 @@ impl RobotModel {
                 finite(&format!("links[{i}].a_prev"), &[l.a_prev])?;
                 finite(&format!("links[{i}].d"), &[l.d])?;
                 finite(&format!("links[{i}].theta_offset"), &[l.theta_offset])?;
+                for (name, v) in [("a_prev", l.a_prev), ("d", l.d)] {
+                    crate::maxima::check_magnitude(
+                        &format!("links[{i}].{name}"),
+                        &[v],
+                        crate::maxima::MAX_ROBOT_LENGTH,
+                    )?;
+                }
                 Ok(Link {
                     joint_name: l.joint_name.unwrap_or_else(|| default_joint_name(i)),
                     frame: JointFrame::mdh(l.alpha_prev, l.a_prev, l.d, l.theta_offset),
@@ -485,10 +494,16 @@ impl RobotModel {
             return Err(Error::invalid("links", "at least one link is needed"));
         }
         crate::maxima::check_max("links", n, crate::maxima::MAX_JOINTS)?;
+        use crate::maxima::{
+            MAX_GEAR_RATIO, MAX_ROBOT_GRAVITY, MAX_ROBOT_INERTIA, MAX_ROBOT_LENGTH, MAX_ROBOT_MASS,
+            check_magnitude,
+        };
         finite("gravity", &self.gravity)?;
+        check_magnitude("gravity", &self.gravity, MAX_ROBOT_GRAVITY)?;
         for (name, t) in [("base", &self.base), ("tool", &self.tool)] {
             finite(name, t.rotation.as_flattened())?;
             finite(name, &t.translation)?;
+            check_magnitude(name, &t.translation, MAX_ROBOT_LENGTH)?;
         }
         for (i, l) in self.links.iter().enumerate() {
             let f = |name: &str| format!("links[{i}].{name}");
@@ -512,6 +527,12 @@ impl RobotModel {
             finite(&f("inertia"), &l.inertia)?;
             finite(&f("motor_inertia"), &[l.motor_inertia])?;
             finite(&f("gear_ratio"), &[l.gear_ratio])?;
+            check_magnitude(&f("frame.origin"), &l.frame.origin, MAX_ROBOT_LENGTH)?;
+            check_magnitude(&f("com"), &l.com, MAX_ROBOT_LENGTH)?;
+            check_magnitude(&f("mass"), &[l.mass], MAX_ROBOT_MASS)?;
+            check_magnitude(&f("inertia"), &l.inertia, MAX_ROBOT_INERTIA)?;
+            check_magnitude(&f("motor_inertia"), &[l.motor_inertia], MAX_ROBOT_INERTIA)?;
+            check_magnitude(&f("gear_ratio"), &[l.gear_ratio], MAX_GEAR_RATIO)?;
             if l.mass < 0.0 {
                 return Err(Error::invalid(
                     f("mass"),
