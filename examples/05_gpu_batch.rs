@@ -53,6 +53,24 @@ fn main() -> trajswarm::Result<()> {
     }
     let mut cpu = Evaluations::default();
     CpuEvaluator::new(&problem).evaluate(&x, &mut cpu)?;
+    // A short answer from either backend would pass the comparisons below unnoticed.
+    for (what, g, c, per) in [
+        ("objectives", &out.objectives, &cpu.objectives, 3),
+        (
+            "constraints",
+            &out.constraints,
+            &cpu.constraints,
+            problem.n_constraints(),
+        ),
+    ] {
+        assert!(
+            g.len() == n * per && c.len() == n * per,
+            "{what}: {} values from the GPU and {} from the CPU, {} expected",
+            g.len(),
+            c.len(),
+            n * per
+        );
+    }
     for (i, (g, c)) in out.objectives.iter().zip(&cpu.objectives).enumerate() {
         assert!(
             (g - c).abs() <= 1e-4 * c.abs(),

@@ -4,7 +4,8 @@
 //! 2,000 to 100 and from 4,000 to 200 points (3 objectives). CPU time is this thread's time on
 //! a CPU from `/proc/thread-self/schedstat` (Linux), in nanoseconds. Medians of 5.
 //!
-//! `cargo run --release --example archive_cpu_time`
+//! `cargo run --release --example archive_cpu_time -- [OFFERS]` (default 1,000,000; a smaller
+//! number for a smoke run).
 
 use std::time::Instant;
 
@@ -47,7 +48,9 @@ fn time<S>(mut setup: impl FnMut() -> S, mut run: impl FnMut(S)) -> (f64, f64) {
 fn main() {
     let mut rng = SwarmRng::new(3);
     let archive = simplex_archive(&mut rng);
-    let n = 1_000_000;
+    let n: usize = std::env::args()
+        .nth(1)
+        .map_or(1_000_000, |s| s.parse().expect("OFFERS: a number"));
     let v = vec![0.0; n];
     println!("| work | wall [ms] | CPU [ms] |\n|---|---|---|");
     for (name, lo, hi) in [("behind", 0.0, 0.1), ("about", -0.01, 0.01)] {
@@ -56,7 +59,7 @@ fn main() {
             || archive.clone(),
             |mut a| a.update(&x, &f, &[], &v, Truncation::Crowding, &mut SwarmRng::new(1)),
         );
-        println!("| update, 10⁶ offers {name} the front | {wall:.1} | {cpu:.1} |");
+        println!("| update, {n} offers {name} the front | {wall:.1} | {cpu:.1} |");
     }
     for (size, keep) in [(2000, 100), (4000, 200)] {
         for simplex in [false, true] {

@@ -10,6 +10,10 @@
 //! converged in S3 at a given T and S2. Ten members of the seed-1 uncapped front, evenly spread
 //! over its members sorted by T, are each re-planned with caps at their own S1 and S2 (seed 1);
 //! the gap is the member's S3 over the capped run's best.
+//!
+//! `STUDY_CFG` (TOML) overrides the optimiser settings, e.g. `STUDY_CFG='iterations = 5'` for a
+//! smoke run; with `STUDY_JSON=FILE` every run is also appended to FILE as a JSON line
+//! (`scripts/figures.sh`).
 
 use trajswarm::eval::{Capped, CpuEvaluator, ObjectiveCaps};
 use trajswarm::mopso::{Mopso, MopsoConfig};
@@ -21,6 +25,9 @@ use trajswarm::scenario::Scenario;
 #[path = "support/stats.rs"]
 mod stats;
 use stats::{median, range};
+#[path = "support/record.rs"]
+mod record;
+use record::record;
 
 /// The objectives of the feasible front members (sorted by S1) of a run with caps on S1 and
 /// S2 (`None`: uncapped), and the front's size.
@@ -80,6 +87,16 @@ fn below_b_and_c(
                 feasible.len(),
                 100.0 * (s3 / reach[2] - 1.0)
             );
+            record(serde_json::json!({
+                "study": "capped_study",
+                "caps_at": name,
+                "seed": seed,
+                "feasible": feasible.len(),
+                "front": size,
+                "best_s3": s3,
+                "excess_over_reachable_percent": 100.0 * (s3 / reach[2] - 1.0),
+                "dominating_paper_point": dom,
+            }));
             best.push(s3);
             excess.push(100.0 * (s3 / reach[2] - 1.0));
             dominating.push(dom as f64);
@@ -110,6 +127,12 @@ fn members(problem: &TrajectoryProblem, base: &MopsoConfig) -> trajswarm::Result
             "member ({:.3}, {:.3}, {:.4}): capped run's S3 {best:.4}, gap {gap:+.1} %",
             m[0], m[1], m[2]
         );
+        record(serde_json::json!({
+            "study": "capped_study_members",
+            "member": m,
+            "capped_best_s3": best,
+            "gap_percent": gap,
+        }));
         gaps.push(gap);
     }
     println!("median gap {:+.1} %", median(&gaps));
@@ -119,7 +142,11 @@ fn members(problem: &TrajectoryProblem, base: &MopsoConfig) -> trajswarm::Result
 fn main() -> trajswarm::Result<()> {
     let scenario = Scenario::paper();
     let problem = scenario.problem()?;
-    let base = MopsoConfig::from_table(scenario.optimizer_table())?;
+    let mut table = scenario.optimizer_table().clone();
+    let extra: toml::Table = toml::from_str(&std::env::var("STUDY_CFG").unwrap_or_default())
+        .expect("STUDY_CFG is a TOML table");
+    table.extend(extra);
+    let base = MopsoConfig::from_table(&table)?;
     match std::env::args().nth(1).as_deref() {
         Some("members") => members(&problem, &base),
         arg => {

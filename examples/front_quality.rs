@@ -9,8 +9,11 @@
 //! `S2 <= its S2`. The best reachable is the least S3 among the member itself and a capped run
 //! (the same search, `--max-s1 T --max-s2 S2`, budget `CAP_BUDGET`, front 20, seed 99).
 //!
-//! Run: `cargo run --release --example front_quality -- [BUDGETS] [SEEDS] [SAMPLE] [CAP_BUDGET]`,
-//! e.g. `-- 40000,400000 1,2,3 12 200000` (the defaults). `SAMPLE = 0` skips the excess.
+//! Run: `cargo run --release --example front_quality -- [BUDGETS] [SEEDS] [SAMPLE] [CAP_BUDGET]
+//! [METHODS]`, e.g. `-- 40000,400000 1,2,3 12 200000 paper,refined` (the defaults). `SAMPLE = 0`
+//! skips the excess; `METHODS` picks the paper's run (`paper`) and the budgeted ones
+//! (`refined`). With `STUDY_JSON=FILE` every run is also appended to FILE as a JSON line
+//! (`scripts/figures.sh`).
 
 use std::time::Instant;
 
@@ -27,6 +30,9 @@ use trajswarm::scenario::Scenario;
 #[path = "support/stats.rs"]
 mod stats;
 use stats::{median, range};
+#[path = "support/record.rs"]
+mod record;
+use record::record;
 
 fn list<T: std::str::FromStr>(arg: Option<&String>, default: &str) -> Vec<T> {
     arg.map_or(default, |s| s.as_str())
@@ -105,6 +111,12 @@ fn main() -> trajswarm::Result<()> {
     let seeds: Vec<u64> = list(args.get(1), "1,2,3");
     let sample: usize = list(args.get(2), "12")[0];
     let cap_budget: usize = list(args.get(3), "200000")[0];
+    let methods: Vec<String> = args
+        .get(4)
+        .map_or("paper,refined", |s| s.as_str())
+        .split(',')
+        .map(String::from)
+        .collect();
     let scenario = Scenario::load(None)?;
     let problem = scenario.problem()?;
     let base = PlanConfig::from_table(scenario.optimizer_table())?;
@@ -124,6 +136,7 @@ fn main() -> trajswarm::Result<()> {
         r.budget = Some(budget);
         runs.push(("refined".into(), r));
     }
+    runs.retain(|(name, _)| methods.contains(name));
     for (name, config) in &runs {
         let mut hvs = Vec::new();
         for &seed in &seeds {
@@ -138,21 +151,41 @@ fn main() -> trajswarm::Result<()> {
             } else {
                 Vec::new()
             };
-            let (med, p90) = if ex.is_empty() {
-                ("–".to_string(), "–".to_string())
-            } else {
-                let mut s = ex.clone();
-                s.sort_by(f64::total_cmp);
-                eprintln!(
-                    "{name} {budget:?} seed {seed}: excesses [%] {s:.2?}",
-                    budget = cfg.budget
-                );
-                let p90 = s[((s.len() - 1) as f64 * 0.9).round() as usize];
-                (format!("{:+.2} %", median(&ex)), format!("{p90:+.2} %"))
+            let mut sorted = ex.clone();
+            sorted.sort_by(f64::total_cmp);
+            let p90 =
+                (!ex.is_empty()).then(|| sorted[((ex.len() - 1) as f64 * 0.9).round() as usize]);
+            let ex_median = (!ex.is_empty()).then(|| median(&ex));
+            let (med, p90_text) = match (ex_median, p90) {
+                (Some(m), Some(p)) => {
+                    eprintln!(
+                        "{name} {budget:?} seed {seed}: excesses [%] {sorted:.2?}",
+                        budget = cfg.budget
+                    );
+                    (format!("{m:+.2} %"), format!("{p:+.2} %"))
+                }
+                _ => ("–".to_string(), "–".to_string()),
             };
+            let evaluations = cfg.budget.unwrap_or(40_200);
+            record(serde_json::json!({
+                "study": "front_quality",
+                "method": name,
+                "budget": evaluations,
+                "seed": seed,
+                "hv": hv,
+                "dominates_b": beats(b),
+                "dominates_c": beats(c),
+                "excess_sample": sample,
+                "cap_budget": cap_budget,
+                "excess_sorted": sorted,
+                "excess_median": ex_median,
+                "excess_p90": p90,
+                "excess_max": sorted.last(),
+                "wall_s": wall,
+            }));
             let budget = cfg.budget.map_or("40,200".to_string(), |b| b.to_string());
             println!(
-                "| {name} | {budget} | {seed} | {hv:.6} | {} / {} | {med} | {p90} | {wall:.2} |",
+                "| {name} | {budget} | {seed} | {hv:.6} | {} / {} | {med} | {p90_text} | {wall:.2} |",
                 beats(b),
                 beats(c)
             );

@@ -10,7 +10,8 @@
 //!   reference README says are reachable below the paper's B and C.
 //!
 //! Optional TOML overrides of the optimiser settings in `STUDY_CFG` (e.g. `STUDY_CFG='h = 0.5'`);
-//! `STUDY_ONLY=improved` (or `traditional`) runs one variant of the paper study.
+//! `STUDY_ONLY=improved` (or `traditional`) runs one variant of the paper study. With
+//! `STUDY_JSON=FILE` every run is also appended to FILE as a JSON line (`scripts/figures.sh`).
 
 use std::time::Instant;
 
@@ -24,6 +25,9 @@ use trajswarm::scenario::Scenario;
 #[path = "support/stats.rs"]
 mod stats;
 use stats::{median, range};
+#[path = "support/record.rs"]
+mod record;
+use record::record;
 
 fn objectives(r: &RunResult) -> Vec<f64> {
     r.front.iter().flat_map(|s| s.objectives.clone()).collect()
@@ -59,6 +63,14 @@ fn benchmark<P: Problem>(p: &P, truth: &[f64], seeds: u64) {
             let r = Mopso::new(cfg).unwrap().run_problem(p).unwrap();
             let f = objectives(&r);
             igds.push(igd(&f, truth, k).unwrap());
+            record(serde_json::json!({
+                "study": "mopso_study_zdt",
+                "problem": p.name(),
+                "variant": variant.to_string(),
+                "seed": seed,
+                "igd": igds.last(),
+                "front": r.front.len(),
+            }));
             sps.push(spacing(&f, k).unwrap());
             sizes.push(r.front.len() as f64);
         }
@@ -150,6 +162,12 @@ fn paper(seeds: u64) {
             secs.push(started.elapsed().as_secs_f64());
             let f = objectives(&r);
             hv.push(hypervolume(&f, &reference).unwrap());
+            record(serde_json::json!({
+                "study": "mopso_study_paper",
+                "variant": variant.to_string(),
+                "seed": seed,
+                "hv": hv.last(),
+            }));
             for s in &r.front {
                 all_feasible &= s.feasible() && problem.evaluate_details(&s.x).unwrap().feasible;
             }
@@ -189,6 +207,9 @@ fn main() {
     match mode.as_str() {
         "zdt" => zdt(seeds.unwrap_or(5)),
         "paper" => paper(seeds.unwrap_or(10)),
-        other => eprintln!("unknown study {other:?}: use zdt or paper"),
+        other => {
+            eprintln!("unknown study {other:?}: use zdt or paper");
+            std::process::exit(2);
+        }
     }
 }

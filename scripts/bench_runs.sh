@@ -1,39 +1,50 @@
 #!/usr/bin/env bash
-# The paced, alternated runs behind the BENCHMARKS.md figures that are not criterion's.
+# The paced, alternated runs behind the BENCHMARKS.md timings that are not criterion's.
 #
 #   scripts/bench_runs.sh bench [BIN ...]   `BIN bench --backend cpu --sizes $SIZES --repeats $REPEATS`:
 #                                            evals/s per size, median over the rounds
-#   scripts/bench_runs.sh plan  [BIN ...]   `BIN plan --population 200 --iterations 200 --backend cpu
-#                                            --no-plots` (the paper run, files written): wall and CPU
-#                                            time (user + sys of the process), median; PLOTS=1
-#                                            keeps the default pictures
+#   scripts/bench_runs.sh plan  [BIN ...]   `BIN plan --backend cpu --no-plots $PLAN_ARGS` (the
+#                                            default budgeted search, 40,000 evaluations, files
+#                                            written): wall and CPU time (user + sys of the
+#                                            process), median
+#   scripts/bench_runs.sh paper [BIN ...]   `BIN plan --paper --backend cpu --no-plots $PAPER_ARGS`
+#                                            (the paper run, 200 × 200 = 40,200 evaluations):
+#                                            wall and CPU time, median
 #
-# BIN defaults to target/release/trajswarm (build it with `cargo build --release`). With several
-# binaries (say the builds before and after a change, copied aside), every round runs each once
-# in turn, so that they share the machine's state: on the shared 2-core machine only such
-# alternated ratios are solid (BENCHMARKS.md, "Noise"). Each run follows a pause of $PAUSE
-# seconds, since the hypervisor's steal time grows over a burst of runs; the hypervisor steal
-# and the user time of the whole machine over all rounds (from /proc/stat) are printed at the end.
+# PLOTS=1 keeps the default pictures in `plan` and `paper`. BIN defaults to
+# target/release/trajswarm (build it with `cargo build --release`). With several binaries (say
+# the builds before and after a change, copied aside), every round runs each once in turn, so
+# that they share the machine's state: on the shared 2-core machine only such alternated ratios
+# are solid (BENCHMARKS.md, "Noise"). Each run follows a pause of $PAUSE seconds, since the
+# hypervisor's steal time grows over a burst of runs; the hypervisor steal and the user time of
+# the whole machine over all rounds (from /proc/stat) are printed at the end.
+#
+# A run that fails stops the script with the run's exit status and its own stderr. The medians
+# are printed as `  BIN KEY: MEDIAN (min MIN, max MAX)`, KEY one of `N-particles-evals/s`,
+# `wall-s`, `cpu-s` (scripts/figures.sh reads them).
 #
 # RAYON_NUM_THREADS=1 gives the one-thread figures.
 #
-# Environment: ROUNDS (default 6 for bench, 5 for plan), PAUSE (15 s for bench, 2 s for plan),
-# SIZES (200,2000,20000), REPEATS (3).
+# Environment: ROUNDS (default 6 for bench, 5 for plan and paper), PAUSE (15 s for bench, 2 s
+# for plan and paper), SIZES (200,2000,20000), REPEATS (3), PLAN_ARGS and PAPER_ARGS (extra
+# `plan` options, e.g. `--budget 2000` or `--population 20 --iterations 10` for a smoke run).
 set -euo pipefail
 
-mode=${1:?usage: scripts/bench_runs.sh bench|plan [BIN ...]}
+mode=${1:?usage: scripts/bench_runs.sh bench|plan|paper [BIN ...]}
 shift
 bins=("$@")
 [ ${#bins[@]} -gt 0 ] || bins=(target/release/trajswarm)
 case $mode in
   bench) ROUNDS=${ROUNDS:-6} PAUSE=${PAUSE:-15} ;;
-  plan) ROUNDS=${ROUNDS:-5} PAUSE=${PAUSE:-2} ;;
-  *) echo "unknown mode $mode (bench or plan)" >&2; exit 2 ;;
+  plan | paper) ROUNDS=${ROUNDS:-5} PAUSE=${PAUSE:-2} ;;
+  *) echo "unknown mode $mode (bench, plan or paper)" >&2; exit 2 ;;
 esac
 SIZES=${SIZES:-200,2000,20000}
-plots=--no-plots
-[ "${PLOTS:-0}" = 1 ] && plots=
+plots=(--no-plots)
+[ "${PLOTS:-0}" = 1 ] && plots=()
 REPEATS=${REPEATS:-3}
+read -r -a plan_args <<<"${PLAN_ARGS:-}"
+read -r -a paper_args <<<"${PAPER_ARGS:-}"
 for b in "${bins[@]}"; do
   [ -x "$b" ] || { echo "$b: not an executable (cargo build --release?)" >&2; exit 2; }
 done
@@ -46,19 +57,46 @@ results=$(mktemp)
 work=$(mktemp -d)
 trap 'rm -rf "$results" "$work"' EXIT
 
+exec 3>&2
+# Runs "$@" with its stdout in $work/stdout and its stderr in $work/stderr; a failure prints
+# the command, its stderr and stops the script with its exit status.
+checked() {
+  local rc=0
+  "$@" >"$work/stdout" 2>"$work/stderr" || rc=$?
+  if [ "$rc" != 0 ]; then
+    cat "$work/stderr" >&3
+    echo "bench_runs.sh $mode: \`$*\` failed with exit status $rc" >&3
+    exit "$rc"
+  fi
+}
+
 # One run of binary $1 in round $2, appending "binary key value" lines to $results.
 run_once() {
-  local b=$1 round=$2
+  local b=$1 round=$2 before lines real user sys
   case $mode in
     bench)
-      "$b" bench --backend cpu --sizes "$SIZES" --repeats "$REPEATS" |
-        awk -v bin="$b" -F'|' '$1 ~ /^ *[0-9]+ *$/ { split($2, c, " "); printf "%s %d-particles-evals/s %s\n", bin, $1, c[1] }' |
+      checked "$b" bench --backend cpu --sizes "$SIZES" --repeats "$REPEATS"
+      before=$(wc -l <"$results")
+      awk -v bin="$b" -F'|' '$1 ~ /^ *[0-9]+ *$/ { split($2, c, " "); printf "%s %d-particles-evals/s %s\n", bin, $1, c[1] }' "$work/stdout" |
         tee -a "$results" | sed "s/^/round $round: /"
+      lines=$(($(wc -l <"$results") - before))
+      if [ "$lines" = 0 ]; then
+        cat "$work/stdout" >&2
+        echo "bench_runs.sh bench: no evals/s rows in the output of $b bench (above)" >&2
+        exit 1
+      fi
       ;;
-    plan)
-      local t
-      t=$({ TIMEFORMAT='%R %U %S'; time "$b" plan --population 200 --iterations 200 --backend cpu $plots --out "$work/out" >/dev/null 2>&1; } 2>&1)
-      read -r real user sys <<<"$t"
+    plan | paper)
+      local -a args=(plan --backend cpu "${plots[@]}" --out "$work/out")
+      if [ "$mode" = paper ]; then
+        args+=(--paper "${paper_args[@]}")
+      else
+        args+=("${plan_args[@]}")
+      fi
+      # `time` writes real, user and sys of the run to $work/time; the run's own stderr, on a
+      # failure, goes to the script's stderr (fd 3).
+      { TIMEFORMAT='%R %U %S'; time checked "$b" "${args[@]}"; } 2>"$work/time"
+      read -r real user sys <"$work/time"
       awk -v b="$b" -v r="$real" -v u="$user" -v s="$sys" 'BEGIN { printf "%s wall-s %s\n%s cpu-s %.3f\n", b, r, b, u + s }' |
         tee -a "$results" | sed "s/^/round $round: /"
       ;;

@@ -39,22 +39,27 @@ fn one_line(stdout: &str) -> Value {
 }
 
 /// The GPU's answer `gpu` agrees with the CPU's `cpu`: objectives within 1e-4 relative,
-/// ratios within 1e-3, the same feasibility.
+/// ratios within 1e-3, the same feasibility. Both give the same, non-zero number of values in
+/// every list, so a short answer fails rather than passing the zips.
 fn assert_answers_agree(gpu: &Value, cpu: &Value) {
-    for (g, c) in floats(&gpu["objectives"])
-        .iter()
-        .zip(floats(&cpu["objectives"]))
-    {
+    let (g, c) = (floats(&gpu["objectives"]), floats(&cpu["objectives"]));
+    assert!(
+        g.len() == c.len() && c.len() == 3,
+        "objectives: gpu {g:?} vs cpu {c:?}"
+    );
+    for (g, c) in g.iter().zip(c) {
         assert!(
             (g - c).abs() <= 1e-4 * c.abs(),
             "objective gpu {g} vs cpu {c}"
         );
     }
     for cat in ["angle", "velocity", "acceleration", "jerk", "torque"] {
-        for (g, c) in floats(&gpu["ratios"][cat])
-            .iter()
-            .zip(floats(&cpu["ratios"][cat]))
-        {
+        let (g, c) = (floats(&gpu["ratios"][cat]), floats(&cpu["ratios"][cat]));
+        assert!(
+            g.len() == c.len() && !c.is_empty(),
+            "{cat} ratios: gpu {g:?} vs cpu {c:?}"
+        );
+        for (g, c) in g.iter().zip(c) {
             assert!((g - c).abs() <= 1e-3, "{cat} ratio gpu {g} vs cpu {c}");
         }
     }

@@ -291,6 +291,12 @@ fn asymmetric_angle_ranges_and_jerk_limits(ctx: &Arc<GpuContext>) {
             .expect("cpu");
         gpu.evaluate(&x, &mut gpu_out).expect("gpu");
         let (cpu_over, gpu_over) = (over(&cpu_out), over(&gpu_out));
+        assert!(
+            cpu_over.len() == 257 && gpu_over.len() == 257,
+            "{label}: {} particles from the GPU, {} from the CPU, 257 sent",
+            gpu_over.len(),
+            cpu_over.len()
+        );
         let count = cpu_over.iter().filter(|o| **o).count();
         assert!(
             count > 10 && count < 247,

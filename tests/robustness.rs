@@ -502,6 +502,40 @@ fn every_command_refuses_the_same_files() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Whether a failed `--backend gpu` run's `stderr` says only that no GPU can run here, so the
+/// test skips its GPU half: no adapter found, or a build without the `gpu` feature. Any other
+/// GPU error (every one starts "GPU backend:") is the test's failure, and with
+/// `TRAJSWARM_REQUIRE_GPU=1` (CI, as for the GPU tests in `tests/gpu_support`) a missing
+/// adapter is a failure too.
+fn no_gpu_here(stderr: &str) -> bool {
+    if !cfg!(feature = "gpu") {
+        return stderr.contains("this build has no GPU backend");
+    }
+    let absent = stderr.contains("no GPU adapter found");
+    let required = std::env::var("TRAJSWARM_REQUIRE_GPU").is_ok_and(|v| v == "1");
+    assert!(
+        !(absent && required),
+        "TRAJSWARM_REQUIRE_GPU=1 but no GPU adapter: {stderr}"
+    );
+    if absent {
+        eprintln!("GPU half skipped: {stderr}");
+    }
+    absent
+}
+
+#[test]
+fn only_a_missing_gpu_skips_a_gpu_half() {
+    let required = std::env::var("TRAJSWARM_REQUIRE_GPU").is_ok_and(|v| v == "1");
+    assert!(!no_gpu_here(
+        "error: GPU backend: device lost while evaluating the swarm"
+    ));
+    if cfg!(feature = "gpu") && !required {
+        assert!(no_gpu_here(
+            "error: GPU backend: no GPU adapter found (no adapter); install a Vulkan driver"
+        ));
+    }
+}
+
 /// Rows "`rne` with `qd = [1e200, …]`" and "`eval` with a via coordinate of 1e308": an error
 /// for the line and exit 1, never `null`, never `feasible: true`; on every backend.
 #[test]
@@ -531,8 +565,8 @@ fn overflowing_lines_get_errors_not_nulls() {
         format!("{huge_via}\n{big_via}\n{{\"dt\":[1,1,1,1,1e300]}}\n{{\"dt\":[1,1,1,1,1]}}\n");
     for backend in ["cpu", "gpu"] {
         let (ok, out, err) = run(&["eval", "--backend", backend], &input);
-        if backend == "gpu" && err.contains("GPU backend:") && out.is_empty() {
-            continue; // no adapter on this machine
+        if backend == "gpu" && out.is_empty() && no_gpu_here(&err) {
+            continue;
         }
         let lines: Vec<&str> = out.lines().collect();
         assert!(!ok && lines.len() == 4, "{backend}: {out} {err}");
@@ -558,8 +592,8 @@ fn reported_rows_come_from_one_evaluation() {
         let at = a.iter().position(|s| s == "cpu").unwrap();
         a[at] = backend.into();
         let (ok, stdout, stderr) = run(&args(&a), "");
-        if !ok && backend == "gpu" && stderr.contains("GPU backend:") {
-            continue; // no adapter on this machine
+        if !ok && backend == "gpu" && no_gpu_here(&stderr) {
+            continue;
         }
         assert!(ok, "{backend}: {stderr}");
         let front: Value =
