@@ -13,6 +13,11 @@
 #                                 exactly with those in $FIGURES; writes nothing
 #   scripts/figures.sh --check    the full settings' deterministic figures compared exactly with
 #                                 $FIGURES (slow; no timings); writes nothing
+#   scripts/figures.sh --timings  the timings alone (several minutes), replacing those in
+#                                 $FIGURES with their own commit, machine and date
+#
+# The timings object carries the commit, machine and dates of its own measurement
+# (`timings.measured`), since `--timings` can renew it without the deterministic part.
 #
 # Deterministic figures (the same on every run and every number of threads, hence compared
 # exactly): the hypervolume of the default front at 40,000, 400,000 and 4,000,000 evaluations
@@ -33,7 +38,8 @@ case ${1:-} in
   "") ;;
   --smoke) mode=smoke ;;
   --check) mode=check ;;
-  *) echo "usage: scripts/figures.sh [--smoke | --check]" >&2; exit 2 ;;
+  --timings) mode=timings ;;
+  *) echo "usage: scripts/figures.sh [--smoke | --check | --timings]" >&2; exit 2 ;;
 esac
 FIGURES=${FIGURES:-BENCHMARKS.json}
 command -v jq >/dev/null || { echo "figures.sh: needs jq (apt-get install jq)" >&2; exit 2; }
@@ -114,9 +120,10 @@ timings() {
   if [ "$size" = full ]; then
     echo "== scripts/bench_runs.sh bench | plan | paper (paced; several minutes)" >&2
     scripts/bench_runs.sh bench "$bin" | tee -a "$out" >&2
-    scripts/bench_runs.sh plan "$bin" | tee -a "$out" >&2
-    scripts/bench_runs.sh paper "$bin" | tee -a "$out" >&2
-    PLOTS=1 ROUNDS=3 scripts/bench_runs.sh plan "$bin" | sed 's/wall-s/plots-wall-s/; s/cpu-s/plots-cpu-s/' |
+    # plan and paper print the same keys (wall-s, cpu-s): each gets its own prefix.
+    scripts/bench_runs.sh plan "$bin" | sed 's/ \(wall-s\|cpu-s\)/ plan-\1/' | tee -a "$out" >&2
+    scripts/bench_runs.sh paper "$bin" | sed 's/ \(wall-s\|cpu-s\)/ paper-\1/' | tee -a "$out" >&2
+    PLOTS=1 ROUNDS=3 scripts/bench_runs.sh plan "$bin" | sed 's/ \(wall-s\|cpu-s\)/ plan-plots-\1/' |
       tee -a "$out" >&2
   else
     ROUNDS=1 PAUSE=0 SIZES=64 REPEATS=1 scripts/bench_runs.sh bench "$bin" | tee -a "$out" >&2
@@ -156,7 +163,29 @@ compare() {
   fi
 }
 
+commit=$(git rev-parse HEAD)
+dirty=false
+git diff --quiet HEAD -- src Cargo.toml Cargo.lock examples scenarios data || dirty=true
+# jq: the throughput against the reference of 60,000 evals/s (20,000 particles).
+with_target='def with_target: . + {evals_per_s_target: 60000}
+  | .throughput_to_target = (if .["20000-particles-evals/s"] then .["20000-particles-evals/s"].median / 60000 else null end);'
+
 case $mode in
+  timings)
+    tstarted=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+    machine >"$work/machine.json"
+    timings full >"$work/timings.json"
+    jq --arg commit "$commit" --argjson dirty "$dirty" --arg tstarted "$tstarted" \
+      --arg finished "$(date -u +%Y-%m-%dT%H:%M:%SZ)" --arg load "$(cut -d' ' -f1-3 /proc/loadavg)" \
+      --slurpfile machine "$work/machine.json" --slurpfile timings "$work/timings.json" \
+      "$with_target"'
+      .timings = ($timings[0] | with_target
+        | .measured = {commit: $commit, uncommitted_changes_to_code: $dirty, started: $tstarted,
+            finished: $finished, machine: ($machine[0] + {load_average_at_end: $load})})' \
+      "$FIGURES" >"$work/figures.json"
+    mv "$work/figures.json" "$FIGURES"
+    echo "figures.sh: renewed the timings in $FIGURES" >&2
+    ;;
   smoke)
     deterministic smoke >"$work/smoke.json"
     timings smoke >/dev/null
@@ -171,14 +200,14 @@ case $mode in
     machine >"$work/machine.json"
     deterministic smoke >"$work/smoke.json"
     deterministic full >"$work/full.json"
+    tstarted=$(date -u +%Y-%m-%dT%H:%M:%SZ)
     timings full >"$work/timings.json"
-    commit=$(git rev-parse HEAD)
-    dirty=false
-    git diff --quiet HEAD -- src Cargo.toml Cargo.lock examples scenarios data || dirty=true
     jq -n --arg commit "$commit" --argjson dirty "$dirty" --arg started "$started" \
       --arg finished "$(date -u +%Y-%m-%dT%H:%M:%SZ)" --arg load "$(cut -d' ' -f1-3 /proc/loadavg)" \
       --slurpfile machine "$work/machine.json" --slurpfile smoke "$work/smoke.json" \
-      --slurpfile full "$work/full.json" --slurpfile timings "$work/timings.json" '{
+      --slurpfile full "$work/full.json" --slurpfile timings "$work/timings.json" \
+      --arg tstarted "$tstarted" "$with_target"'
+      {
         generated_by: "scripts/figures.sh",
         commit: $commit,
         uncommitted_changes_to_code: $dirty,
@@ -186,8 +215,9 @@ case $mode in
         machine: ($machine[0] + {load_average_at_end: $load}),
         note: "deterministic: the same on every run (scripts/figures.sh --smoke and --check compare them exactly); timings: one run on the machine named, shared with other jobs, so noisy",
         deterministic: {full: $full[0], smoke: $smoke[0]},
-        timings: ($timings[0] + {evals_per_s_target: 60000}
-          | .throughput_to_target = (if .["20000-particles-evals/s"] then .["20000-particles-evals/s"].median / 60000 else null end))
+        timings: ($timings[0] | with_target
+          | .measured = {commit: $commit, uncommitted_changes_to_code: $dirty, started: $tstarted,
+              finished: $finished, machine: ($machine[0] + {load_average_at_end: $load})})
       }' >"$work/figures.json"
     mv "$work/figures.json" "$FIGURES"
     echo "figures.sh: wrote $FIGURES" >&2
