@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # The one source of the headline figures that README.md and BENCHMARKS.md quote.
 #
-#   scripts/figures.sh            the full run (slow: about half an hour on the shared 2-core
+#   scripts/figures.sh            the full run (slow: 14 minutes on the shared 2-core
 #                                 machine, the 4,000,000-evaluation run alone several minutes):
 #                                 writes $FIGURES (default BENCHMARKS.json) with the commit, the
 #                                 machine (CPU model, AVX-512 or AVX2), the date, the deterministic
 #                                 figures at the full settings and at the smoke settings, and the
 #                                 timings
-#   scripts/figures.sh --smoke    CI's smoke mode (a minute or two): every benchmark script mode
+#   scripts/figures.sh --smoke    CI's smoke mode (seconds, after the build): every benchmark script mode
 #                                 and study example at a tiny size, so that none can rot, and
 #                                 the deterministic figures at the smoke settings compared
 #                                 exactly with those in $FIGURES; writes nothing
