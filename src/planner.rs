@@ -16,7 +16,7 @@
 //!    archive, so the archive converges onto the front as the budget grows.
 //! 3. **Polish.** The last [`PlanConfig::polish_share`] of the refinement's evaluations: the
 //!    would-be-reported front (step 4) is chosen once, its converged members at rest, and
-//!    polished ([`Phase::Polish`]): each member moves to the candidate that adds the most
+//!    polished ([`Mode::Polish`](crate::refine::Mode::Polish)): each member moves to the candidate that adds the most
 //!    hypervolume to the front of the others, so the members converge onto the front *and*
 //!    towards the hypervolume-optimal spacing along it, and more budget keeps raising the
 //!    reported front's hypervolume. Each objective's least member and the first member beating
@@ -59,14 +59,14 @@ pub const DEFAULT_BUDGET: usize = 40_000;
 /// "2026-12-17, evening").
 pub const DEFAULT_POLISH_SHARE: f64 = 0.5;
 
-/// The reported front's swap search ([`improve_by_swaps`]): the unselected archive members
+/// The reported front's swap search ([`crate::pareto::improve_by_swaps`]): the unselected archive members
 /// tried in place of each member (its nearest), and the most passes.
 pub const SWAP_NEIGHBOURS: usize = 10;
 /// See [`SWAP_NEIGHBOURS`].
 pub const SWAP_PASSES: usize = 5;
 
 /// The reference point of the reported front's hypervolume, in each objective of the archive's
-/// normalised space ([`Normalisation`]).
+/// normalised space ([`crate::pareto::Normalisation`]).
 pub const HV_REFERENCE: f64 = 1.1;
 
 /// Default large-archive cap, as a multiple of the reported front's size.
@@ -116,8 +116,8 @@ pub struct PlanConfig {
     /// Steps of the refinement.
     pub poll: PollConfig,
     /// Objective vectors to improve on (refined): for each, a refinement member searches a
-    /// solution that dominates it ([`Goal::Beat`]), and the best one found joins the reported
-    /// front when it does.
+    /// solution that dominates it ([`crate::refine::Goal::Beat`]), and the best one found
+    /// joins the reported front when it does.
     pub improve_on: Vec<Vec<f64>>,
 }
 
@@ -298,7 +298,7 @@ pub fn plan<E: Evaluator + ?Sized>(
 #[derive(Clone, Debug)]
 pub enum Start {
     /// A new swarm: these decision vectors first (a warm start from an earlier front, see
-    /// [`Mopso::init_from`]), the other particles uniform in the box.
+    /// [`crate::mopso::Mopso::init_from`]), the other particles uniform in the box.
     Fresh(Vec<Vec<f64>>),
     /// Where a checkpoint left off ([`PlanState::snapshot`]). The configuration must be the
     /// one that ran; every size is checked against it.

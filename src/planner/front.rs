@@ -124,7 +124,7 @@ pub(super) fn closest<'a>(archive: &'a [Solution], t: &[f64]) -> &'a Solution {
         .expect("the archive is not empty")
 }
 
-/// The reported front of an archive (sorted as [`sorted_members`]): `size` of the archive's
+/// The reported front of an archive (sorted as [`crate::mopso::sorted_members`]): `size` of the archive's
 /// members and the `forced` solutions, all of these, chosen by hypervolume contribution in
 /// their normalised objective space (reference [`HV_REFERENCE`]): the greedy cut, or the
 /// `start` solutions when given (a polished front, candidates too), then each forced solution
