@@ -25,8 +25,8 @@ use trajswarm::scenario::Scenario;
 mod stats;
 #[path = "support/study_cfg.rs"]
 mod study_cfg;
-use study_cfg::study_config;
 use stats::{median, range};
+use study_cfg::study_config;
 #[path = "support/record.rs"]
 mod record;
 use record::record;

@@ -113,46 +113,27 @@ pub trait Evaluator {
     fn evaluate(&mut self, x: &[f64], out: &mut Evaluations) -> Result<()>;
 }
 
-impl<E: Evaluator + ?Sized> Evaluator for &mut E {
-    fn dims(&self) -> Dims {
-        (**self).dims()
-    }
-
-    fn lower_bounds(&self) -> &[f64] {
-        (**self).lower_bounds()
-    }
-
-    fn upper_bounds(&self) -> &[f64] {
-        (**self).upper_bounds()
-    }
-
-    fn backend(&self) -> String {
-        (**self).backend()
-    }
-
-    fn evaluate(&mut self, x: &[f64], out: &mut Evaluations) -> Result<()> {
-        (**self).evaluate(x, out)
-    }
+/// Implements [`Evaluator`] for a pointer to an evaluator by forwarding every method.
+macro_rules! forward_evaluator {
+    ($($pointer:ty),*) => {$(
+        impl<E: Evaluator + ?Sized> Evaluator for $pointer {
+            fn dims(&self) -> Dims {
+                (**self).dims()
+            }
+            fn lower_bounds(&self) -> &[f64] {
+                (**self).lower_bounds()
+            }
+            fn upper_bounds(&self) -> &[f64] {
+                (**self).upper_bounds()
+            }
+            fn backend(&self) -> String {
+                (**self).backend()
+            }
+            fn evaluate(&mut self, x: &[f64], out: &mut Evaluations) -> Result<()> {
+                (**self).evaluate(x, out)
+            }
+        }
+    )*};
 }
 
-impl<E: Evaluator + ?Sized> Evaluator for Box<E> {
-    fn dims(&self) -> Dims {
-        (**self).dims()
-    }
-
-    fn lower_bounds(&self) -> &[f64] {
-        (**self).lower_bounds()
-    }
-
-    fn upper_bounds(&self) -> &[f64] {
-        (**self).upper_bounds()
-    }
-
-    fn backend(&self) -> String {
-        (**self).backend()
-    }
-
-    fn evaluate(&mut self, x: &[f64], out: &mut Evaluations) -> Result<()> {
-        (**self).evaluate(x, out)
-    }
-}
+forward_evaluator!(&mut E, Box<E>);
