@@ -851,14 +851,19 @@ mod tests {
 
     /// An overflow (here a link of 1e308 kg, whose weight is not a float64) is an error naming
     /// what overflowed in the details, and `+inf` everywhere (infeasible) for the optimiser, on
-    /// the scalar and the lane path alike.
+    /// the scalar and the lane path alike. The robot's own checks refuse such a mass (at most
+    /// [`crate::maxima`]'s), so the model is changed after the problem is built: this is the
+    /// evaluation's own defence, behind the loader's.
     #[test]
     fn overflowing_results_are_errors_or_infinite() {
         let mut robot = RobotModel::puma560();
         robot.links[1].mass = 1e308;
-        let p = TrajectoryProblem::builder(robot, paper_via())
+        assert!(robot.validate().is_err(), "the loader's check comes first");
+        let mut p = TrajectoryProblem::builder(RobotModel::puma560(), paper_via())
             .build()
             .unwrap();
+        p.robot = robot;
+        p.dynamics = DynamicsModel::new(&p.robot);
         let e = p.evaluate_details(&[1.0, 2.0]).unwrap_err().to_string();
         assert!(
             e.contains("torque ratio of joint") && e.contains("not finite"),
