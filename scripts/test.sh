@@ -38,12 +38,11 @@ mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
 # --- Rust -----------------------------------------------------------------------------------
 step "cargo test --release (default features: cli, gpu)"
 cargo test --release
-# The library alone (no command line, pictures or wgpu) builds, and its unit tests and doctests
-# pass (tests/dependency_tree.rs, in the default run, checks its crates; its integration tests
-# are the default build's, which ran above).
-step "cargo test --release --no-default-features (the library alone: unit tests, doctests, example 07)"
-cargo test --release --no-default-features --lib
-cargo test --release --no-default-features --doc
+# The library alone (no command line, pictures or wgpu) builds, and its tests and doctests pass
+# (the targets that run the binary need `cli`, the GPU ones `gpu`; tests/dependency_tree.rs
+# checks its crates); example 07 plans through it.
+step "cargo test --release --no-default-features (the library alone)"
+cargo test --release --no-default-features
 cargo run --release --quiet --no-default-features --example 07_library_plan
 # The library with the GPU backend and without the command line builds, and its unit tests pass.
 step "cargo test --release --no-default-features --features gpu --lib"
