@@ -233,6 +233,79 @@ impl PlanConfig {
     }
 }
 
+/// Settings given over a [`PlanConfig`] (`trajswarm plan`'s options, the Python binding's
+/// keyword arguments): each `Some` replaces the configuration's value; `paper` selects the
+/// paper's method ([`PlanConfig::overridden`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Overrides {
+    /// Improved (the paper's) or traditional MOPSO.
+    pub algorithm: Option<crate::mopso::Variant>,
+    /// Seed of the random stream.
+    pub seed: Option<u64>,
+    /// Number of particles.
+    pub population: Option<usize>,
+    /// Swarm iterations after the initial swarm.
+    pub iterations: Option<usize>,
+    /// Size of the reported front.
+    pub archive: Option<usize>,
+    /// Cap of the large archive.
+    pub archive_cap: Option<usize>,
+    /// Total evaluations (refined).
+    pub budget: Option<usize>,
+    /// Share of the budget for the swarm.
+    pub swarm_share: Option<f64>,
+    /// Share of the refinement's evaluations that polish the front.
+    pub polish_share: Option<f64>,
+    /// The paper's algorithm exactly: [`Method::Paper`], no budget, no `improve_on`.
+    pub paper: bool,
+}
+
+impl PlanConfig {
+    /// This configuration with `overrides` over it; `paper` sets the paper's method and drops
+    /// what only the refined method uses (a budget, points to improve on). The swarm's sizes are
+    /// checked first (a clear maximum beats a budget that cannot cover them); the rest is
+    /// checked when the run starts ([`PlanConfig::resolved_swarm`]).
+    pub fn overridden(&self, overrides: &Overrides) -> Result<Self> {
+        let mut p = self.clone();
+        let o = overrides;
+        let c = &mut p.swarm;
+        if let Some(a) = o.algorithm {
+            c.algorithm = a;
+        }
+        if let Some(s) = o.seed {
+            c.seed = s;
+        }
+        if let Some(n) = o.population {
+            c.population = n;
+        }
+        if let Some(a) = o.archive {
+            c.archive = a;
+        }
+        if let Some(a) = o.archive_cap {
+            c.archive_cap = Some(a);
+        }
+        if o.iterations.is_some() {
+            p.iterations = o.iterations;
+        }
+        if o.budget.is_some() {
+            p.budget = o.budget;
+        }
+        if let Some(share) = o.swarm_share {
+            p.swarm_share = share;
+        }
+        if let Some(share) = o.polish_share {
+            p.polish_share = Some(share);
+        }
+        if o.paper {
+            p.method = Method::Paper;
+            p.budget = None;
+            p.improve_on.clear();
+        }
+        p.swarm.check_sizes()?;
+        Ok(p)
+    }
+}
+
 /// What the refinement did.
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]

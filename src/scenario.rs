@@ -64,7 +64,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::eval::ObjectiveCaps;
-use crate::planner::PlanConfig;
+use crate::planner::{Overrides, PlanConfig};
 use crate::problem::trajectory::{
     DEFAULT_TORQUE_SAMPLES, DEFAULT_TORQUE_TOLERANCE, PAPER_DT_BOUNDS, TrajectoryProblem,
 };
@@ -384,6 +384,22 @@ impl Scenario {
             },
             other => other,
         })
+    }
+
+    /// The planner settings of a run of this scenario: its `[optimizer]` settings with
+    /// `overrides` over them ([`PlanConfig::overridden`]), and the hypervolume reference, when
+    /// they set none, that of `problem` (this scenario's [`Scenario::problem`]:
+    /// [`TrajectoryProblem::default_hv_reference`]). What `trajswarm plan` runs.
+    pub fn plan_config(
+        &self,
+        problem: &TrajectoryProblem,
+        overrides: &Overrides,
+    ) -> Result<PlanConfig> {
+        let mut config = self.optimizer.overridden(overrides)?;
+        if config.swarm.hv_reference.is_none() {
+            config.swarm.hv_reference = Some(problem.default_hv_reference()?);
+        }
+        Ok(config)
     }
 
     /// The trajectory problem of this scenario.

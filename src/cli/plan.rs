@@ -47,7 +47,7 @@ use crate::front_file::Front;
 use crate::indicators::igd;
 use crate::mopso::{MopsoConfig, RunResult, Variant};
 use crate::output_dir::{Staging, check_writable, remove_stale};
-use crate::planner::{self, Method, PlanConfig, Planned, Start};
+use crate::planner::{self, Method, Overrides, PlanConfig, Planned, Start};
 use crate::problem::Problem;
 use crate::problem::dtlz::Dtlz2;
 use crate::problem::trajectory::TrajectoryProblem;
@@ -302,43 +302,26 @@ fn continuity_and_log(
 /// `--paper` sets the paper's method and drops what only the refined method uses (a budget or
 /// points to improve on from the scenario).
 fn config(scenario: Option<&PlanConfig>, args: &PlanArgs) -> Result<PlanConfig> {
-    let mut p = scenario.cloned().unwrap_or_default();
-    let c = &mut p.swarm;
-    if let Some(a) = args.algorithm {
-        c.algorithm = a;
+    scenario
+        .cloned()
+        .unwrap_or_default()
+        .overridden(&overrides(args))
+}
+
+/// The command line's settings over the configuration.
+fn overrides(args: &PlanArgs) -> Overrides {
+    Overrides {
+        algorithm: args.algorithm,
+        seed: args.seed,
+        population: args.population,
+        iterations: args.iterations,
+        archive: args.archive,
+        archive_cap: args.archive_cap,
+        budget: args.budget,
+        swarm_share: args.swarm_share,
+        polish_share: args.polish_share,
+        paper: args.paper,
     }
-    if let Some(s) = args.seed {
-        c.seed = s;
-    }
-    if let Some(n) = args.population {
-        c.population = n;
-    }
-    if let Some(a) = args.archive {
-        c.archive = a;
-    }
-    if let Some(a) = args.archive_cap {
-        c.archive_cap = Some(a);
-    }
-    if args.iterations.is_some() {
-        p.iterations = args.iterations;
-    }
-    if args.budget.is_some() {
-        p.budget = args.budget;
-    }
-    if let Some(share) = args.swarm_share {
-        p.swarm_share = share;
-    }
-    if let Some(share) = args.polish_share {
-        p.polish_share = Some(share);
-    }
-    if args.paper {
-        p.method = Method::Paper;
-        p.budget = None;
-        p.improve_on.clear();
-    }
-    // the sizes first (a clear maximum beats a budget that cannot cover them)
-    p.swarm.check_sizes()?;
-    Ok(p)
 }
 
 /// Runs the search with progress ([`Progress`], in evaluations), stopping after the generation
@@ -418,10 +401,7 @@ fn trajectory(
 ) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
     let scenario = Scenario::load(args.scenario.as_deref())?;
     let problem = scenario.problem()?;
-    let mut config = config(Some(&scenario.optimizer), args)?;
-    if config.swarm.hv_reference.is_none() {
-        config.swarm.hv_reference = Some(problem.default_hv_reference()?);
-    }
+    let config = scenario.plan_config(&problem, &overrides(args))?;
     let drawing = !args.no_plots && (scenario.output.plots || args.report || args.svg);
     let why_not = if args.no_plots {
         "--no-plots is given"

@@ -2,8 +2,11 @@
 //! a trajectory problem into an evaluator and a one-line reason saying which backend runs and
 //! why.
 
+use std::borrow::Borrow;
+
 use crate::error::{Error, Result};
 use crate::eval::{CpuEvaluator, Evaluator};
+use crate::problem::Problem;
 use crate::problem::trajectory::TrajectoryProblem;
 
 /// Which evaluator to run (`--backend`).
@@ -23,33 +26,42 @@ pub enum BackendKind {
 
 /// An evaluator and why it was chosen.
 pub struct Selected<'p> {
-    /// The evaluator.
-    pub evaluator: Box<dyn Evaluator + 'p>,
+    /// The evaluator (`Send`: a caller may run it on another thread, e.g. with a language
+    /// binding's interpreter lock released).
+    pub evaluator: Box<dyn Evaluator + Send + 'p>,
     /// One line: which backend runs and why.
     pub reason: String,
     /// Whether the GPU backend was chosen.
     pub on_gpu: bool,
 }
 
-/// Chooses and builds the evaluator for `problem` (see [`BackendKind`]).
+/// Chooses and builds the evaluator for `problem` (see [`BackendKind`]): a borrowed
+/// `&TrajectoryProblem`, or an owned one (by value or `Arc`, for a long-lived service or a
+/// language binding: the evaluator then owns it, and `Selected<'static>` follows).
 ///
 /// Errors: `Gpu` without an adapter (or without the `gpu` cargo feature), or when the GPU
 /// fails to set up, names the cause; `Auto` never fails for want of a GPU.
-pub fn select_backend(kind: BackendKind, problem: &TrajectoryProblem) -> Result<Selected<'_>> {
-    let cpu = |why: String| Selected {
+pub fn select_backend<'p, P>(kind: BackendKind, problem: P) -> Result<Selected<'p>>
+where
+    P: Problem + Borrow<TrajectoryProblem> + Send + 'p,
+{
+    let cpu = |problem: P, why: String| Selected {
         evaluator: Box::new(CpuEvaluator::new(problem)),
         reason: format!("backend: cpu ({why})"),
         on_gpu: false,
     };
     match kind {
-        BackendKind::Cpu => Ok(cpu("--backend cpu".into())),
-        BackendKind::Gpu => gpu(problem, false),
-        BackendKind::Auto => gpu(problem, true).or_else(|e| Ok(cpu(format!("auto: {e}")))),
+        BackendKind::Cpu => Ok(cpu(problem, "--backend cpu".into())),
+        BackendKind::Gpu => gpu(problem.borrow(), false),
+        BackendKind::Auto => match gpu(problem.borrow(), true) {
+            Ok(selected) => Ok(selected),
+            Err(e) => Ok(cpu(problem, format!("auto: {e}"))),
+        },
     }
 }
 
 #[cfg(feature = "gpu")]
-fn gpu(problem: &TrajectoryProblem, auto: bool) -> Result<Selected<'_>> {
+fn gpu(problem: &TrajectoryProblem, auto: bool) -> Result<Selected<'static>> {
     use std::sync::Arc;
 
     use super::gpu::{GpuContext, GpuEvaluator};
@@ -83,7 +95,7 @@ fn gpu(problem: &TrajectoryProblem, auto: bool) -> Result<Selected<'_>> {
 }
 
 #[cfg(not(feature = "gpu"))]
-fn gpu(_problem: &TrajectoryProblem, _auto: bool) -> Result<Selected<'_>> {
+fn gpu(_problem: &TrajectoryProblem, _auto: bool) -> Result<Selected<'static>> {
     Err(Error::Gpu {
         reason: "this build has no GPU backend (cargo feature `gpu` is off)".into(),
     })
