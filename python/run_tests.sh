@@ -3,7 +3,7 @@
 #   1. a virtual environment python/.venv with pinned maturin, pytest, numpy, pymoo, mypy
 #      (kept between runs; nothing is downloaded when the pins are already installed);
 #   2. the release CLI binary target/release/trajswarm (the tests check numbers against it),
-#      built if missing;
+#      built or brought up to date;
 #   3. the package, built and installed into the venv (`maturin develop --release`);
 #   4. the stubs against the module (mypy's stubtest);
 #   5. pytest on python/tests;
@@ -39,17 +39,16 @@ then
     "$py" -m pip install --quiet --disable-pip-version-check "${pins[@]}"
 fi
 
-if [ ! -x "$root/target/release/trajswarm" ]; then
-    step "building the release CLI (cargo build --release --bin trajswarm)"
-    (cd "$root" && cargo build --release --bin trajswarm)
-fi
+# always asked for (a no-op when it is up to date): a stale binary would test old numbers
+step "the release CLI (cargo build --release --bin trajswarm)"
+(cd "$root" && cargo build --release --bin trajswarm)
 
 step "building and installing the package (maturin develop --release)"
 (cd "$here" && PYO3_PYTHON="$py" VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" \
     "$venv/bin/maturin" develop --release --quiet)
 
 step "checking the stubs (mypy.stubtest)"
-(cd "$here" && "$py" -m mypy.stubtest trajswarm --allowlist "$here/stubtest-allowlist.txt")
+(cd "$here" && "$py" -m mypy.stubtest trajswarm --mypy-config-file "$here/pyproject.toml")
 
 step "pytest"
 (cd "$here/tests" && "$py" -m pytest -q -p no:cacheprovider .)

@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__all__ = ["Front", "Planner", "Problem", "Robot", "Scenario", "__version__", "plan"]
 
 _Path = Union[str, PathLike[str]]
 _F64 = npt.NDArray[np.float64]
@@ -116,7 +117,6 @@ class Front:
     def sample(self, i: int, rate: float = 100.0) -> dict[str, _F64]: ...
     def to_joint_trajectory(self, i: int, rate: Optional[float] = None) -> dict[str, Any]: ...
     def to_json(self) -> str: ...
-    def save(self, dir: _Path) -> list[str]: ...
 
 @final
 class Planner:

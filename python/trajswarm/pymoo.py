@@ -17,10 +17,10 @@ from typing import Any
 
 try:
     from pymoo.core.problem import Problem as _PymooProblem
-except ImportError as e:  # pragma: no cover - exercised only without pymoo
+except ImportError as _missing:  # pragma: no cover - exercised only without pymoo
     raise ImportError(
         "trajswarm.pymoo needs pymoo: pip install 'pymoo>=0.6.1' (or ./python[pymoo])"
-    ) from e
+    ) from _missing
 
 from ._native import Problem, Scenario
 
