@@ -334,9 +334,11 @@ impl Front {
 
     fn __repr__(&self) -> String {
         format!(
-            "Front({} trajectories, hypervolume={:?}, evaluations={}{})",
+            "Front({} trajectories, hypervolume={}, evaluations={}{})",
             self.inner.front.len(),
-            self.inner.hypervolume,
+            self.inner
+                .hypervolume
+                .map_or("None".into(), |h| h.to_string()),
             self.inner.evaluations,
             if self.interrupted() {
                 ", interrupted"

@@ -49,6 +49,16 @@ pub(crate) fn to_py(e: trajswarm::Error) -> PyErr {
     })
 }
 
+/// Before a GPU adapter probe: `trajswarm._probe.quiet_adapter_probe()` (a private
+/// XDG_RUNTIME_DIR when none is set, so that libwayland prints nothing; see that module).
+pub(crate) fn quiet_adapter_probe(py: Python<'_>, kind: trajswarm::eval::BackendKind) {
+    if kind != trajswarm::eval::BackendKind::Cpu {
+        let _ = py
+            .import("trajswarm._probe")
+            .and_then(|m| m.call_method0("quiet_adapter_probe"));
+    }
+}
+
 /// `Result<T, trajswarm::Error>` into a Python result.
 pub(crate) trait OrRaise<T> {
     /// The value, or the error as a Python exception ([`to_py`]).

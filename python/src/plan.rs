@@ -112,6 +112,7 @@ pub fn plan(
     paper: bool,
 ) -> PyResult<Front> {
     let kind = backend_kind(backend)?;
+    crate::quiet_adapter_probe(py, kind);
     let o = overrides(
         budget, seed, archive, population, iterations, algorithm, paper,
     )?;

@@ -81,6 +81,7 @@ impl Problem {
     #[pyo3(signature = (scenario, backend = "auto"))]
     fn new(py: Python<'_>, scenario: &Scenario, backend: &str) -> PyResult<Self> {
         let kind = backend_kind(backend)?;
+        crate::quiet_adapter_probe(py, kind);
         let problem = scenario.problem.clone();
         let caps = scenario.inner.caps.clone();
         let selected = py
