@@ -8,9 +8,8 @@
    --backend cpu` (wall seconds, the CLI's including its process start and its files; the
    ratio should be <= 1.05).
 3. pymoo's NSGA-II (population 200, 40,000 evaluations, seeds 1-3) on
-   trajswarm.pymoo.TrajectoryProblem against the same run on a numpy evaluator of pymoo's
-   own (none here: the wall of the adapter and its evaluate share), and the hypervolume of
-   its feasible front against the reference of `plan`'s front.
+   trajswarm.pymoo.TrajectoryProblem: the normalised hypervolume of its feasible front (as in
+   BENCHMARKS.md's "Fronts against budget"), its wall and the part of it spent evaluating.
 """
 
 from __future__ import annotations
@@ -76,23 +75,43 @@ def py_plan(scenario: trajswarm.Scenario) -> float:
     return time.perf_counter() - t
 
 
-def pymoo_runs(seeds: list[int], reference: list[float]) -> None:
-    from pymoo.algorithms.moo.nsga2 import NSGA2
+# The normalisation of BENCHMARKS.md's "Fronts against budget" (examples/front_quality.rs):
+# ideal [3.75, 0, 0], nadir [35, 3.5, 9], reference 1.1 per objective (at most 1.331).
+IDEAL = np.array([3.75, 0.0, 0.0])
+NADIR = np.array([35.0, 3.5, 9.0])
+
+
+def normalised_hv(F: np.ndarray) -> float:
     from pymoo.indicators.hv import HV
+
+    return float(HV(ref_point=np.full(3, 1.1))((F - IDEAL) / (NADIR - IDEAL)))
+
+
+def pymoo_runs(seeds: list[int]) -> None:
+    from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
 
     from trajswarm.pymoo import TrajectoryProblem
 
+    class Timed(TrajectoryProblem):
+        spent = 0.0
+
+        def _evaluate(self, x, out, *args, **kwargs):
+            t = time.perf_counter()
+            super()._evaluate(x, out, *args, **kwargs)
+            Timed.spent += time.perf_counter() - t
+
     scenario = trajswarm.Scenario.paper()
-    problem = TrajectoryProblem(scenario, backend="cpu")
-    hv = HV(ref_point=np.array(reference))
+    problem = Timed(scenario, backend="cpu")
     for seed in seeds:
+        Timed.spent = 0.0
         t = time.perf_counter()
         result = minimize(problem, NSGA2(pop_size=200), ("n_eval", 40000), seed=seed)
         wall = time.perf_counter() - t
         F = result.F if result.F is not None else np.empty((0, 3))
-        print(f"pymoo NSGA-II seed {seed}: {len(F)} feasible points, HV {hv(F):.6f} "
-              f"(reference {reference}), wall {wall:.2f} s")
+        print(f"pymoo NSGA-II seed {seed}: {len(F)} feasible points, normalised HV "
+              f"{normalised_hv(F):.6f}, wall {wall:.2f} s of which evaluate {Timed.spent:.2f} s",
+              flush=True)
 
 
 def main() -> None:
@@ -113,12 +132,16 @@ def main() -> None:
               f" plan {py_walls[-1]:.3f} s vs CLI {cli_walls[-1]:.3f} s", flush=True)
     ce, pe = statistics.median(cli_rates), statistics.median(py_rates)
     cp, pp = statistics.median(cli_walls), statistics.median(py_walls)
-    print(f"evaluate, 20,000 rows: {pe:,.0f}/s against {ce:,.0f}/s = {pe / ce:.3f} (>= 0.95)")
-    print(f"plan, paper seed 1: {pp:.3f} s against {cp:.3f} s = {pp / cp:.3f} (<= 1.05)")
+    re_ = statistics.median(p / c for p, c in zip(py_rates, cli_rates))
+    rp = statistics.median(p / c for p, c in zip(py_walls, cli_walls))
+    print(f"evaluate, 20,000 rows: {pe:,.0f}/s against {ce:,.0f}/s = {pe / ce:.3f}; median of the "
+          f"rounds' ratios {re_:.3f} (target >= 0.95)")
+    print(f"plan, paper seed 1: {pp:.3f} s against {cp:.3f} s = {pp / cp:.3f}; median of the "
+          f"rounds' ratios {rp:.3f} (target <= 1.05)")
     if not args.skip_pymoo:
         front = trajswarm.plan(scenario, seed=1, backend="cpu")
-        print(f"trajswarm plan seed 1: HV {front.hypervolume:.6f}")
-        pymoo_runs([1, 2, 3], front.hv_reference)
+        print(f"trajswarm plan seed 1: normalised HV {normalised_hv(front.F[front.feasible]):.6f}")
+        pymoo_runs([1, 2, 3])
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(dirname "$here")
 venv="$here/.venv"
 py="$venv/bin/python3"
-pins=(maturin==1.9.6 pytest==8.3.4 numpy==2.2.6 pymoo==0.6.1.5 mypy==1.15.0)
+pins=(maturin==1.9.6 pytest==8.3.4 numpy==2.2.6 pymoo==0.6.2 mypy==1.15.0)
 
 step() { echo "== python: $*"; }
 

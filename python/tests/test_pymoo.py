@@ -32,29 +32,27 @@ def test_problem_shape(problem):
 
 
 def algorithms():
+    """pymoo's NSGA-II and its two particle swarms (pymoo has no SMPSO: that one is
+    Platypus's; CMOPSO and MOPSO-CD came with pymoo 0.6.2, the pinned version)."""
+    from pymoo.algorithms.moo.cmopso import CMOPSO
+    from pymoo.algorithms.moo.mopso_cd import MOPSO_CD
     from pymoo.algorithms.moo.nsga2 import NSGA2
 
-    found = [("NSGA2", lambda: NSGA2(pop_size=40))]
-    try:
-        from pymoo.algorithms.moo.smpso import SMPSO
-
-        found.append(("SMPSO", lambda: SMPSO(pop_size=40)))
-    except ImportError:
-        pass
-    try:
-        from pymoo.algorithms.moo.cmopso import CMOPSO
-
-        found.append(("CMOPSO", lambda: CMOPSO(pop_size=40)))
-    except ImportError:
-        pass
-    return found
+    return [
+        ("NSGA2", lambda: NSGA2(pop_size=40)),
+        ("CMOPSO", lambda: CMOPSO(pop_size=40)),
+        ("MOPSO_CD", lambda: MOPSO_CD(pop_size=40)),
+    ]
 
 
 @pytest.mark.parametrize("name,make", algorithms(), ids=[a[0] for a in algorithms()])
 def test_pymoo_algorithms_run_unchanged(problem, name, make):
     result = minimize(problem, make(), ("n_eval", 2000), seed=1, verbose=False)
     assert result.F is not None and result.F.shape[1] == 3
-    assert np.all(result.G <= 0), "pymoo reports only feasible optima"
+    if name != "MOPSO_CD":  # its archive keeps infeasible points of a constrained problem
+        assert np.all(result.G <= 0), "pymoo reports only feasible optima"
+    F, G = problem.trajswarm.evaluate(result.X)
+    assert np.array_equal(result.F, F) and np.array_equal(result.G, G)
     assert np.all(result.X >= problem.xl) and np.all(result.X <= problem.xu)
 
 
@@ -76,3 +74,16 @@ except ImportError as e:
 """
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0 and "OK" in done.stdout, done.stderr
+
+
+def test_nsga2_reaches_pymoos_published_baseline(problem):
+    """Population 200, 40,000 evaluations: pymoo's baseline is a normalised HV of about 1.2010
+    (BENCHMARKS.md, "Fronts against budget"; ideal [3.75, 0, 0], nadir [35, 3.5, 9], reference
+    1.1). With pymoo 0.6.2, seeds 1, 2, 3 give 1.20130, 1.20134, 1.20119."""
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.indicators.hv import HV
+
+    result = minimize(problem, NSGA2(pop_size=200), ("n_eval", 40000), seed=1, verbose=False)
+    F = (result.F - np.array([3.75, 0.0, 0.0])) / np.array([35.0 - 3.75, 3.5, 9.0])
+    hv = HV(ref_point=np.full(3, 1.1))(F)
+    assert hv > 1.2000, hv

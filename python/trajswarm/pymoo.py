@@ -19,7 +19,7 @@ try:
     from pymoo.core.problem import Problem as _PymooProblem
 except ImportError as _missing:  # pragma: no cover - exercised only without pymoo
     raise ImportError(
-        "trajswarm.pymoo needs pymoo: pip install 'pymoo>=0.6.1' (or ./python[pymoo])"
+        "trajswarm.pymoo needs pymoo: pip install 'pymoo>=0.6.2' (or ./python[pymoo])"
     ) from _missing
 
 from ._native import Problem, Scenario
