@@ -109,16 +109,21 @@ def test_bad_input_raises(name):
 
 
 def test_gpu_backend_without_adapter_is_a_clear_error():
+    """No adapter (WGPU_BACKEND names a backend this build lacks): "gpu" raises
+    GpuUnavailable, a ValueError with the library's message; "auto" falls back to the CPU."""
     done = run_python(PRELUDE + """
-try:
-    q = trajswarm.Problem(s, backend="gpu")
-    print("GPU", q.backend)
-except trajswarm.GpuUnavailable as e:
-    assert isinstance(e, ValueError) and "GPU" in str(e), str(e)
-    print("RAISED", e)
-""")
+for call in (lambda: trajswarm.Problem(s, backend="gpu"), lambda: trajswarm.plan(s, backend="gpu")):
+    try:
+        call()
+        print("NO ERROR")
+    except trajswarm.GpuUnavailable as e:
+        assert isinstance(e, ValueError) and "no GPU adapter found" in str(e), str(e)
+        print("RAISED")
+print(trajswarm.Problem(s, backend="auto").backend)
+""", env={"WGPU_BACKEND": "metal"})
     assert done.returncode == 0, done.stderr
-    assert "RAISED" in done.stdout or "GPU" in done.stdout, done.stdout
+    assert done.stdout.split("\n")[:2] == ["RAISED", "RAISED"], done.stdout
+    assert done.stdout.split("\n")[2].startswith("cpu"), done.stdout
 
 
 def test_errors_are_value_errors():
