@@ -1,4 +1,5 @@
 #![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
 
 pub mod checkpoint;
 #[cfg(feature = "cli")]
@@ -17,6 +18,7 @@ pub mod problem;
 pub mod refine;
 pub mod report;
 pub mod robot;
+pub mod run_files;
 pub mod scenario;
 pub mod stats;
 pub mod trajectory;
