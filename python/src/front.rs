@@ -10,18 +10,18 @@ use pyo3::types::PyDict;
 use trajswarm::front_file::{FrontEntry, read_front};
 use trajswarm::mopso::RunResult;
 use trajswarm::pareto::decision::Method;
-use trajswarm::planner::PlanConfig;
 use trajswarm::problem::trajectory::TrajectoryProblem;
 use trajswarm::report::export::sample_at_rate;
 use trajswarm::report::joint_trajectory::joint_trajectory;
+use trajswarm::run_files::Outcome;
 
 use crate::scenario::Scenario;
 use crate::{OrRaise, to_array};
 
-/// What a front planned in this session keeps besides the front value: for `Front.save`.
-#[allow(dead_code)]
+/// What a front planned in this session keeps besides the front value, for `Front.save`: the
+/// run's result (archive, history; its front re-evaluated in float64) and its optimisation
+/// time \[s\].
 pub(crate) struct Run {
-    pub config: PlanConfig,
     pub result: RunResult,
     pub seconds: f64,
 }
@@ -35,7 +35,6 @@ pub struct Front {
     /// The scenario it was planned on (for sampling and exporting).
     pub(crate) scenario: Arc<trajswarm::scenario::Scenario>,
     pub(crate) problem: Arc<TrajectoryProblem>,
-    #[allow(dead_code)]
     pub(crate) run: Option<Run>,
 }
 
@@ -325,6 +324,26 @@ impl Front {
         let text =
             serde_json::to_string(&traj).map_err(|e| PyValueError::new_err(e.to_string()))?;
         py.import("json")?.call_method1("loads", (text,))
+    }
+
+    /// Writes the run's data files into the folder `dir` (created if needed) as `trajswarm
+    /// plan --no-plots --out DIR` does: front.json, front.csv, history.csv, archive.json and
+    /// archive.csv, atomically (staged, then moved into place, front.json last; data files of
+    /// an earlier run there that this one did not write are removed). Returns their paths.
+    /// Only a front planned in this session has the archive and history to write; one read by
+    /// `Front.load` raises ValueError.
+    fn save(&self, py: Python<'_>, dir: PathBuf) -> PyResult<Vec<String>> {
+        let run = self.run.as_ref().ok_or_else(|| {
+            PyValueError::new_err(
+                "this front was read by Front.load: it has no archive or history to save \
+                 (its front.json is the file it came from)",
+            )
+        })?;
+        let names = ["S1", "S2", "S3"].map(String::from).to_vec();
+        let mut outcome = Outcome::new(names, self.inner.clone(), run.result.clone(), run.seconds);
+        outcome.decision_prefix = "dt_";
+        let paths = py.detach(|| outcome.save(&dir)).or_raise()?;
+        Ok(paths.iter().map(|p| p.display().to_string()).collect())
     }
 
     /// front.json's text (pretty-printed JSON), as `trajswarm plan` writes it.

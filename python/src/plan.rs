@@ -76,7 +76,6 @@ fn front_of(
         scenario: scenario.inner.clone(),
         problem: scenario.problem.clone(),
         run: Some(Run {
-            config: config.clone(),
             result: planned.result,
             seconds,
         }),

@@ -28,10 +28,15 @@ def paper() -> trajswarm.Scenario:
 
 
 @pytest.fixture(scope="module")
-def cli_front(cli, tmp_path_factory) -> dict:
+def cli_dir(cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("cli-plan")
     run_cli(cli, "plan", "--seed", "1", "--backend", "cpu", "--no-plots", "--out", str(out))
-    return json.loads((out / "front.json").read_text())
+    return out
+
+
+@pytest.fixture(scope="module")
+def cli_front(cli_dir) -> dict:
+    return json.loads((cli_dir / "front.json").read_text())
 
 
 @pytest.fixture(scope="module")
@@ -57,6 +62,27 @@ def test_plan_equals_cli_plan_bit_for_bit(front, cli_front):
     assert not front.interrupted
     assert front.dt.shape == (100, 5) and front.times.shape == (100, 6)
     assert front.F.shape == (100, 3) and front.ratios.shape == (100, 30)
+
+
+def test_save_writes_the_cli_files_byte_for_byte(front, cli_dir, tmp_path):
+    out = tmp_path / "run"
+    paths = front.save(out)
+    names = sorted(p.rsplit("/", 1)[-1] for p in paths)
+    data = ["archive.csv", "archive.json", "front.csv", "front.json", "history.csv"]
+    assert names == data
+    assert sorted(p.name for p in out.iterdir()) == data
+    for name in ["archive.csv", "archive.json", "front.csv", "history.csv"]:
+        assert (out / name).read_bytes() == (cli_dir / name).read_bytes(), name
+    mine = json.loads((out / "front.json").read_text())
+    theirs = json.loads((cli_dir / "front.json").read_text())
+    assert mine["files"] == theirs["files"]
+    assert comparable(mine) == comparable(theirs)
+    # what it wrote reads back as the same front
+    back = trajswarm.Front.load(out / "front.json")
+    assert np.array_equal(back.F, front.F) and np.array_equal(back.dt, front.dt)
+    # a loaded front has no archive or history to write
+    with pytest.raises(ValueError, match="Front.load"):
+        back.save(tmp_path / "again")
 
 
 def test_ask_tell_with_problem_evaluate_equals_plan(paper, front):
