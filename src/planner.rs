@@ -447,3 +447,46 @@ impl PlanState {
             .expect("the initial swarm is recorded")
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each override replaces its setting and leaves the others; `paper` drops what only the
+    /// refined method uses; a size past its maximum is refused before anything else.
+    #[test]
+    fn overrides_replace_only_what_they_give() {
+        let base = PlanConfig {
+            budget: Some(9_000),
+            improve_on: vec![vec![1.0, 2.0, 3.0]],
+            ..PlanConfig::default()
+        };
+        assert_eq!(base.overridden(&Overrides::default()).unwrap(), base);
+        let o = Overrides {
+            seed: Some(7),
+            archive: Some(30),
+            budget: Some(5_000),
+            polish_share: Some(0.25),
+            ..Overrides::default()
+        };
+        let c = base.overridden(&o).unwrap();
+        assert_eq!((c.swarm.seed, c.swarm.archive), (7, 30));
+        assert_eq!((c.budget, c.polish_share), (Some(5_000), Some(0.25)));
+        assert_eq!(c.swarm.population, base.swarm.population);
+        assert_eq!(c.improve_on, base.improve_on);
+        let paper = base
+            .overridden(&Overrides {
+                paper: true,
+                ..Overrides::default()
+            })
+            .unwrap();
+        assert_eq!(paper.method, Method::Paper);
+        assert_eq!(paper.budget, None);
+        assert!(paper.improve_on.is_empty());
+        let huge = Overrides {
+            population: Some(usize::MAX),
+            ..Overrides::default()
+        };
+        assert!(base.overridden(&huge).is_err());
+    }
+}
