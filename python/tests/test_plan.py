@@ -64,6 +64,22 @@ def test_plan_equals_cli_plan_bit_for_bit(front, cli_front):
     assert front.F.shape == (100, 3) and front.ratios.shape == (100, 30)
 
 
+@pytest.mark.parametrize("kwargs,flags", [
+    ({"seed": 4, "budget": 6000, "archive": 30},
+     ["--seed", "4", "--budget", "6000", "--archive", "30"]),
+    ({"seed": 2, "paper": True, "population": 40, "iterations": 10},
+     ["--seed", "2", "--paper", "--population", "40", "--iterations", "10"]),
+    ({"seed": 5, "algorithm": "traditional", "budget": 3000, "population": 50, "archive": 25},
+     ["--seed", "5", "--algorithm", "traditional", "--budget", "3000", "--population", "50",
+      "--archive", "25"]),
+], ids=["budget-archive", "paper", "traditional"])
+def test_overrides_equal_the_cli_options(cli, paper, tmp_path, kwargs, flags):
+    run_cli(cli, "plan", *flags, "--backend", "cpu", "--no-plots", "--out", str(tmp_path))
+    theirs = json.loads((tmp_path / "front.json").read_text())
+    mine = json.loads(trajswarm.plan(paper, backend="cpu", **kwargs).to_json())
+    assert comparable(mine) == comparable(theirs)
+
+
 def test_save_writes_the_cli_files_byte_for_byte(front, cli_dir, tmp_path):
     out = tmp_path / "run"
     paths = front.save(out)
