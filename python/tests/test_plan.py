@@ -200,6 +200,7 @@ print("finished", flush=True)
     words = out.split()
     assert words[0] == "interrupted" and words[1] == "True", out
     assert int(words[2]) > 0 and int(words[3]) > 0
+    print(f"exited {took:.2f} s after SIGINT")
     assert took < 2.0, f"exited {took:.2f} s after SIGINT"
 
 
