@@ -19,6 +19,10 @@ pins=(maturin==1.9.6 pytest==8.3.4 numpy==2.2.6 pymoo==0.6.2 mypy==1.15.0)
 
 step() { echo "== python: $*"; }
 
+# the binding shares the crate's target folder: the library's dependencies (same versions, same
+# release profile) are built once for the Rust tests and the package
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$root/target}"
+
 if [ ! -x "$py" ]; then
     step "creating $venv"
     "${PYTHON:-python3}" -m venv "$venv"
