@@ -46,10 +46,12 @@ use crate::refine::{Member, PollConfig};
 
 mod ask_tell;
 mod front;
+mod many;
 mod phases;
 mod snapshot;
 pub use ask_tell::{Batch, Planner};
 pub use front::front_of;
+pub use many::{Job, ManyProgress, plan_many};
 pub use snapshot::PlanSnapshot;
 
 /// Default budget of a refined run: the paper's 40,000 evaluations (200 × 200).

@@ -1,4 +1,4 @@
-//! `trajswarm plan [SCENARIO] [--problem NAME] [--algorithm improved|traditional] [--seed N]
+//! `trajswarm plan [SCENARIO…] [--scenarios DIR] [--problem NAME] [--algorithm improved|traditional] [--seed N]
 //! [--population N] [--iterations N] [--archive N] [--backend auto|cpu|gpu] [--out DIR]`:
 //! runs the MOPSO on a scenario (default: the paper's) or on a benchmark problem, writes
 //! `front.json`, `front.csv` and `history.csv` into DIR (default: the scenario's output folder,
@@ -23,6 +23,9 @@
 //! the kinds a run writes that this run did not produce are removed. If the output cannot be
 //! written the summary is still printed, the error names the path, and the exit status is
 //! non-zero.
+//!
+//! Several scenarios (`plan A.toml B.toml …`, `--scenarios DIR`) are planned together:
+//! [`super::plan_many`].
 
 use std::io::Write as _;
 use std::ops::ControlFlow;
@@ -62,10 +65,18 @@ use crate::scenario::Scenario;
 /// Arguments of `trajswarm plan`.
 #[derive(Args)]
 pub struct PlanArgs {
-    /// Scenario TOML file; default: the built-in paper scenario.
-    scenario: Option<PathBuf>,
+    /// Scenario TOML file; default: the built-in paper scenario. Several files (or
+    /// --scenarios) are planned together on the CPU, each into OUT/<scenario name>/, with
+    /// OUT/summary.csv; --checkpoint, --resume, --init, --log, --compare, --seeds and
+    /// --backend gpu then are refused.
+    #[arg(value_name = "SCENARIO")]
+    pub(super) scenarios: Vec<PathBuf>,
+    /// Plan every *.toml file of DIR together (with any SCENARIO files), as several
+    /// SCENARIO files are.
+    #[arg(long = "scenarios", value_name = "DIR")]
+    pub(super) scenario_dir: Option<PathBuf>,
     /// Run a benchmark problem instead of a scenario: zdt1, zdt2, zdt3, zdt4, zdt6 or dtlz2.
-    #[arg(long, conflicts_with = "scenario")]
+    #[arg(long, conflicts_with_all = ["scenarios", "scenario_dir"])]
     problem: Option<String>,
     /// Improved (the paper's) or traditional MOPSO.
     #[arg(long)]
@@ -102,16 +113,16 @@ pub struct PlanArgs {
     paper: bool,
     /// Evaluator backend.
     #[arg(long, value_enum, default_value_t = BackendKind::Auto)]
-    backend: BackendKind,
+    pub(super) backend: BackendKind,
     /// Output folder [default: the scenario's, ./trajswarm-out].
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(super) out: Option<PathBuf>,
     /// Also run the other variant (improved vs traditional) and overlay it in the pictures.
     #[arg(long, conflicts_with = "problem")]
-    compare: bool,
+    pub(super) compare: bool,
     /// Runs per variant for the pictures and the report, seeds SEED, SEED+1, …
     #[arg(long, default_value_t = 1, conflicts_with = "problem")]
-    seeds: u64,
+    pub(super) seeds: u64,
     /// Also write REPORT.md: the paper's tables against ours, variants over seeds, errata.
     #[arg(long, conflicts_with = "problem")]
     report: bool,
@@ -123,7 +134,7 @@ pub struct PlanArgs {
     no_plots: bool,
     /// Also write one JSON record per generation to this file (JSON Lines).
     #[arg(long, value_name = "FILE.jsonl")]
-    log: Option<PathBuf>,
+    pub(super) log: Option<PathBuf>,
     /// Refuse runs whose memory estimate is above this many GiB [default: 75 % of the
     /// machine's memory].
     #[arg(long, value_name = "GIB", value_parser = parse_gib)]
@@ -154,11 +165,11 @@ pub struct PlanArgs {
     )]
     max_s3: Option<f64>,
     #[command(flatten)]
-    continuity: ContinuityArgs,
+    pub(super) continuity: ContinuityArgs,
 }
 
 /// What a trajectory run draws after its front files ([`crate::report::run_report`]).
-struct Pictures {
+pub(super) struct Pictures {
     scenario: Scenario,
     problem: TrajectoryProblem,
     /// Runs besides the main one: (label, seed, result, seconds).
@@ -192,6 +203,9 @@ pub fn run(args: &PlanArgs) -> ExitCode {
         Ok(i) => i,
         Err(e) => return fail(&e),
     };
+    if args.scenarios.len() > 1 || args.scenario_dir.is_some() {
+        return super::plan_many::run(args, &interrupt);
+    }
     let outcome = match &args.problem {
         Some(name) => benchmark(name, args, &interrupt).map(|(o, d)| (o, d, None)),
         None => trajectory(args, &interrupt),
@@ -243,7 +257,11 @@ pub fn run(args: &PlanArgs) -> ExitCode {
 /// picture that fails is a warning on stderr), then `front.json` again listing them all; then
 /// removes the files of the kinds a run writes that this run did not produce. Returns the
 /// paths written.
-fn save(dir: &Path, outcome: &Outcome, pictures: Option<&Pictures>) -> Result<Vec<PathBuf>> {
+pub(super) fn save(
+    dir: &Path,
+    outcome: &Outcome,
+    pictures: Option<&Pictures>,
+) -> Result<Vec<PathBuf>> {
     let staging = Staging::new(dir)?;
     let mut paths = run_files::write(&staging, outcome, &[])?;
     if let Some(p) = pictures {
@@ -413,61 +431,116 @@ fn note_continuity(outcome: &mut Outcome, args: &PlanArgs, continuity: &Continui
     s.initial_front = args.continuity.init().map(|p| p.display().to_string());
 }
 
+/// A scenario ready to plan: its problem, its run's configuration with the command line's
+/// overrides, its objective caps, and whether its pictures are drawn.
+pub(super) struct Prepared {
+    pub(super) scenario: Scenario,
+    pub(super) problem: TrajectoryProblem,
+    pub(super) config: PlanConfig,
+    pub(super) caps: ObjectiveCaps,
+    pub(super) drawing: bool,
+}
+
+impl Prepared {
+    /// `scenario` with the command line's settings, checked before anything is computed: the
+    /// options, the sizes against their maxima, the memory estimate against the limit.
+    pub(super) fn new(scenario: Scenario, args: &PlanArgs) -> Result<Self> {
+        let problem = scenario.problem()?;
+        let mut config = config(Some(&scenario.optimizer), args)?;
+        if config.swarm.hv_reference.is_none() {
+            config.swarm.hv_reference = Some(problem.default_hv_reference()?);
+        }
+        let drawing = !args.no_plots && (scenario.output.plots || args.report || args.svg);
+        let why_not = if args.no_plots {
+            "--no-plots is given"
+        } else {
+            "the scenario sets [output] plots = false (add --report or --svg)"
+        };
+        check_picture_options(args.compare, args.seeds, drawing, why_not)?;
+        check_checkpoint_options(args, drawing)?;
+        let caps = caps(&scenario, args)?;
+        let dims = Dims {
+            n_vars: problem.n_vars(),
+            n_objectives: problem.n_objectives(),
+            n_constraints: problem.n_constraints() + caps.caps().iter().flatten().count(),
+        };
+        check_memory(&config.swarm, dims, args.max_memory)?;
+        Ok(Self {
+            scenario,
+            problem,
+            config,
+            caps,
+            drawing,
+        })
+    }
+
+    /// The outcome of `planned`, this scenario's run, which took `seconds` \[s\] on the
+    /// backend `backend_choice` says: its front evaluated in float64 ([`Front::of_trajectory`]),
+    /// the scenario named, the paper's Table 4 points for the paper scenario.
+    pub(super) fn outcome(
+        &self,
+        mut planned: Planned,
+        seconds: f64,
+        backend_choice: String,
+    ) -> Result<Outcome> {
+        let front = Front::of_trajectory(&self.config, &mut planned, &self.problem, &self.caps)?;
+        let names = vec!["S1".into(), "S2".into(), "S3".into()];
+        let mut outcome = planned_outcome(names, front, &self.config, planned, seconds);
+        outcome.decision_prefix = "dt_";
+        outcome.front.run.scenario = Some(self.scenario.name.clone());
+        if is_paper_scenario(&self.scenario) {
+            outcome.reference_points = table4_points();
+        }
+        outcome.front.run.backend_choice = Some(backend_choice);
+        Ok(outcome)
+    }
+
+    /// The pictures of this scenario's run, with the `extra` runs beside it.
+    pub(super) fn pictures(
+        self,
+        extra: Vec<(String, u64, RunResult, f64)>,
+        args: &PlanArgs,
+    ) -> Pictures {
+        Pictures {
+            scenario: self.scenario,
+            problem: self.problem,
+            extra,
+            opts: ReportOptions {
+                svg: args.svg,
+                report: args.report,
+            },
+        }
+    }
+}
+
 fn trajectory(
     args: &PlanArgs,
     interrupt: &Interrupt,
 ) -> Result<(Outcome, PathBuf, Option<Pictures>)> {
-    let scenario = Scenario::load(args.scenario.as_deref())?;
-    let problem = scenario.problem()?;
-    let mut config = config(Some(&scenario.optimizer), args)?;
-    if config.swarm.hv_reference.is_none() {
-        config.swarm.hv_reference = Some(problem.default_hv_reference()?);
-    }
-    let drawing = !args.no_plots && (scenario.output.plots || args.report || args.svg);
-    let why_not = if args.no_plots {
-        "--no-plots is given"
-    } else {
-        "the scenario sets [output] plots = false (add --report or --svg)"
-    };
-    check_picture_options(args.compare, args.seeds, drawing, why_not)?;
-    check_checkpoint_options(args, drawing)?;
-    let caps = caps(&scenario, args)?;
-    let dims = Dims {
-        n_vars: problem.n_vars(),
-        n_objectives: problem.n_objectives(),
-        n_constraints: problem.n_constraints() + caps.caps().iter().flatten().count(),
-    };
-    check_memory(&config.swarm, dims, args.max_memory)?;
-    let dir = output_folder(args, &scenario.output.dir)?;
-    let mut selected = select_backend(args.backend, &problem)?;
+    let scenario = Scenario::load(args.scenarios.first().map(PathBuf::as_path))?;
+    let prepared = Prepared::new(scenario, args)?;
+    let (problem, config, caps) = (&prepared.problem, &prepared.config, &prepared.caps);
+    let dir = output_folder(args, &prepared.scenario.output.dir)?;
+    let mut selected = select_backend(args.backend, problem)?;
     let mut evaluator = Capped::new(selected.evaluator.as_mut(), caps.clone())?;
     let (lower, upper) = (problem.lower_bounds(), problem.upper_bounds());
     let (mut continuity, mut log) = continuity_and_log(
         args,
-        scenario_identity(&scenario, &caps),
-        &config,
+        scenario_identity(&prepared.scenario, caps),
+        config,
         &mut evaluator,
         (lower, upper),
     )?;
     let (planned, seconds) = optimise(
-        &config,
+        config,
         &mut evaluator,
         log.as_mut(),
         interrupt,
         Some(&mut continuity),
     )?;
-    let mut planned = planned;
-    let front = Front::of_trajectory(&config, &mut planned, &problem, &caps)?;
-    let names = vec!["S1".into(), "S2".into(), "S3".into()];
-    let mut outcome = planned_outcome(names, front, &config, planned, seconds);
-    outcome.decision_prefix = "dt_";
+    let mut outcome = prepared.outcome(planned, seconds, selected.reason.clone())?;
     note_continuity(&mut outcome, args, &continuity);
-    outcome.front.run.scenario = Some(scenario.name.clone());
-    if is_paper_scenario(&scenario) {
-        outcome.reference_points = table4_points();
-    }
-    outcome.front.run.backend_choice = Some(selected.reason.clone());
-    if !drawing {
+    if !prepared.drawing {
         return Ok((outcome, dir, None));
     }
     // The other runs of the pictures and the report, each on `--seeds` seeds: the main one's
@@ -486,7 +559,7 @@ fn trajectory(
                 ..config.swarm.clone()
             });
             paper.iterations = None;
-            if paper != config {
+            if paper != *config {
                 runs.push(paper);
             }
         }
@@ -508,18 +581,8 @@ fn trajectory(
         }
     }
     drop(evaluator);
-    drop(selected); // its evaluator borrows `problem`, which moves into the pictures
-    let opts = ReportOptions {
-        svg: args.svg,
-        report: args.report,
-    };
-    let pictures = Pictures {
-        scenario,
-        problem,
-        extra,
-        opts,
-    };
-    Ok((outcome, dir, Some(pictures)))
+    drop(selected); // its evaluator borrows the problem, which moves into the pictures
+    Ok((outcome, dir, Some(prepared.pictures(extra, args))))
 }
 
 /// `--checkpoint` and `--resume` save and continue one run: not with `--compare` or
