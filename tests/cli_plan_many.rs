@@ -76,7 +76,7 @@ fn three_scenarios_one_bad_give_two_folders_a_summary_and_a_failure() {
             assert_eq!(read(many.join(f)), read(single.join(f)), "{name}/{f}");
         }
         let json: serde_json::Value = serde_json::from_str(&read(many.join("front.json"))).unwrap();
-        assert_eq!(json["run"]["scenario"], name);
+        assert_eq!(json["scenario"], name);
         assert_eq!(json["front_size"], 10);
     }
 }
@@ -122,7 +122,7 @@ fn clashing_names_get_suffixes_and_an_interrupt_writes_the_fronts_so_far() {
     assert!(summary.contains("\npaper,interrupted,"), "{summary}");
     let json: serde_json::Value =
         serde_json::from_str(&read(stopped.join("paper-2").join("front.json"))).unwrap();
-    assert_eq!(json["run"]["interrupted"], true);
+    assert_eq!(json["interrupted"], true);
     assert_eq!(json["evaluations"], 60);
 
     // options of one run are refused, naming the option

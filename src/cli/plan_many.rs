@@ -74,8 +74,9 @@ pub fn run(args: &PlanArgs, interrupt: &Interrupt) -> ExitCode {
                 .map_or(stem.unwrap_or_default(), |s| s.name.clone());
             let name = unique_name(&folder_name(&base), &mut taken);
             let state = loaded.and_then(|s| {
+                let prepared = Prepared::new(s, args)?;
                 check_writable(&out.join(&name))?;
-                Prepared::new(s, args)
+                Ok(prepared)
             });
             if let Err(e) = &state {
                 eprintln!("trajswarm: {name} ({}): {e}", file.display());
@@ -265,7 +266,10 @@ fn summary_line(name: &str, written: std::result::Result<&Outcome, &Error>) -> S
     let o = match written {
         Ok(o) => o,
         Err(e) => {
-            let _ = write!(line, ",failed,,,,,,,,{}", csv_field(&e.to_string()));
+            // one line per scenario: a message's lines (a TOML error's excerpt) joined
+            let text = e.to_string();
+            let message = text.lines().map(str::trim).collect::<Vec<_>>().join(" ");
+            let _ = write!(line, ",failed,,,,,,,,{}", csv_field(&message));
             return line;
         }
     };
