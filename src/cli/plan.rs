@@ -549,7 +549,7 @@ fn trajectory(
     let seeds: Vec<u64> = (0..args.seeds)
         .map(|k| config.swarm.seed.wrapping_add(k))
         .collect();
-    let main = (run_label(&config), config.swarm.seed);
+    let main = (run_label(config), config.swarm.seed);
     let mut runs = vec![config.clone()];
     if args.compare {
         for variant in [Variant::Improved, Variant::Traditional] {
