@@ -5,6 +5,9 @@
 //! a batch whose evaluations come back in another row order gives another front, and a stale,
 //! repeated or wrongly sized tell is an error, not a silent change of the run.
 
+mod planner_support;
+
+use planner_support::fingerprint;
 use trajswarm::eval::{CpuEvaluator, Dims, Evaluations, Evaluator};
 use trajswarm::mopso::MopsoConfig;
 use trajswarm::planner::{Method, PlanConfig, Planned, Planner, Start, plan};
@@ -62,22 +65,6 @@ fn reversed(evals: &Evaluations, dims: Dims) -> Evaluations {
         objectives: rows(&evals.objectives, dims.n_objectives),
         constraints: rows(&evals.constraints, dims.n_constraints),
     }
-}
-
-/// Every number of a run as bits, and its history as JSON: equal only when bit-identical.
-fn fingerprint(p: &Planned) -> (Vec<u64>, String, usize) {
-    let bits = |s: &trajswarm::mopso::Solution| {
-        s.x.iter()
-            .chain(&s.objectives)
-            .chain(&s.constraints)
-            .map(|v| v.to_bits())
-            .collect::<Vec<_>>()
-    };
-    let mut all: Vec<u64> = p.result.front.iter().flat_map(bits).collect();
-    all.push(u64::MAX); // front | archive
-    all.extend(p.result.archive.iter().flat_map(bits));
-    let history = serde_json::to_string(&p.result.history).unwrap();
-    (all, history, p.result.evaluations)
 }
 
 fn assert_same_run(config: &PlanConfig, evaluator: &mut impl Evaluator) {

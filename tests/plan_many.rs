@@ -5,12 +5,15 @@
 //! the same sizes with their evaluators swapped give other fronts. A job whose configuration
 //! is refused fails alone, and a stopped batch equals each run stopped at that generation.
 
+mod planner_support;
+
 use std::ops::ControlFlow;
 use std::path::Path;
 
+use planner_support::fingerprint;
 use trajswarm::eval::{CpuEvaluator, Evaluations, Evaluator};
 use trajswarm::mopso::MopsoConfig;
-use trajswarm::planner::{Job, Method, PlanConfig, Planned, Start, plan, plan_many, plan_with};
+use trajswarm::planner::{Job, Method, PlanConfig, Start, plan, plan_many, plan_with};
 use trajswarm::problem::Problem;
 use trajswarm::problem::trajectory::TrajectoryProblem;
 use trajswarm::scenario::Scenario;
@@ -75,22 +78,6 @@ fn problems() -> Vec<(TrajectoryProblem, PlanConfig)> {
     all
 }
 
-/// Every number of a run as bits, and its history as JSON: equal only when bit-identical.
-fn fingerprint(p: &Planned) -> (Vec<u64>, String, usize, bool) {
-    let bits = |s: &trajswarm::mopso::Solution| {
-        s.x.iter()
-            .chain(&s.objectives)
-            .chain(&s.constraints)
-            .map(|v| v.to_bits())
-            .collect::<Vec<_>>()
-    };
-    let mut all: Vec<u64> = p.result.front.iter().flat_map(bits).collect();
-    all.push(u64::MAX); // front | archive
-    all.extend(p.result.archive.iter().flat_map(bits));
-    let history = serde_json::to_string(&p.result.history).unwrap();
-    (all, history, p.result.evaluations, p.interrupted)
-}
-
 fn jobs(
     problems: &[(TrajectoryProblem, PlanConfig)],
 ) -> Vec<Job<CpuEvaluator<&TrajectoryProblem>>> {
@@ -137,7 +124,10 @@ fn every_front_planned_together_equals_its_plan_alone_bit_for_bit() {
             "{}",
             p.robot().name
         );
-        assert_eq!((&many.refine, &many.swarm), (&alone.refine, &alone.swarm));
+        assert_eq!(
+            (&many.refine, &many.swarm, many.interrupted),
+            (&alone.refine, &alone.swarm, alone.interrupted)
+        );
         total += alone.result.evaluations;
     }
     // the progress: every generation counted, all evaluations summed
@@ -262,6 +252,7 @@ fn a_refused_job_fails_alone_and_a_stop_ends_every_run_there() {
         .unwrap();
         let many = many.unwrap();
         assert!(many.interrupted && many.result.evaluations == 80);
+        assert!(alone.interrupted);
         assert_eq!(fingerprint(&many), fingerprint(&alone));
     }
 }
