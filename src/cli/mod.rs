@@ -8,7 +8,6 @@ mod interrupt;
 mod jsonl;
 mod plan;
 mod plan_checks;
-mod plan_many;
 mod progress;
 mod robot_tools;
 mod scenario;

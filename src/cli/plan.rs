@@ -25,7 +25,7 @@
 //! non-zero.
 //!
 //! Several scenarios (`plan A.toml B.toml …`, `--scenarios DIR`) are planned together:
-//! [`super::plan_many`].
+//! [`many`].
 
 use std::io::Write as _;
 use std::ops::ControlFlow;
@@ -61,6 +61,8 @@ use crate::report::run_report::{
 };
 use crate::run_files::{self, Outcome};
 use crate::scenario::Scenario;
+
+mod many;
 
 /// Arguments of `trajswarm plan`.
 #[derive(Args)]
@@ -204,7 +206,7 @@ pub fn run(args: &PlanArgs) -> ExitCode {
         Err(e) => return fail(&e),
     };
     if args.scenarios.len() > 1 || args.scenario_dir.is_some() {
-        return super::plan_many::run(args, &interrupt);
+        return many::run(args, &interrupt);
     }
     let outcome = match &args.problem {
         Some(name) => benchmark(name, args, &interrupt).map(|(o, d)| (o, d, None)),

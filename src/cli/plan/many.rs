@@ -21,9 +21,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use super::fail;
-use super::interrupt::{EXIT_INTERRUPTED, Interrupt};
-use super::plan::{PlanArgs, Prepared, save};
+use super::{PlanArgs, Prepared, save};
+use crate::cli::fail;
+use crate::cli::interrupt::{EXIT_INTERRUPTED, Interrupt};
 use crate::error::{Error, Result};
 use crate::eval::{BackendKind, Capped, CpuEvaluator};
 use crate::output_dir::{check_writable, write_atomic};
