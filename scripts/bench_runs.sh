@@ -10,6 +10,12 @@
 #   scripts/bench_runs.sh paper [BIN ...]   `BIN plan --paper --backend cpu --no-plots $PAPER_ARGS`
 #                                            (the paper run, 200 × 200 = 40,200 evaluations):
 #                                            wall and CPU time, median
+#   scripts/bench_runs.sh many  [BIN ...]   the shipped scenarios (scenarios/*.toml) × $K planned
+#                                            together, `BIN plan --backend cpu --no-plots
+#                                            $PLAN_ARGS FILE…` (planner::plan_many), against the
+#                                            same files planned one `plan` each in turn; the two
+#                                            alternate in each round (odd rounds together first):
+#                                            wall and CPU time of each, median
 #
 # PLOTS=1 keeps the default pictures in `plan` and `paper`. BIN defaults to
 # target/release/trajswarm (build it with `cargo build --release`). With several binaries (say
@@ -36,8 +42,8 @@ bins=("$@")
 [ ${#bins[@]} -gt 0 ] || bins=(target/release/trajswarm)
 case $mode in
   bench) ROUNDS=${ROUNDS:-6} PAUSE=${PAUSE:-15} ;;
-  plan | paper) ROUNDS=${ROUNDS:-5} PAUSE=${PAUSE:-2} ;;
-  *) echo "unknown mode $mode (bench, plan or paper)" >&2; exit 2 ;;
+  plan | paper | many) ROUNDS=${ROUNDS:-5} PAUSE=${PAUSE:-2} ;;
+  *) echo "unknown mode $mode (bench, plan, paper or many)" >&2; exit 2 ;;
 esac
 SIZES=${SIZES:-200,2000,20000}
 plots=(--no-plots)
@@ -58,6 +64,21 @@ work=$(mktemp -d)
 trap 'rm -rf "$results" "$work"' EXIT
 
 exec 3>&2
+# Appends "binary KEY-wall-s" and "binary KEY-cpu-s" of the run timed in $work/time to $results.
+record_time() {
+  local b=$1 key=$2 round=$3 real user sys
+  read -r real user sys <"$work/time"
+  awk -v b="$b" -v k="$key" -v r="$real" -v u="$user" -v s="$sys" \
+    'BEGIN { printf "%s %s-wall-s %s\n%s %s-cpu-s %.3f\n", b, k, r, b, k, u + s }' |
+    tee -a "$results" | sed "s/^/round $round: /"
+}
+
+# The files of `many`: scenarios/*.toml, $K times.
+many_files=()
+if [ "$mode" = many ]; then
+  for _ in $(seq "${K:-3}"); do many_files+=(scenarios/*.toml); done
+fi
+
 # Runs "$@" with its stdout in $work/stdout and its stderr in $work/stderr; a failure prints
 # the command, its stderr and stops the script with its exit status.
 checked() {
@@ -99,6 +120,21 @@ run_once() {
       read -r real user sys <"$work/time"
       awk -v b="$b" -v r="$real" -v u="$user" -v s="$sys" 'BEGIN { printf "%s wall-s %s\n%s cpu-s %.3f\n", b, r, b, u + s }' |
         tee -a "$results" | sed "s/^/round $round: /"
+      ;;
+    many)
+      local -a args=(plan --backend cpu "${plots[@]}" "${plan_args[@]}")
+      local order=(together sequential)
+      [ $((round % 2)) = 0 ] && order=(sequential together)
+      for how in "${order[@]}"; do
+        sleep "$PAUSE"
+        TIMEFORMAT='%R %U %S'
+        if [ "$how" = together ]; then
+          { time checked "$b" "${args[@]}" "${many_files[@]}" --out "$work/together"; } 2>"$work/time"
+        else
+          { time for f in "${many_files[@]}"; do checked "$b" "${args[@]}" "$f" --out "$work/one"; done; } 2>"$work/time"
+        fi
+        record_time "$b" "$how" "$round"
+      done
       ;;
   esac
 }
