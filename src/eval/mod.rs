@@ -137,18 +137,3 @@ macro_rules! forward_evaluator {
 }
 
 forward_evaluator!(&mut E, Box<E>);
-
-/// Evaluates several batches at once, batch `i` (`x`, `n_i × n_vars` of its evaluator) by its
-/// own evaluator into its own `out`: one rayon pass over them all. Each evaluator's call is a
-/// task of rayon's pool, and the CPU evaluator splits its batch into tasks of the same pool, so
-/// the threads steal work across batch boundaries: a small problem's batch does not leave a
-/// core idle while a large one runs. Each result is that evaluator's alone (evaluators are pure
-/// functions of their input), whatever ran beside it. Returns each call's result, in order.
-pub fn evaluate_each<E: Evaluator + Send>(
-    work: Vec<(&mut E, &[f64], &mut Evaluations)>,
-) -> Vec<Result<()>> {
-    use rayon::prelude::*;
-    work.into_par_iter()
-        .map(|(evaluator, x, out)| evaluator.evaluate(x, out))
-        .collect()
-}

@@ -1,14 +1,19 @@
-//! [`plan_many`]: several problems planned together, one generation of each at a time, their
-//! batches evaluated in one pass ([`crate::eval::evaluate_each`]). The problems may differ in
-//! everything (robot, joint count, via-point count, configuration); each keeps its own seed,
-//! budget, archive and front, and each result equals [`super::plan`]'s for that problem alone,
-//! bit for bit: a [`Planner`] sees only its own batches and their evaluations.
+//! [`plan_many`]: several problems planned together, one generation of each at a time, the
+//! generations of all side by side in one rayon pass (each planner's ask, its batch's
+//! evaluation and its tell), so that the cores stay busy across problem boundaries: a small
+//! problem's generation, or a planner's serial archive update, does not leave a core idle.
+//! The problems may differ in everything (robot, joint count, via-point count,
+//! configuration); each keeps its own seed, budget, archive and front, and each result equals
+//! [`super::plan`]'s for that problem alone, bit for bit: a [`Planner`] sees only its own
+//! batches and their evaluations, and an evaluator is a pure function of its input.
 
 use std::ops::ControlFlow;
 
+use rayon::prelude::*;
+
 use super::{PlanConfig, Planned, Planner, Start};
 use crate::error::Result;
-use crate::eval::{Evaluations, Evaluator, evaluate_each};
+use crate::eval::{Evaluations, Evaluator};
 
 /// One problem of [`plan_many`]: its run's configuration and the evaluator of its problem
 /// (which also gives the box and the sizes, as for [`super::plan`]).
@@ -36,9 +41,10 @@ pub struct ManyProgress {
     pub rows: usize,
 }
 
-/// Plans every job together: each generation gathers one batch of every planner whose search
-/// is not over ([`Planner::ask`]), evaluates them all in one [`evaluate_each`] pass, and tells
-/// each planner its own evaluations. After each generation `observe` sees the progress and may
+/// Plans every job together: in each generation every planner whose search is not over asks
+/// for its batch ([`Planner::ask`]), has it evaluated by its job's evaluator and is told the
+/// evaluations, all jobs side by side on rayon's pool (a CPU evaluator's chunks join the same
+/// pool). After each generation `observe` sees the progress and may
 /// stop the whole batch ([`ControlFlow::Break`]): the runs not over then end with the
 /// generations they ran, marked [`Planned::interrupted`], as [`super::plan_with`] ends a
 /// stopped run.
@@ -83,48 +89,25 @@ pub fn plan_many<E: Evaluator + Send>(
     let mut generation = 0;
     let mut stopped = false;
     loop {
-        // one ask of every planner still searching; a refused ask fails its job
-        let mut asked = Vec::new();
-        let mut failed = Vec::new();
-        for (i, run) in runs.iter_mut().enumerate() {
-            if let Ok(planner) = run {
-                match planner.ask() {
-                    Ok(Some(batch)) => asked.push((i, batch.id, batch.x)),
-                    Ok(None) => {}
-                    Err(e) => failed.push((i, e)),
-                }
-            }
-        }
-        let told: Vec<(usize, u64)> = asked.iter().map(|&(i, id, _)| (i, id)).collect();
-        let rows: usize = asked
-            .iter()
-            .map(|&(i, _, x)| x.len() / jobs[i].evaluator.dims().n_vars)
-            .sum();
-        // the batches in job order, each with its evaluator and its evaluations
-        let mut is_asked = vec![false; jobs.len()];
-        told.iter().for_each(|&(i, _)| is_asked[i] = true);
-        let mut xs = asked.into_iter().map(|(_, _, x)| x);
-        let work = jobs
-            .iter_mut()
-            .zip(evals.iter_mut())
-            .zip(is_asked)
-            .filter(|&(_, asked)| asked)
-            .map(|((job, out), _)| (&mut job.evaluator, xs.next().expect("a batch"), out))
+        // one generation of every run still searching, all at once: rayon runs the runs'
+        // steps side by side and each CPU evaluator's chunks among them
+        let steps: Vec<Result<Option<usize>>> = runs
+            .par_iter_mut()
+            .zip(jobs.par_iter_mut())
+            .zip(evals.par_iter_mut())
+            .map(|((run, job), out)| match run {
+                Ok(planner) => generation_of(planner, &mut job.evaluator, out),
+                Err(_) => Ok(None),
+            })
             .collect();
-        let results = evaluate_each(work);
-        for (i, e) in failed {
-            runs[i] = Err(e);
-        }
-        for (&(i, id), result) in told.iter().zip(results) {
-            let told = result.and_then(|()| match &mut runs[i] {
-                Ok(planner) => planner.tell(id, &evals[i]),
-                Err(_) => unreachable!("only a planner was asked"),
-            });
-            if let Err(e) = told {
-                runs[i] = Err(e);
+        let mut rows = 0;
+        for (run, step) in runs.iter_mut().zip(steps) {
+            match step {
+                Ok(n) => rows += n.unwrap_or(0),
+                Err(e) => *run = Err(e),
             }
         }
-        if told.is_empty() {
+        if rows == 0 {
             break;
         }
         generation += 1;
@@ -157,4 +140,20 @@ pub fn plan_many<E: Evaluator + Send>(
             Ok(planned)
         })
         .collect()
+}
+
+/// One generation of `planner`: its next batch evaluated by `evaluator` into `out` and told.
+/// Returns the batch's rows, or `None` when the search is over.
+fn generation_of<E: Evaluator>(
+    planner: &mut Planner,
+    evaluator: &mut E,
+    out: &mut Evaluations,
+) -> Result<Option<usize>> {
+    let Some(batch) = planner.ask()? else {
+        return Ok(None);
+    };
+    let (id, rows) = (batch.id, batch.len());
+    evaluator.evaluate(batch.x, out)?;
+    planner.tell(id, out)?;
+    Ok(Some(rows))
 }

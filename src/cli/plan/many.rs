@@ -1,6 +1,6 @@
 //! `trajswarm plan A.toml B.toml …` and `plan --scenarios DIR`: several scenarios planned
-//! together ([`crate::planner::plan_many`]: one generation of each at a time, all their
-//! batches evaluated in one rayon pass on the CPU). Each scenario's run is the one `plan
+//! together ([`crate::planner::plan_many`]: one generation of each at a time, all side by side
+//! in one rayon pass on the CPU). Each scenario's run is the one `plan
 //! SCENARIO` would make with the same options, bit for bit; it is written into
 //! `OUT/<scenario name>/` (the files and pictures of a single `plan`; `OUT` is `--out`, default
 //! `./trajswarm-out`; a name already taken gets `-2`, `-3`, …), and `OUT/summary.csv` has one
