@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The one test command (README's second line; .ci/run calls exactly this): installs what a
 # fresh Debian machine lacks, then runs every suite — the Rust tests in the default build,
-# without default features and with `gpu` alone, the numbered examples, the figures' smoke run,
+# without default features (and a build with `gpu` alone), the numbered examples, the figures' smoke run,
 # the Python package's tests (when python/ is there), clippy, rustfmt and rustdoc.
 #
 # The GPU tests run for real on Mesa's software Vulkan driver (lavapipe), which this script
@@ -10,7 +10,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-step() { echo; echo "== $*"; }
+step() { echo; echo "== $(date +%T) $*"; }
 
 # --- what a fresh machine lacks -------------------------------------------------------------
 need=()
@@ -44,12 +44,10 @@ cargo test --release
 step "cargo test --release --no-default-features (the library alone)"
 cargo test --release --no-default-features
 cargo run --release --quiet --no-default-features --example 07_library_plan
-# The library with the GPU backend and without the command line builds, and its unit tests pass.
-step "cargo test --release --no-default-features --features gpu --lib"
-cargo test --release --no-default-features --features gpu --lib
-# The command line without the GPU backend builds.
-step "cargo check --no-default-features --features cli --all-targets"
-cargo check --no-default-features --features cli --all-targets
+# The library with the GPU backend and without the command line builds (its unit tests ran in
+# the default build; the Python package builds on this build).
+step "cargo build --release --no-default-features --features gpu --lib"
+cargo build --release --no-default-features --features gpu --lib
 # The numbered examples must run; each asserts what it prints.
 for ex in examples/[0-9][0-9]_*.rs; do
   name=$(basename "$ex" .rs)
@@ -70,7 +68,9 @@ fi
 # --- lints ----------------------------------------------------------------------------------
 step "clippy, rustfmt, rustdoc"
 cargo clippy --all-targets -- -D warnings
-cargo clippy --all-targets --no-default-features -- -D warnings
+# the command line without the GPU backend: the library's code without `gpu` and the binary's
+# fallbacks for it
+cargo clippy --all-targets --no-default-features --features cli -- -D warnings
 cargo fmt --check
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps
 step "all suites passed"

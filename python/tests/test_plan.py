@@ -177,8 +177,11 @@ def test_callback_exception_carries_the_front(paper):
 
 
 def test_ctrl_c_during_plan_raises_keyboard_interrupt_with_the_front(tmp_path):
+    # Python's own SIGINT handler, as an interactive interpreter has it (a child of a shell's
+    # background job inherits SIGINT ignored, and Python then installs none)
     code = """
-import sys, trajswarm
+import signal, sys, trajswarm
+signal.signal(signal.SIGINT, signal.default_int_handler)
 print("ready", flush=True)
 try:
     trajswarm.plan(trajswarm.Scenario.paper(), budget=10_000_000, backend="cpu")
@@ -206,7 +209,8 @@ print("finished", flush=True)
 
 def test_ctrl_c_during_a_long_evaluate(tmp_path):
     code = """
-import sys, numpy as np, trajswarm
+import signal, sys, numpy as np, trajswarm
+signal.signal(signal.SIGINT, signal.default_int_handler)  # as in the test above
 s = trajswarm.Scenario.paper()
 p = trajswarm.Problem(s, backend="cpu")
 x = np.tile(s.xu, (3_000_000, 1))
