@@ -43,9 +43,11 @@ then
     "$py" -m pip install --quiet --disable-pip-version-check "${pins[@]}"
 fi
 
-# always asked for (a no-op when it is up to date): a stale binary would test old numbers
-step "the release CLI (cargo build --release --bin trajswarm)"
-(cd "$root" && cargo build --release --bin trajswarm)
+# always asked for (a no-op when it is up to date): a stale binary would test old numbers. Built
+# as `cargo test --release` builds it for the CLI tests (features unified with the tests'), so
+# that after the Rust tests of scripts/test.sh nothing is compiled again.
+step "the release CLI (as cargo test --release builds it)"
+(cd "$root" && cargo test --release --no-run --quiet --test cli_plan)
 
 step "building and installing the package (maturin develop --release)"
 (cd "$here" && PYO3_PYTHON="$py" VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" \
