@@ -21,6 +21,7 @@ use crate::pareto::decision::{Choice, Method, select};
 use crate::pareto::violation;
 use crate::planner::{self, PlanConfig, Planned};
 use crate::problem::trajectory::TrajectoryProblem;
+use crate::scenario::Scenario;
 
 /// A planned run's front: its settings, its results and its members; `front.json` is its
 /// serialisation ([`Front::to_json`], [`read_front`]).
@@ -356,6 +357,31 @@ impl Front {
     /// The entry chosen by `method` among the feasible ones ([`choose`]).
     pub fn select(&self, method: &Method) -> Result<Choice> {
         choose(&self.front, method)
+    }
+
+    /// How this front, read from `file`, and `scenario` disagree: the scenario name or the
+    /// joint names it records (where it records them) are not the scenario's. The message
+    /// names the file and, for another scenario, ends with `how_to_pass`, the caller's way of
+    /// giving the right one; `None` when they agree.
+    pub fn scenario_mismatch(
+        &self,
+        file: &Path,
+        scenario: &Scenario,
+        how_to_pass: &str,
+    ) -> Option<String> {
+        if let Some(name) = self.run.scenario.as_ref().filter(|n| **n != scenario.name) {
+            return Some(format!(
+                "{} was planned on scenario {name:?}, not {:?}: {how_to_pass}",
+                file.display(),
+                scenario.name
+            ));
+        }
+        let names = scenario.robot.joint_names();
+        let planned = self.run.joint_names.as_ref().filter(|n| **n != names)?;
+        Some(format!(
+            "{} was planned for the joints {planned:?}, the scenario's robot has {names:?}",
+            file.display()
+        ))
     }
 
     /// `front.json`'s text: pretty-printed JSON with a final newline.

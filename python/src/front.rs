@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use trajswarm::front_file::{FrontEntry, read_front};
 use trajswarm::mopso::RunResult;
-use trajswarm::pareto::decision::Method;
+use trajswarm::pareto::decision::{MethodName, Misfit};
 use trajswarm::problem::trajectory::TrajectoryProblem;
 use trajswarm::report::export::sample_at_rate;
 use trajswarm::report::joint_trajectory::joint_trajectory;
@@ -97,24 +97,8 @@ impl Front {
                 (s.inner, s.problem)
             }
         };
-        if let Some(name) = inner.run.scenario.as_ref().filter(|n| **n != scenario.name) {
-            return Err(PyValueError::new_err(format!(
-                "{} was planned on scenario {name:?}, not {:?}: pass its Scenario",
-                path.display(),
-                scenario.name
-            )));
-        }
-        let names: Vec<String> = scenario
-            .robot
-            .joint_names()
-            .into_iter()
-            .map(String::from)
-            .collect();
-        if let Some(planned) = inner.run.joint_names.as_ref().filter(|n| **n != names) {
-            return Err(PyValueError::new_err(format!(
-                "{} was planned for the joints {planned:?}, the scenario's robot has {names:?}",
-                path.display()
-            )));
+        if let Some(message) = inner.scenario_mismatch(&path, &scenario, "pass its Scenario") {
+            return Err(PyValueError::new_err(message));
         }
         Ok(Self {
             inner,
@@ -245,33 +229,14 @@ impl Front {
         max_s3: Option<f64>,
     ) -> PyResult<usize> {
         let k = self.inner.front.first().map_or(3, |e| e.objectives.len());
-        let bounds = max_s2.is_some() || max_s3.is_some();
-        if method != "constrained" && bounds {
-            return Err(PyValueError::new_err(
-                "max_s2/max_s3 only apply to method=\"constrained\"",
-            ));
-        }
-        if matches!(method, "knee" | "constrained") && weights.is_some() {
-            return Err(PyValueError::new_err(
-                "weights only apply to method=\"weighted\" or \"ideal\"",
-            ));
-        }
-        let weights = || weights.clone().unwrap_or_else(|| vec![1.0; k]);
-        let method = match method {
-            "knee" => Method::Knee,
-            "weighted" => Method::Weighted(weights()),
-            "ideal" => Method::Ideal(weights()),
-            "constrained" if !bounds => {
-                return Err(PyValueError::new_err(
-                    "method=\"constrained\" needs max_s2 and/or max_s3",
-                ));
-            }
-            "constrained" => {
-                let mut upper = vec![None; k.max(3)];
-                upper[1] = max_s2;
-                upper[2] = max_s3;
-                upper.truncate(k);
-                Method::Constrained(upper)
+        let name = match method {
+            "knee" => MethodName::Knee,
+            "weighted" => MethodName::Weighted,
+            "ideal" => MethodName::Ideal,
+            "constrained" => MethodName::Constrained,
+            // bounds with an unknown name: the misfit, as for any name but "constrained"
+            _ if max_s2.is_some() || max_s3.is_some() => {
+                return Err(misfit(Misfit::BoundsWithoutConstrained));
             }
             other => {
                 return Err(PyValueError::new_err(format!(
@@ -280,6 +245,9 @@ impl Front {
                 )));
             }
         };
+        let method = name
+            .method(k, weights.as_deref(), max_s2, max_s3)
+            .map_err(misfit)?;
         Ok(self.inner.select(&method).or_raise()?.index)
     }
 
@@ -366,4 +334,13 @@ impl Front {
             }
         )
     }
+}
+
+/// The Python wording of settings that do not fit the selection method.
+fn misfit(m: Misfit) -> PyErr {
+    PyValueError::new_err(match m {
+        Misfit::BoundsWithoutConstrained => "max_s2/max_s3 only apply to method=\"constrained\"",
+        Misfit::WeightsWithoutWeighting => "weights only apply to method=\"weighted\" or \"ideal\"",
+        Misfit::ConstrainedWithoutBounds => "method=\"constrained\" needs max_s2 and/or max_s3",
+    })
 }

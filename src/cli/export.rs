@@ -99,26 +99,10 @@ fn export(args: &ExportCmd) -> Result<()> {
     let times = match (&args.front, &args.times, &args.dt) {
         (Some(front), None, None) => {
             let file = read_front(front)?;
-            if let Some(name) = file.run.scenario.as_ref().filter(|n| **n != scenario.name) {
-                return Err(Error::invalid(
-                    "--scenario",
-                    format!(
-                        "{} was planned on scenario {name:?}, not {:?}: pass its file with --scenario",
-                        front.display(),
-                        scenario.name
-                    ),
-                ));
-            }
-            let names = scenario.robot.joint_names();
-            if let Some(planned) = file.run.joint_names.as_ref().filter(|n| **n != names) {
-                return Err(Error::invalid(
-                    "--scenario",
-                    format!(
-                        "{} was planned for the joints {planned:?}, the scenario's robot has \
-                         {names:?}",
-                        front.display()
-                    ),
-                ));
+            if let Some(message) =
+                file.scenario_mismatch(front, &scenario, "pass its file with --scenario")
+            {
+                return Err(Error::invalid("--scenario", message));
             }
             let (i, _) = pick(&file.front, &args.how, args.index)?;
             file.front[i].via_times()?

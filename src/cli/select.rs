@@ -7,27 +7,14 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde_json::json;
 
 use super::fail;
 use crate::error::{Error, Result};
 use crate::front_file::{Front, FrontEntry, Selection, choose, read_front};
 use crate::output_dir::write_atomic;
-use crate::pareto::decision::Method;
-
-/// Selection methods (see `crate::pareto::decision`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum MethodName {
-    /// Farthest from the hyperplane through the extreme points (normalised objectives).
-    Knee,
-    /// Smallest weighted sum of normalised objectives (--weights, default equal).
-    Weighted,
-    /// TOPSIS: closest to the ideal and farthest from the nadir point (--weights, default equal).
-    Ideal,
-    /// Fastest (smallest S1) with S2 <= --max-s2 and S3 <= --max-s3.
-    Constrained,
-}
+use crate::pareto::decision::{Method, MethodName, Misfit};
 
 /// How to choose a solution: shared by `select` and `export`.
 #[derive(Args, Clone, Debug)]
@@ -58,38 +45,19 @@ impl SelectArgs {
             }
             return Ok(None);
         };
-        let weights = || self.weights.clone().unwrap_or_else(|| vec![1.0; k]);
-        let bounds_given = self.max_s2.is_some() || self.max_s3.is_some();
-        if name != MethodName::Constrained && bounds_given {
-            return Err(Error::invalid(
-                "--max-s2/--max-s3",
-                "only apply to --method constrained",
-            ));
-        }
-        if matches!(name, MethodName::Knee | MethodName::Constrained) && self.weights.is_some() {
-            return Err(Error::invalid(
-                "--weights",
-                "only apply to --method weighted or ideal",
-            ));
-        }
-        Ok(Some(match name {
-            MethodName::Knee => Method::Knee,
-            MethodName::Weighted => Method::Weighted(weights()),
-            MethodName::Ideal => Method::Ideal(weights()),
-            MethodName::Constrained => {
-                if !bounds_given {
-                    return Err(Error::invalid(
-                        "--method constrained",
-                        "needs --max-s2 and/or --max-s3",
-                    ));
+        name.method(k, self.weights.as_deref(), self.max_s2, self.max_s3)
+            .map(Some)
+            .map_err(|misfit| match misfit {
+                Misfit::BoundsWithoutConstrained => {
+                    Error::invalid("--max-s2/--max-s3", "only apply to --method constrained")
                 }
-                let mut upper = vec![None; k.max(3)];
-                upper[1] = self.max_s2;
-                upper[2] = self.max_s3;
-                upper.truncate(k);
-                Method::Constrained(upper)
-            }
-        }))
+                Misfit::WeightsWithoutWeighting => {
+                    Error::invalid("--weights", "only apply to --method weighted or ideal")
+                }
+                Misfit::ConstrainedWithoutBounds => {
+                    Error::invalid("--method constrained", "needs --max-s2 and/or --max-s3")
+                }
+            })
     }
 }
 

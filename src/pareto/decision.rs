@@ -40,6 +40,69 @@ pub enum Method {
     Constrained(Vec<Option<f64>>),
 }
 
+/// The selection methods by name (`trajswarm select --method`, the Python binding's
+/// `Front.select`), made a [`Method`] with their settings by [`MethodName::method`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+pub enum MethodName {
+    /// Farthest from the hyperplane through the extreme points (normalised objectives).
+    Knee,
+    /// Smallest weighted sum of normalised objectives (--weights, default equal).
+    Weighted,
+    /// TOPSIS: closest to the ideal and farthest from the nadir point (--weights, default equal).
+    Ideal,
+    /// Fastest (smallest S1) with S2 <= --max-s2 and S3 <= --max-s3.
+    Constrained,
+}
+
+/// Settings that do not fit the method they were given with ([`MethodName::method`]); each
+/// front end words it in its own options.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Misfit {
+    /// Bounds on S2/S3 with a method other than `constrained`.
+    BoundsWithoutConstrained,
+    /// Weights with `knee` or `constrained`.
+    WeightsWithoutWeighting,
+    /// `constrained` without a bound on S2 or S3.
+    ConstrainedWithoutBounds,
+}
+
+impl MethodName {
+    /// The method for a front of `k` objectives: `weights` (one per objective; default equal)
+    /// for `weighted` and `ideal`, upper bounds `max_s2` \[rad/s²\] and `max_s3` \[rad/s³\]
+    /// on objectives 1 and 2 for `constrained` (at least one of them). Settings the method
+    /// does not use are refused, in the order of [`Misfit`]'s variants.
+    pub fn method(
+        self,
+        k: usize,
+        weights: Option<&[f64]>,
+        max_s2: Option<f64>,
+        max_s3: Option<f64>,
+    ) -> std::result::Result<Method, Misfit> {
+        let bounds = max_s2.is_some() || max_s3.is_some();
+        if self != MethodName::Constrained && bounds {
+            return Err(Misfit::BoundsWithoutConstrained);
+        }
+        if matches!(self, MethodName::Knee | MethodName::Constrained) && weights.is_some() {
+            return Err(Misfit::WeightsWithoutWeighting);
+        }
+        let weights = || weights.map_or_else(|| vec![1.0; k], <[f64]>::to_vec);
+        Ok(match self {
+            MethodName::Knee => Method::Knee,
+            MethodName::Weighted => Method::Weighted(weights()),
+            MethodName::Ideal => Method::Ideal(weights()),
+            MethodName::Constrained if !bounds => return Err(Misfit::ConstrainedWithoutBounds),
+            MethodName::Constrained => {
+                let mut upper = vec![None; k.max(3)];
+                upper[1] = max_s2;
+                upper[2] = max_s3;
+                upper.truncate(k);
+                Method::Constrained(upper)
+            }
+        })
+    }
+}
+
 /// The chosen point: its index in the front and the method's score (knee: distance to the
 /// plane in normalised units; weighted: the weighted sum; ideal: the closeness in \[0, 1\];
 /// constrained: objective 0).
