@@ -399,10 +399,7 @@ pub fn plan_with<E: Evaluator + ?Sized>(
     let mut planner = Planner::for_evaluator(config, evaluator, start)?;
     let mut evals = crate::eval::Evaluations::default();
     let mut interrupted = false;
-    while let Some(batch) = planner.ask()? {
-        let id = batch.id;
-        evaluator.evaluate(batch.x, &mut evals)?;
-        planner.tell(id, &evals)?;
+    while planner.step(evaluator, &mut evals)?.is_some() {
         let state = planner.state().expect("a generation was told");
         if observe(state).is_break() {
             interrupted = true;

@@ -319,16 +319,6 @@ fn continuity_and_log(
     Ok((continuity, log))
 }
 
-/// The scenario's (or the default) configuration with the command-line overrides, validated.
-/// `--paper` sets the paper's method and drops what only the refined method uses (a budget or
-/// points to improve on from the scenario).
-fn config(scenario: Option<&PlanConfig>, args: &PlanArgs) -> Result<PlanConfig> {
-    scenario
-        .cloned()
-        .unwrap_or_default()
-        .overridden(&overrides(args))
-}
-
 /// The command line's settings over the configuration.
 fn overrides(args: &PlanArgs) -> Overrides {
     Overrides {
@@ -664,7 +654,7 @@ fn run_benchmark<P: Problem>(
     args: &PlanArgs,
     interrupt: &Interrupt,
 ) -> Result<(Outcome, PathBuf)> {
-    let config = config(None, args)?;
+    let config = PlanConfig::default().overridden(&overrides(args))?;
     check_checkpoint_options(args, false)?;
     let dims = Dims {
         n_vars: problem.n_vars(),

@@ -3,9 +3,7 @@
 //! process, a cluster, a GPU it owns. [`super::plan_with`] is this loop with an [`Evaluator`].
 
 use super::front::refined_result;
-use super::phases::{
-    Context, InitialPhase, Next, PhaseBatch, RefinementPhase, SwarmPhase, after_swarm,
-};
+use super::phases::{Context, InitialPhase, Next, PhaseBatch, RefinementPhase, SwarmPhase};
 use super::{Method, PlanConfig, PlanState, Planned, RefineStats, Refinement, Start};
 use crate::error::{Error, Result};
 use crate::eval::{Dims, Evaluations, Evaluator};
@@ -22,6 +20,17 @@ enum Stage {
     Refinement(Box<RefinementPhase>),
     /// The search is over.
     Done,
+}
+
+impl Stage {
+    /// The stage after the swarm's iterations: the exploring refinement, or the end for the
+    /// paper's method.
+    fn after_swarm(ctx: &Context) -> Result<Self> {
+        Ok(match ctx.config.method {
+            Method::Refined => Stage::Refinement(Box::new(RefinementPhase::new(ctx)?)),
+            Method::Paper => Stage::Done,
+        })
+    }
 }
 
 /// A batch of decision vectors to evaluate, from [`Planner::ask`].
@@ -118,7 +127,6 @@ impl Planner {
             ));
         }
         let ctx = Context::new(config, mopso, dims, lower, upper);
-        let refinement = RefinementPhase::new(&ctx)?;
         let (state, stage, next_id) = match start {
             Start::Fresh(seeds) => {
                 let initial = ctx.mopso.initial_swarm(dims, lower, upper, &seeds)?;
@@ -128,10 +136,10 @@ impl Planner {
                 let state =
                     PlanState::restore(*snap, &ctx.mopso, &config.improve_on, dims, lower, upper)?;
                 let swarming = state.swarm.iteration() < ctx.mopso.config().iterations;
-                let stage = match (swarming, config.method) {
-                    (true, _) => Stage::Swarm(SwarmPhase),
-                    (false, Method::Refined) => Stage::Refinement(Box::new(refinement)),
-                    (false, Method::Paper) => Stage::Done,
+                let stage = if swarming {
+                    Stage::Swarm(SwarmPhase)
+                } else {
+                    Stage::after_swarm(&ctx)?
                 };
                 let generations = state.swarm.history().len() as u64;
                 (Some(state), stage, generations)
@@ -185,8 +193,7 @@ impl Planner {
                 Next::Evaluate => break,
                 Next::Over => {
                     self.stage = match std::mem::replace(&mut self.stage, Stage::Done) {
-                        Stage::Swarm(_) => after_swarm(&self.ctx)?
-                            .map_or(Stage::Done, |p| Stage::Refinement(Box::new(p))),
+                        Stage::Swarm(_) => Stage::after_swarm(&self.ctx)?,
                         Stage::Refinement(p) => Stage::Refinement(Box::new(p.polish())),
                         other => other,
                     }
@@ -258,6 +265,22 @@ impl Planner {
         }
         self.pending = false;
         Ok(())
+    }
+
+    /// One generation with `evaluator`: the next batch asked, evaluated into `evals` in one
+    /// call and told. Returns the batch's rows, or `None` when the search is over.
+    pub fn step<E: Evaluator + ?Sized>(
+        &mut self,
+        evaluator: &mut E,
+        evals: &mut Evaluations,
+    ) -> Result<Option<usize>> {
+        let Some(batch) = self.ask()? else {
+            return Ok(None);
+        };
+        let (id, rows) = (batch.id, batch.len());
+        evaluator.evaluate(batch.x, evals)?;
+        self.tell(id, evals)?;
+        Ok(Some(rows))
     }
 
     /// The run between two batches (its last history record, its snapshot for a checkpoint);

@@ -96,7 +96,7 @@ pub fn plan_many<E: Evaluator + Send>(
             .zip(jobs.par_iter_mut())
             .zip(evals.par_iter_mut())
             .map(|((run, job), out)| match run {
-                Ok(planner) => generation_of(planner, &mut job.evaluator, out),
+                Ok(planner) => planner.step(&mut job.evaluator, out),
                 Err(_) => Ok(None),
             })
             .collect();
@@ -140,20 +140,4 @@ pub fn plan_many<E: Evaluator + Send>(
             Ok(planned)
         })
         .collect()
-}
-
-/// One generation of `planner`: its next batch evaluated by `evaluator` into `out` and told.
-/// Returns the batch's rows, or `None` when the search is over.
-fn generation_of<E: Evaluator>(
-    planner: &mut Planner,
-    evaluator: &mut E,
-    out: &mut Evaluations,
-) -> Result<Option<usize>> {
-    let Some(batch) = planner.ask()? else {
-        return Ok(None);
-    };
-    let (id, rows) = (batch.id, batch.len());
-    evaluator.evaluate(batch.x, out)?;
-    planner.tell(id, out)?;
-    Ok(Some(rows))
 }

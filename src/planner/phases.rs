@@ -8,7 +8,7 @@
 use std::collections::HashSet;
 
 use super::front::closest;
-use super::{HV_REFERENCE, Method, PlanConfig, PlanState, Refinement};
+use super::{HV_REFERENCE, PlanConfig, PlanState, Refinement};
 use crate::error::Result;
 use crate::eval::{Dims, Evaluations};
 use crate::mopso::{InitialSwarm, Mopso, MopsoConfig, Solution, sorted_members};
@@ -106,14 +106,6 @@ impl SwarmPhase {
 impl PhaseBatch for SwarmPhase {
     fn batch<'a>(&'a self, state: Option<&'a PlanState>) -> &'a [f64] {
         state.map_or(&[], |s| s.swarm.positions())
-    }
-}
-
-/// The phase after the swarm's: the exploring refinement, or none for the paper's method.
-pub(super) fn after_swarm(ctx: &Context) -> Result<Option<RefinementPhase>> {
-    match ctx.config.method {
-        Method::Refined => RefinementPhase::new(ctx).map(Some),
-        Method::Paper => Ok(None),
     }
 }
 
